@@ -24,7 +24,7 @@ use crate::series::{check_tau0, PhaseBuilder, Series};
 use crate::units::{AngleUnit, RateUnit, SeriesUnit, DEG_PER_RAD, S_PER_H};
 use serde::{Deserialize, Serialize};
 use std::fs::File;
-use std::io::BufRead;
+use std::io::{BufRead, Read};
 use std::path::Path;
 use std::str::FromStr;
 
@@ -248,6 +248,9 @@ pub type Progress<'a> = &'a mut dyn FnMut(u64, u64);
 /// from memory once parsed).
 const CHUNK_BYTES: usize = 64 << 20;
 
+/// Size of the reused buffer for binary reads (fits in L2 with room to spare).
+const READ_BYTES: usize = 256 << 10;
+
 /// Reads a run from `path` (`-` reads standard input, text only).
 ///
 /// # Errors
@@ -374,13 +377,26 @@ pub fn read_columns(
                 });
             }
             sinks[0].reserve((len / width as u64) as usize);
-            let map = map_file(&f).map_err(io)?;
-            let data: &[u8] = map.as_deref().unwrap_or(&[]);
+            // Plain reads into one reused buffer: from the page cache this is a copy at
+            // memory speed, without the page faults of a mapping (one per 4 KiB page).
+            let mut f = f;
             let sink = &mut sinks[0];
-            let per_chunk = CHUNK_BYTES / width * width;
-            for (c, chunk) in data.chunks(per_chunk).enumerate() {
-                let base = (c * per_chunk / width) as u64;
-                for (k, b) in chunk.chunks_exact(width).enumerate() {
+            let per_chunk = READ_BYTES / width * width;
+            let mut buf = vec![0u8; per_chunk];
+            let mut vals = Vec::with_capacity(per_chunk / width);
+            let mut done = 0u64;
+            while done < len {
+                let want = per_chunk.min((len - done) as usize);
+                f.read_exact(&mut buf[..want]).map_err(io)?;
+                let base = done / width as u64;
+                if sink.push_finite_rates(fmt, &buf[..want], &mut vals) {
+                    done += want as u64;
+                    if let Some(p) = progress.as_mut() {
+                        p(done, len);
+                    }
+                    continue;
+                }
+                for (k, b) in buf[..want].chunks_exact(width).enumerate() {
                     let v = decode(fmt, b);
                     if sink.push(v).is_err() {
                         let index = base + k as u64 + 1;
@@ -392,11 +408,9 @@ pub fn read_columns(
                         });
                     }
                 }
-                if let Some(m) = map.as_ref() {
-                    release(m, c * per_chunk, chunk.len());
-                }
+                done += want as u64;
                 if let Some(p) = progress.as_mut() {
-                    p((c * per_chunk + chunk.len()) as u64, len);
+                    p(done, len);
                 }
             }
         }
@@ -458,6 +472,25 @@ impl Sink {
 
     fn reserve(&mut self, n: usize) {
         self.builder.reserve(n);
+    }
+
+    /// A whole buffer of binary rate samples at once when every one is finite (the
+    /// common case, in a loop the compiler vectorises); `false`, having pushed nothing,
+    /// when the input is angle or a value is not finite, so the caller goes value by
+    /// value and names the bad one.
+    fn push_finite_rates(&mut self, fmt: Format, bytes: &[u8], vals: &mut Vec<f64>) -> bool {
+        if self.angle_input {
+            return false;
+        }
+        let width = fmt.width().expect("binary format");
+        vals.clear();
+        vals.extend(bytes.chunks_exact(width).map(|b| decode(fmt, b)));
+        if !vals.iter().fold(true, |ok, v| ok & v.is_finite()) {
+            return false;
+        }
+        self.seen += vals.len() as u64;
+        self.builder.push_scaled_increments(vals, self.factor);
+        true
     }
 
     /// One raw value; `Err(())` when it is not allowed (the caller names the place).

@@ -47,10 +47,38 @@ pub struct PhaseBuilder {
     n_missing: u32,
 }
 
+/// Asks the kernel to back a large, not yet touched array with transparent huge pages
+/// (Linux `madvise(MADV_HUGEPAGE)`): filling an 80 MB angle array then takes 40 page
+/// faults instead of 20 000, which is a third of the time of reading a 1e7-sample file.
+/// Only whole 2 MiB pages inside the allocation are advised; elsewhere this does nothing.
+fn advise_huge_pages(v: &Vec<f64>) {
+    #[cfg(target_os = "linux")]
+    {
+        const HUGE: usize = 2 << 20;
+        let bytes = v.capacity() * std::mem::size_of::<f64>();
+        if bytes < 4 * HUGE {
+            return;
+        }
+        let start = v.as_ptr() as usize;
+        let lo = start.div_ceil(HUGE) * HUGE;
+        let hi = (start + bytes) / HUGE * HUGE;
+        if hi > lo {
+            // SAFETY: [lo, hi) lies inside the vector's own allocation; MADV_HUGEPAGE only
+            // changes how the kernel backs the pages, never their contents.
+            unsafe {
+                libc::madvise(lo as *mut libc::c_void, hi - lo, libc::MADV_HUGEPAGE);
+            }
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = v;
+}
+
 impl PhaseBuilder {
     /// A builder for samples at `tau0_s`, with room for `capacity` samples.
     pub fn new(tau0_s: f64, capacity: usize) -> Self {
         let mut phase = Vec::with_capacity(capacity + 1);
+        advise_huge_pages(&phase);
         phase.push(0.0);
         PhaseBuilder {
             phase,
@@ -65,6 +93,7 @@ impl PhaseBuilder {
     /// Reserves room for `additional` more samples.
     pub fn reserve(&mut self, additional: usize) {
         self.phase.reserve_exact(additional);
+        advise_huge_pages(&self.phase);
     }
 
     /// Appends a missing rate sample (a gap). Its angle increment is taken as zero and
@@ -102,6 +131,28 @@ impl PhaseBuilder {
         self.phase.push(self.sum + self.comp);
         if let Some(m) = self.missing.as_mut() {
             m.push(self.n_missing);
+        }
+    }
+
+    /// Appends the angle increments `scale * v` for every `v` in `values`, which must all
+    /// be finite: [`push_increment`](Self::push_increment) in a loop the compiler can
+    /// keep in registers (the bulk path of binary reads).
+    pub fn push_scaled_increments(&mut self, values: &[f64], scale: f64) {
+        let (mut sum, mut comp) = (self.sum, self.comp);
+        self.phase.extend(values.iter().map(|&v| {
+            let dx = v * scale;
+            let t = sum + dx;
+            comp += if sum.abs() >= dx.abs() {
+                (sum - t) + dx
+            } else {
+                (dx - t) + sum
+            };
+            sum = t;
+            sum + comp
+        }));
+        (self.sum, self.comp) = (sum, comp);
+        if let Some(m) = self.missing.as_mut() {
+            m.resize(m.len() + values.len(), self.n_missing);
         }
     }
 
@@ -170,7 +221,8 @@ impl Series {
                 have: 0,
             });
         }
-        if phase.iter().any(|v| v.is_nan()) {
+        // A fold, not `any`: without the early exit the scan vectorises.
+        if phase.iter().fold(false, |nan, v| nan | v.is_nan()) {
             // A missing angle point leaves both rate samples next to it unknown.
             let mut b = PhaseBuilder::new(tau0_s, phase.len() - 1);
             for w in phase.windows(2) {

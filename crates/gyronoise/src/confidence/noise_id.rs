@@ -248,12 +248,14 @@ pub fn rn_alpha(x: &[f64], m: usize) -> Option<i32> {
 }
 
 /// The lag-1 autocorrelation is computed on at most this many (decimated) points: the
-/// first 2^20 of a longer record. With that many points its standard error is about
-/// 1/sqrt(2^20) = 1e-3, so the estimated alpha is fixed to within about 0.002 — far inside
-/// the ±0.5 that rounding to an integer noise type needs — while the cost of noise
-/// identification stops growing with the record (no Stable32 reference series is that
+/// first 2^16 of a longer record. With that many points its standard error is about
+/// 1/sqrt(2^16) = 0.004; the estimated alpha, `-2 r / (1 + r)` per difference, then moves
+/// by at most about 0.03 (at `r` near -1/2, where the map is steepest) — far inside the
+/// ±0.5 that rounding to an integer noise type needs — while the cost of noise
+/// identification stops growing with the record: a few passes over 2^16 points per tau
+/// instead of over the whole record at small m (no Stable32 reference series is that
 /// long, so the reference matches are unaffected).
-pub const NOISE_ID_MAX_POINTS: usize = 1 << 20;
+pub const NOISE_ID_MAX_POINTS: usize = 1 << 16;
 
 /// Identifies the dominant power-law noise at averaging factor `m` from the phase
 /// points `x` (N + 1 of them) at interval `tau0_s`, for a statistic whose differences

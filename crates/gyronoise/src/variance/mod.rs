@@ -39,7 +39,7 @@ mod theo;
 mod tie;
 mod total;
 
-pub use allan::{avar, classical, oavar, oavar_gaps};
+pub use allan::{avar, classical, oavar, oavar_gaps, oavar_many};
 pub use bias::{apply_bias_correction, bias_factor};
 pub use hadamard::{hvar, ohvar};
 pub use modified::{mvar, tvar};
@@ -344,11 +344,16 @@ pub fn compute(series: &Series, estimator: Estimator, grid: &TauGrid) -> Result<
     // Taus in parallel (rayon; the largest, most costly factors first so the threads
     // stay busy), results in grid order whatever the number of threads.
     use rayon::prelude::*;
-    let evaluated: Vec<(usize, Option<(f64, usize)>)> = ms
-        .par_iter()
-        .rev()
-        .map(|&m| estimator.evaluate_series(series, m).map(|r| (m, r)))
-        .collect::<Result<Vec<_>>>()?;
+    let evaluated: Vec<(usize, Option<(f64, usize)>)> =
+        if estimator == Estimator::Oavar && series.missing_prefix().is_none() {
+            let r = oavar_many(series.phase(), tau0, &ms);
+            ms.iter().copied().zip(r).rev().collect()
+        } else {
+            ms.par_iter()
+                .rev()
+                .map(|&m| estimator.evaluate_series(series, m).map(|r| (m, r)))
+                .collect::<Result<Vec<_>>>()?
+        };
     let mut points = Vec::with_capacity(evaluated.len());
     for (m, r) in evaluated.into_iter().rev() {
         if let Some((v, terms)) = r {
