@@ -83,6 +83,10 @@ pub struct ModelOverlay {
     pub a: [Option<f64>; 5],
     /// The tau range used by the fit, in seconds (start, end), 0 < start <= end; shaded.
     pub fit_range_s: (f64, f64),
+    /// Terms the fit did not resolve (its 95 % interval reaches zero, or it sits on the
+    /// bound): kept in the model curve, but drawn without an asymptote, and the legend
+    /// says so, so that no line suggests a noise level the data do not support.
+    pub unresolved: [bool; 5],
 }
 
 /// The Allan-deviation figure: one or more curves, optionally a model.
@@ -369,7 +373,13 @@ impl<'a> Prepared<'a> {
                 .collect();
             for t in &TERMS {
                 let Some(a) = m.a[t.index] else { continue };
-                if a > 0.0 && !visible.contains(&t.index) {
+                if a > 0.0 && m.unresolved[t.index] {
+                    v.push(Entry {
+                        swatch: Swatch::Blank,
+                        label: format!("{}, not resolved", t.name),
+                        detail: Some(format!("{}, no asymptote", term_value(t.index, a))),
+                    });
+                } else if a > 0.0 && !visible.contains(&t.index) {
                     v.push(Entry {
                         swatch: Swatch::Blank,
                         label: format!("{}, {}", t.name, t.slope),
@@ -504,7 +514,7 @@ impl Prepared<'_> {
         let mut out = Vec::new();
         for t in &TERMS {
             let Some(a) = m.a[t.index] else { continue };
-            if a <= 0.0 {
+            if a <= 0.0 || m.unresolved[t.index] {
                 continue;
             }
             // log10 dev = (log10 a + p (log10 tau_s - log10 3600)) / 2: a straight line.

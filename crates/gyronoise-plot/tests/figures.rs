@@ -123,6 +123,22 @@ fn negative_coefficient_gets_no_asymptote_and_says_so() {
 }
 
 #[test]
+fn unresolved_term_gets_no_asymptote_and_says_so() {
+    let resolved = svg(render_allan(&common::allan_single(), Format::Svg, DEFAULT_SIZE).unwrap());
+    let mut fig = common::allan_single();
+    if let Some(m) = fig.model.as_mut() {
+        m.unresolved[1] = true;
+    }
+    let out = svg(render_allan(&fig, Format::Svg, DEFAULT_SIZE).unwrap());
+    assert!(out.contains("N (ARW), not resolved"), "{out}");
+    assert!(out.contains("deg/√h, no asymptote"), "{out}");
+    assert!(!resolved.contains("not resolved"));
+    // The ARW line's tag is gone with its line.
+    assert!(resolved.contains(">\nN\n</text>"));
+    assert!(!out.contains(">\nN\n</text>"));
+}
+
+#[test]
 fn asymptote_outside_the_range_is_noted() {
     let mut fig = common::allan_single();
     if let Some(m) = fig.model.as_mut() {
@@ -328,7 +344,11 @@ fn bad_model_parameters_are_refused() {
 
     let model = |a: [Option<f64>; 5], fit_range_s| {
         let mut fig = common::allan_single();
-        fig.model = Some(ModelOverlay { a, fit_range_s });
+        fig.model = Some(ModelOverlay {
+            a,
+            fit_range_s,
+            unresolved: [false; 5],
+        });
         render_allan(&fig, Format::Svg, DEFAULT_SIZE)
             .unwrap_err()
             .to_string()

@@ -90,6 +90,7 @@ pub fn allan_figure(
         Some(f) if curve.unit == SeriesUnit::DegPerHour => Some(ModelOverlay {
             a: f.coefficients.map(|c| c.value),
             fit_range_s: f.tau_range_s,
+            unresolved: f.coefficients.map(|c| c.value.is_some() && !c.resolved),
         }),
         Some(_) => {
             notes.push(

@@ -81,6 +81,7 @@ pub fn allan_single() -> AllanFigure {
         model: Some(ModelOverlay {
             a,
             fit_range_s: (1.0, 4096.0),
+            unresolved: [false; 5],
         }),
     }
 }
