@@ -46,6 +46,25 @@ pub enum Format {
 }
 
 impl Format {
+    /// The name as `--format` and the manifest spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Text => "text",
+            Format::F64 => "f64",
+            Format::F32 => "f32",
+            Format::I32 => "i32",
+            Format::I64 => "i64",
+        }
+    }
+
+    /// The file extension the simulator's sweep writer uses.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::Text => "txt",
+            other => other.name(),
+        }
+    }
+
     /// Bytes per sample of a binary format (`None` for text).
     pub fn width(self) -> Option<usize> {
         match self {

@@ -23,64 +23,11 @@ use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::str::FromStr;
 
-/// The file format of a written run (the same names as the reader's `--format`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum SampleFormat {
-    /// One value per line (the default).
-    #[default]
-    Text,
-    /// Little-endian IEEE 754 double.
-    F64,
-    /// Little-endian IEEE 754 single.
-    F32,
-    /// Little-endian 32-bit signed integer (counts only).
-    I32,
-    /// Little-endian 64-bit signed integer (counts only).
-    I64,
-}
-
-impl SampleFormat {
-    /// The name as the reader and the manifest spell it.
-    pub fn name(self) -> &'static str {
-        match self {
-            SampleFormat::Text => "text",
-            SampleFormat::F64 => "f64",
-            SampleFormat::F32 => "f32",
-            SampleFormat::I32 => "i32",
-            SampleFormat::I64 => "i64",
-        }
-    }
-
-    /// The file extension the sweep writer uses.
-    pub fn extension(self) -> &'static str {
-        match self {
-            SampleFormat::Text => "txt",
-            other => other.name(),
-        }
-    }
-}
-
-impl FromStr for SampleFormat {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        Ok(match s {
-            "text" => SampleFormat::Text,
-            "f64" => SampleFormat::F64,
-            "f32" => SampleFormat::F32,
-            "i32" => SampleFormat::I32,
-            "i64" => SampleFormat::I64,
-            _ => {
-                return Err(Error::invalid(
-                    "--format",
-                    s,
-                    "formats are text, f64, f32, i32, i64",
-                ))
-            }
-        })
-    }
-}
+/// The file format of a written run: the reader's [`Format`](crate::read::Format), so
+/// that what the simulator writes and what `--format` reads are one list. The integer
+/// formats hold counts only.
+pub use crate::read::Format as SampleFormat;
 
 /// What was written for one run.
 #[derive(Debug, Clone, PartialEq)]
