@@ -400,6 +400,31 @@ pub fn read_columns(
             // memory speed, without the page faults of a mapping (one per 4 KiB page).
             let mut f = f;
             let sink = &mut sinks[0];
+            #[cfg(target_endian = "little")]
+            if fmt == Format::F64 && !sink.angle_input && !sink.allow_gaps {
+                // The common case in one pass: the file's bytes read into the angle array
+                // and summed there in place.
+                let n = (len / 8) as usize;
+                let per = READ_BYTES / 8;
+                let bad = sink
+                    .builder
+                    .read_f64_increments(&mut f, n, sink.factor, per, |done| {
+                        if let Some(p) = progress.as_mut() {
+                            p(8 * done as u64, len);
+                        }
+                    })
+                    .map_err(io)?;
+                if let Some((k, value)) = bad {
+                    return Err(Error::NonFiniteBinary {
+                        file: path.to_path_buf(),
+                        index: k as u64 + 1,
+                        offset: 8 * k as u64,
+                        value,
+                    });
+                }
+                sink.seen = n as u64;
+                return sinks.into_iter().map(|s| s.finish(path)).collect();
+            }
             let per_chunk = READ_BYTES / width * width;
             let mut buf = vec![0u8; per_chunk];
             let mut vals = Vec::with_capacity(per_chunk / width);
@@ -865,6 +890,27 @@ mod tests {
         let p = write(&d, "n", &nan);
         let e = read_series(&p, &o).unwrap_err();
         assert!(e.to_string().contains("sample 2"), "{e}");
+        // Several read chunks: the in-place f64 path gives the per-value path's bits
+        // (f32 goes value by value), and a bad value deep in names its place.
+        let n = 3 * READ_BYTES / 8 + 17;
+        let y: Vec<f64> = (0..n).map(|k| ((k * 7919) % 1000) as f64 - 499.5).collect();
+        let bytes: Vec<u8> = y.iter().flat_map(|v| v.to_le_bytes()).collect();
+        let p = write(&d, "long", &bytes);
+        let mut o = opts(RATE);
+        o.format = Format::F64;
+        let s = read_series(&p, &o).unwrap();
+        let want = Series::from_rate(&y, o.tau0_s, s.unit()).unwrap();
+        assert_eq!(s.phase(), want.phase());
+        let mut bad = bytes.clone();
+        let k = READ_BYTES / 8 + 5;
+        bad[8 * k..8 * k + 8].copy_from_slice(&f64::INFINITY.to_le_bytes());
+        let p = write(&d, "bad", &bad);
+        let e = read_series(&p, &o).unwrap_err();
+        assert!(
+            matches!(e, Error::NonFiniteBinary { index, offset, .. }
+                if index == k as u64 + 1 && offset == 8 * k as u64),
+            "{e}"
+        );
     }
 
     #[test]

@@ -171,9 +171,78 @@ impl PhaseBuilder {
     /// # Errors
     /// As [`Series::from_phase`].
     pub fn finish(self, unit: SeriesUnit) -> Result<Series> {
+        // A NaN angle can only come from a NaN running sum (an increment of inf - inf),
+        // which then stays NaN: when the last point is a number, no point is NaN and the
+        // scan of `from_phase` is not needed.
+        if self.phase.len() >= 2 && !self.phase[self.phase.len() - 1].is_nan() {
+            check_tau0(self.tau0_s)?;
+            return Ok(Series {
+                phase: self.phase,
+                tau0_s: self.tau0_s,
+                unit,
+                missing: self.missing,
+            });
+        }
         let mut s = Series::from_phase(self.phase, self.tau0_s, unit)?;
         s.missing = self.missing;
         Ok(s)
+    }
+
+    /// Reads `n` little-endian f64 samples from `r` straight into the angle array and
+    /// turns them into angle increments `scale * v` in place, `chunk` samples at a time
+    /// (so each chunk is still in cache when it is summed; `progress` gets the count
+    /// done after each). No intermediate buffer and no decode: on a little-endian
+    /// machine the file's bytes are the values. Every value must be finite: at the first
+    /// one that is not, returns `Some((index in this call, value))` and leaves the
+    /// builder unusable (the caller reports the error).
+    ///
+    /// # Errors
+    /// The reader's I/O error.
+    #[cfg(target_endian = "little")]
+    pub(crate) fn read_f64_increments(
+        &mut self,
+        r: &mut impl std::io::Read,
+        n: usize,
+        scale: f64,
+        chunk: usize,
+        mut progress: impl FnMut(usize),
+    ) -> std::io::Result<Option<(usize, f64)>> {
+        assert!(
+            self.missing.is_none(),
+            "bulk reads are for series without gaps"
+        );
+        let (mut sum, mut comp) = (self.sum, self.comp);
+        let mut done = 0;
+        while done < n {
+            let k = chunk.min(n - done);
+            let start = self.phase.len();
+            self.phase.resize(start + k, 0.0);
+            let dst = &mut self.phase[start..];
+            // SAFETY: the byte view covers exactly `dst`; u8 has no alignment or
+            // validity requirement, and every bit pattern is a valid f64.
+            let bytes =
+                unsafe { std::slice::from_raw_parts_mut(dst.as_mut_ptr().cast::<u8>(), 8 * k) };
+            r.read_exact(bytes)?;
+            if !dst.iter().fold(true, |ok, v| ok & v.is_finite()) {
+                let j = dst.iter().position(|v| !v.is_finite()).expect("one is not");
+                return Ok(Some((done + j, dst[j])));
+            }
+            for v in dst.iter_mut() {
+                let dx = *v * scale;
+                let t = sum + dx;
+                comp += if sum.abs() >= dx.abs() {
+                    (sum - t) + dx
+                } else {
+                    (dx - t) + sum
+                };
+                sum = t;
+                *v = sum + comp;
+            }
+            done += k;
+            progress(done);
+        }
+        (self.sum, self.comp) = (sum, comp);
+        Ok(None)
     }
 }
 
