@@ -74,6 +74,20 @@ fn advise_huge_pages(v: &Vec<f64>) {
     let _ = v;
 }
 
+/// One step of Neumaier's compensated summation: adds `dx` to the running `sum` and
+/// its compensation `comp`, and returns the compensated total `sum + comp`.
+#[inline(always)]
+fn neumaier_add(sum: &mut f64, comp: &mut f64, dx: f64) -> f64 {
+    let t = *sum + dx;
+    *comp += if sum.abs() >= dx.abs() {
+        (*sum - t) + dx
+    } else {
+        (dx - t) + *sum
+    };
+    *sum = t;
+    *sum + *comp
+}
+
 impl PhaseBuilder {
     /// A builder for samples at `tau0_s`, with room for `capacity` samples.
     pub fn new(tau0_s: f64, capacity: usize) -> Self {
@@ -121,14 +135,8 @@ impl PhaseBuilder {
     /// Appends one angle increment (`y_k * tau0`).
     #[inline]
     pub fn push_increment(&mut self, dx: f64) {
-        let t = self.sum + dx;
-        if self.sum.abs() >= dx.abs() {
-            self.comp += (self.sum - t) + dx;
-        } else {
-            self.comp += (dx - t) + self.sum;
-        }
-        self.sum = t;
-        self.phase.push(self.sum + self.comp);
+        let x = neumaier_add(&mut self.sum, &mut self.comp, dx);
+        self.phase.push(x);
         if let Some(m) = self.missing.as_mut() {
             m.push(self.n_missing);
         }
@@ -139,17 +147,11 @@ impl PhaseBuilder {
     /// keep in registers (the bulk path of binary reads).
     pub fn push_scaled_increments(&mut self, values: &[f64], scale: f64) {
         let (mut sum, mut comp) = (self.sum, self.comp);
-        self.phase.extend(values.iter().map(|&v| {
-            let dx = v * scale;
-            let t = sum + dx;
-            comp += if sum.abs() >= dx.abs() {
-                (sum - t) + dx
-            } else {
-                (dx - t) + sum
-            };
-            sum = t;
-            sum + comp
-        }));
+        self.phase.extend(
+            values
+                .iter()
+                .map(|&v| neumaier_add(&mut sum, &mut comp, v * scale)),
+        );
         (self.sum, self.comp) = (sum, comp);
         if let Some(m) = self.missing.as_mut() {
             m.resize(m.len() + values.len(), self.n_missing);
@@ -228,15 +230,7 @@ impl PhaseBuilder {
                 return Ok(Some((done + j, dst[j])));
             }
             for v in dst.iter_mut() {
-                let dx = *v * scale;
-                let t = sum + dx;
-                comp += if sum.abs() >= dx.abs() {
-                    (sum - t) + dx
-                } else {
-                    (dx - t) + sum
-                };
-                sum = t;
-                *v = sum + comp;
+                *v = neumaier_add(&mut sum, &mut comp, *v * scale);
             }
             done += k;
             progress(done);
