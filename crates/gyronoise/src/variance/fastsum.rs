@@ -8,15 +8,23 @@
 //!   the full convolution of the left half of `w` with the right half of `v`), so
 //!   O(n log^2 n).
 //!
+//! * [`Spectra`]: forward real transforms of one size, for sums evaluated in the
+//!   frequency domain (Parseval) by the total family (see [`super::mtotvar`]), with the
+//!   per-bin rounding model their guards use ([`Spectra::bin_err`]).
+//! * [`window_sums`], [`window_sums_dd`]: all sums of `w` consecutive values, from
+//!   double-double (compensated) prefix sums, accurate to a few ulps of each sum.
+//!
 //! Short inputs use the direct sums, which are faster there and exact up to rounding.
 
-use realfft::RealFftPlanner;
+use realfft::num_complex::Complex;
+use realfft::{RealFftPlanner, RealToComplex};
+use std::sync::Arc;
 
 /// Below this length (of the shorter operand) the direct O(n m) sums are used.
 const DIRECT_MAX: usize = 48;
 
 /// The smallest `2^a 3^b 5^c >= n` (sizes the FFT handles fastest).
-fn fft_size(n: usize) -> usize {
+pub(crate) fn fft_size(n: usize) -> usize {
     let mut best = n.next_power_of_two();
     let mut p5 = 1usize;
     while p5 < best {
@@ -57,7 +65,7 @@ pub(crate) fn autocorr(x: &[f64], max_lag: usize) -> Vec<f64> {
     let mut spec = fwd.make_output_vec();
     fwd.process(&mut buf, &mut spec).expect("fft sizes match");
     for c in spec.iter_mut() {
-        *c = realfft::num_complex::Complex::new(c.norm_sqr(), 0.0);
+        *c = Complex::new(c.norm_sqr(), 0.0);
     }
     inv.process(&mut spec, &mut buf).expect("fft sizes match");
     let scale = 1.0 / size as f64;
@@ -140,6 +148,176 @@ fn half_rec(w: &[f64], v: &[f64], lo: usize, hi: usize, out: &mut [f64]) {
     }
     half_rec(w, v, lo, mid, out);
     half_rec(w, v, mid, hi, out);
+}
+
+/// Forward real FFTs of one size `n` (zero-padded inputs): `X(f) = sum_k x_k e^{-2 pi i f k / n}`
+/// for the bins `f = 0..=n/2`.
+pub(crate) struct Spectra {
+    size: usize,
+    fwd: Arc<dyn RealToComplex<f64>>,
+}
+
+/// The per-bin rounding model of [`Spectra::bin_err`]: `KAPPA eps log2(n) ||x||_2`.
+const BIN_ERR_KAPPA: f64 = 4.0;
+
+impl Spectra {
+    /// Transforms of the smallest fast size ([`fft_size`]) that is at least `min_len`.
+    pub(crate) fn new(min_len: usize) -> Self {
+        let size = fft_size(min_len.max(2));
+        let fwd = RealFftPlanner::<f64>::new().plan_fft_forward(size);
+        Spectra { size, fwd }
+    }
+
+    /// The spectrum of `x` zero-padded to `n` (`x.len() <= n`), bins `0..=n/2`.
+    pub(crate) fn of(&self, x: &[f64]) -> Vec<Complex<f64>> {
+        let mut buf = self.fwd.make_input_vec();
+        buf[..x.len()].copy_from_slice(x);
+        let mut spec = self.fwd.make_output_vec();
+        self.fwd
+            .process(&mut buf, &mut spec)
+            .expect("fft sizes match");
+        spec
+    }
+
+    /// The (real) spectrum of the even circular sequence `w_{|L|}`, `|L| < w.len()`
+    /// (`2 w.len() - 1 <= n`): `W(f) = w_0 + 2 sum_{L>=1} w_L cos(2 pi f L / n)`.
+    pub(crate) fn of_even(&self, w: &[f64]) -> Vec<Complex<f64>> {
+        let mut buf = self.fwd.make_input_vec();
+        if let Some((&w0, rest)) = w.split_first() {
+            buf[0] = w0;
+            for (l, &v) in rest.iter().enumerate() {
+                buf[l + 1] = v;
+                buf[self.size - 1 - l] = v;
+            }
+        }
+        let mut spec = self.fwd.make_output_vec();
+        self.fwd
+            .process(&mut buf, &mut spec)
+            .expect("fft sizes match");
+        spec
+    }
+
+    /// The rounding model the guards use: every bin of [`Spectra::of`] is taken to be
+    /// within `4 eps log2(n) ||x||_2` of the exact transform of the (rounded) input. The
+    /// rounding of the `log2 n` butterfly stages adds up, in each bin, to about
+    /// `eps sqrt(log2 n) ||x||_2` for any input (it is spread over the bins like white
+    /// noise, Higham, *Accuracy and Stability of Numerical Algorithms*, §24.1, bounds its
+    /// 2-norm by about `6.7 eps log2(n) sqrt(n) ||x||_2`); the factor `4 sqrt(log2 n)`
+    /// above that is the margin. `norm2` is `||x||_2`.
+    pub(crate) fn bin_err(&self, norm2: f64) -> f64 {
+        BIN_ERR_KAPPA * f64::EPSILON * (self.size as f64).log2().max(1.0) * norm2
+    }
+
+    /// `(1/n) sum_{f=0}^{n-1} g(f)` for a Hermitian `g` (`g(n - f) = conj g(f)`, as for any
+    /// product of spectra of real sequences and their conjugates) given by its real part
+    /// on the bins `0..=n/2`, and a bound on its rounding error. `terms(f)` returns
+    /// `(Re g(f), e_abs(f), e_ind(f))`: two bounds on the error of `g(f)`, `e_abs` for
+    /// errors that may have the same sign in every bin (those of the data's own spectrum,
+    /// and of products), `e_ind` for errors that are a fixed pattern independent of the
+    /// other factors (the rounding of the transform of a weight sequence, which does not
+    /// depend on the data). The bound is `(1/n) (sum_f e_abs(f) + 8 (sum_f e_ind(f)^2)^(1/2))`:
+    /// the second sum is of independent zero-mean terms of bounded size, which exceeds
+    /// 8 standard deviations with probability below `2 e^-32` (Hoeffding). Compensated
+    /// (Neumaier) summation of `g`.
+    pub(crate) fn hermitian_sum(
+        &self,
+        mut terms: impl FnMut(usize) -> (f64, f64, f64),
+    ) -> (f64, f64) {
+        let n = self.size;
+        let mut sum = Neumaier::default();
+        let (mut abs, mut ind2) = (0.0, 0.0);
+        for f in 0..=n / 2 {
+            let mult = if f == 0 || 2 * f == n { 1.0 } else { 2.0 };
+            let (g, ea, ei) = terms(f);
+            sum.add(mult * g);
+            abs += mult * ea;
+            ind2 += (mult * ei) * (mult * ei);
+        }
+        let scale = 1.0 / n as f64;
+        (
+            sum.value() * scale,
+            (abs + HOEFFDING_SIGMAS * ind2.sqrt()) * scale,
+        )
+    }
+}
+
+/// See [`Spectra::hermitian_sum`].
+const HOEFFDING_SIGMAS: f64 = 8.0;
+
+/// The Euclidean norm of `x`.
+pub(crate) fn norm2(x: &[f64]) -> f64 {
+    x.iter().map(|v| v * v).sum::<f64>().sqrt()
+}
+
+/// Compensated (Neumaier) summation.
+#[derive(Debug, Default, Clone, Copy)]
+pub(crate) struct Neumaier {
+    sum: f64,
+    comp: f64,
+}
+
+impl Neumaier {
+    pub(crate) fn add(&mut self, v: f64) {
+        let t = self.sum + v;
+        if self.sum.abs() >= v.abs() {
+            self.comp += (self.sum - t) + v;
+        } else {
+            self.comp += (v - t) + self.sum;
+        }
+        self.sum = t;
+    }
+
+    pub(crate) fn value(&self) -> f64 {
+        self.sum + self.comp
+    }
+}
+
+/// A double-double number `hi + lo` (`|lo| <= ulp(hi) / 2`).
+pub(crate) type Dd = (f64, f64);
+
+/// `a + b` exactly, as `(s, e)` with `s = fl(a + b)` (Knuth's TwoSum).
+fn two_sum(a: f64, b: f64) -> Dd {
+    let s = a + b;
+    let bb = s - a;
+    (s, (a - (s - bb)) + (b - bb))
+}
+
+/// `a + b` in double-double (error about `eps^2 (|a| + |b|)`).
+fn dd_add(a: Dd, b: Dd) -> Dd {
+    let (s, e) = two_sum(a.0, b.0);
+    let e = e + (a.1 + b.1);
+    let hi = s + e;
+    (hi, e - (hi - s))
+}
+
+/// `a - b` in double-double.
+pub(crate) fn dd_sub(a: Dd, b: Dd) -> Dd {
+    dd_add(a, (-b.0, -b.1))
+}
+
+/// The sums of every `w` consecutive values of `x` (`x.len() - w + 1` of them, none if
+/// `w` is 0 or longer than `x`), as differences of double-double prefix sums: each is
+/// within a few `eps^2 sum |x|` of the exact sum of its values.
+pub(crate) fn window_sums_dd(x: &[Dd], w: usize) -> Vec<Dd> {
+    if w == 0 || w > x.len() {
+        return Vec::new();
+    }
+    let mut pre = Vec::with_capacity(x.len() + 1);
+    let mut acc: Dd = (0.0, 0.0);
+    pre.push(acc);
+    for &v in x {
+        acc = dd_add(acc, v);
+        pre.push(acc);
+    }
+    (0..=x.len() - w)
+        .map(|k| dd_sub(pre[k + w], pre[k]))
+        .collect()
+}
+
+/// [`window_sums_dd`] of plain values.
+pub(crate) fn window_sums(x: &[f64], w: usize) -> Vec<Dd> {
+    let xd: Vec<Dd> = x.iter().map(|&v| (v, 0.0)).collect();
+    window_sums_dd(&xd, w)
 }
 
 #[cfg(test)]

@@ -13,22 +13,27 @@
 //! | [`hvar`] | §5.2.8 eq. 18 | floor(N/m) - 2 | O(N/m) | refused |
 //! | [`ohvar`] | §5.2.9 eq. 20 | N - 3m + 1 | O(N) | refused |
 //! | [`totvar`] | §5.2.11 eq. 25 | N - 1 | O(N) | refused |
-//! | [`mtotvar`], [`ttotvar`] | §5.2.12 eq. 28, §5.2.13 | N - 3m + 2 | O(N m) | refused |
-//! | [`htotvar`] | §5.2.14 eq. 31 | N - 3m + 1 | O(N m) | refused |
+//! | [`mtotvar`], [`ttotvar`] | §5.2.12 eq. 28, §5.2.13 | N - 3m + 2 | O(N log N) for m > 32, else O(N m) (see below) | refused |
+//! | [`htotvar`] | §5.2.14 eq. 31 | N - 3m + 1 | O(N log N) for m > 32, else O(N m) (see below) | refused |
 //! | [`theo1`] | §5.2.15 eq. 32 | (N + 1 - m) m / 2 | O(N log N) (see below) | refused |
 //! | [`mtie`] | §5.2.16 | N - m + 1 windows | O(N) | refused |
 //! | [`tierms`] | §5.2.17 | N - m + 1 | O(N) | refused |
 //!
 //! The term counts are Stable32's `#` column. MTOT and HTOT sum `O(N m)` distinct terms
-//! per tau (every window is detrended and reflected on its own), so they are O(N m) per
-//! tau here; each term costs O(1) from running (prefix) sums instead of the O(m) of the
-//! literal definition. Thêo1's `(N - m) m / 2` terms are summed directly for `m <= 64`;
-//! above that its squares are expanded into lag products of the (detrended) phase,
-//! evaluated by FFT autocorrelations of the whole series and of its first and last `m`
-//! points (plus an O(m log^2 m) divide-and-conquer correlation), O(N log N) per tau. A
-//! rounding bound is checked on every call: where the expanded sums would cancel below
-//! 1e-10 relative accuracy (phase dominated by low frequencies, e.g. random walk FM at
-//! small m) the direct O(N m) sum is used instead.
+//! per tau (every window is detrended and reflected on its own). For `m <= 32` (and where
+//! the windows are few) they are summed term by term, each in O(1) from running (prefix)
+//! sums, O(N m) per tau. For larger `m` each window's sum of squares is written as a
+//! quadratic form (Toeplitz plus Hankel, plus a rank-two detrend term) whose sum over the
+//! windows is a set of lag products of the whole series and of its first and last `3m`
+//! points, evaluated by FFT with exact integer weights: O(N log N) per tau (not
+//! amortised; every tau is independent). Thêo1's `(N - m) m / 2` terms are summed
+//! directly for `m <= 64`; above that its squares are expanded into lag products of the
+//! (detrended) phase, evaluated by FFT autocorrelations of the whole series and of its first and last `m`
+//! points (plus an O(m log^2 m) divide-and-conquer correlation), O(N log N) per tau. Both
+//! fast forms check a rounding bound on every call: where the expanded sums would cancel
+//! below 1e-10 relative accuracy the direct O(N m) sums are used instead (Thêo1: phase
+//! dominated by low frequencies, e.g. random walk FM at small m; MTOT and HTOT: a strong
+//! drift at small m, or HTOT of PM noise at large m).
 
 mod allan;
 mod bias;
