@@ -2,7 +2,11 @@
 //!
 //! Run: `cargo bench -p gyronoise --bench estimators`. Each benchmark computes the full
 //! octave grid (every tau the estimator allows) on seeded white rate noise; divan prints
-//! the time per curve for each estimator (argument) at each N.
+//! the time per curve for each estimator (argument) at each N: all fourteen, the total
+//! family (totdev, mtotdev, ttotdev, htotdev) and theo1 included. Taus run in parallel
+//! as in `compute`. For process CPU times (on a shared machine) and a single-threaded
+//! run, the same curves: `RAYON_NUM_THREADS=1 cargo run --release -p gyronoise --example
+//! estimator_times`.
 
 use gyronoise::variance::ALL_ESTIMATORS;
 use gyronoise::{compute, Estimator, Series, SeriesUnit, TauGrid};
