@@ -31,6 +31,7 @@
 //! small m) the direct O(N m) sum is used instead.
 
 mod allan;
+mod allm;
 mod bias;
 mod fastsum;
 mod hadamard;
@@ -40,6 +41,8 @@ mod tie;
 mod total;
 
 pub use allan::{avar, classical, oavar, oavar_gaps};
+pub(crate) use allm::mvar_sums_many;
+pub use allm::{oavar_many, oavar_many_is_faster, MANY_MAX_REL};
 pub use bias::{apply_bias_correction, bias_factor};
 pub use hadamard::{hvar, ohvar};
 pub use modified::{mvar, tvar};
@@ -344,11 +347,19 @@ pub fn compute(series: &Series, estimator: Estimator, grid: &TauGrid) -> Result<
     // Taus in parallel (rayon; the largest, most costly factors first so the threads
     // stay busy), results in grid order whatever the number of threads.
     use rayon::prelude::*;
-    let evaluated: Vec<(usize, Option<(f64, usize)>)> = ms
-        .par_iter()
-        .rev()
-        .map(|&m| estimator.evaluate_series(series, m).map(|r| (m, r)))
-        .collect::<Result<Vec<_>>>()?;
+    let evaluated: Vec<(usize, Option<(f64, usize)>)> = if estimator == Estimator::Oavar
+        && series.missing_prefix().is_none()
+        && oavar_many_is_faster(n, &ms)
+    {
+        // Dense grids (`all`): every factor at once in O(N log^2 N) ([`oavar_many`]).
+        let r = oavar_many(series.phase(), tau0, &ms);
+        ms.iter().copied().zip(r).rev().collect()
+    } else {
+        ms.par_iter()
+            .rev()
+            .map(|&m| estimator.evaluate_series(series, m).map(|r| (m, r)))
+            .collect::<Result<Vec<_>>>()?
+    };
     let mut points = Vec::with_capacity(evaluated.len());
     for (m, r) in evaluated.into_iter().rev() {
         if let Some((v, terms)) = r {
