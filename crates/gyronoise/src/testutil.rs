@@ -38,6 +38,27 @@ pub fn phase_from_rate(y: &[f64], tau0: f64) -> Vec<f64> {
     x
 }
 
+/// Flicker-like rate noise: a sum of first-order Gauss–Markov processes with time
+/// constants spaced by 4 (equal power per octave pair), which gives S_y ~ 1/f between
+/// the shortest and longest of them.
+pub fn flicker(n: usize, seed: u64) -> Vec<f64> {
+    let w = white(n * 8, seed);
+    let mut y = vec![0.0; n];
+    for (j, tc) in [2.0f64, 8.0, 32.0, 128.0, 512.0, 2048.0, 8192.0, 32768.0]
+        .iter()
+        .enumerate()
+    {
+        let phi = (-1.0 / tc).exp();
+        let g = (1.0 - phi * phi).sqrt();
+        let mut s = 0.0;
+        for (k, yk) in y.iter_mut().enumerate() {
+            s = phi * s + g * w[j * n + k];
+            *yk += s;
+        }
+    }
+    y
+}
+
 /// The NBS14 1000-point frequency set (NIST SP 1065 p. 108): a Lehmer generator.
 pub fn nbs14_1000() -> Vec<f64> {
     let mut n: u64 = 1_234_567_890;

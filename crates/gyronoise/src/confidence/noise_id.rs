@@ -240,11 +240,16 @@ pub fn rn_alpha(x: &[f64], m: usize) -> Option<i32> {
         return None;
     }
     let r = mvar / avar;
+    Some(if r < rn_boundary(m) { 2 } else { 1 })
+}
+
+/// The R(n) boundary between white PM (`R ~ 1/n`) and flicker PM
+/// (`3.37 / (1.038 + 3 ln(pi n))`): their geometric mean.
+fn rn_boundary(m: usize) -> f64 {
     let nf = m as f64;
     let white = 1.0 / nf;
     let flicker = 3.37 / (1.038 + 3.0 * (std::f64::consts::PI * nf).ln());
-    let boundary = (white * flicker).sqrt();
-    Some(if r < boundary { 2 } else { 1 })
+    (white * flicker).sqrt()
 }
 
 /// The lag-1 autocorrelation is computed on at most this many (decimated) points: the
@@ -285,6 +290,20 @@ pub fn identify(
     d_max: u32,
     input: NoiseInput,
 ) -> Option<NoiseId> {
+    Some(match identify_partial(x, tau0_s, m, d_max, input)? {
+        Partial::Done(id) => id,
+        Partial::NeedsRn => finish_rn(rn_alpha(x, m)),
+    })
+}
+
+/// [`identify`] without its R(n) step.
+fn identify_partial(
+    x: &[f64],
+    tau0_s: f64,
+    m: usize,
+    d_max: u32,
+    input: NoiseInput,
+) -> Option<Partial> {
     if m == 0 || x.len() < 2 {
         return None;
     }
@@ -308,30 +327,106 @@ pub fn identify(
     if let Some(a) = acf {
         let lo = (2 - 2 * d_max as i32).max(-4);
         let alpha = (a.round() as i32).clamp(lo, 2);
-        return Some(NoiseId {
+        return Some(Partial::Done(NoiseId {
             alpha,
             alpha_est: a,
             method: NoiseMethod::Acf,
-        });
+        }));
     }
     let nblocks = n / m;
     let ybar: Vec<f64> = (0..nblocks)
         .map(|k| (x[(k + 1) * m] - x[k * m]) / tau)
         .collect();
-    let mut alpha = b1_alpha(&ybar)?;
-    let mut method = NoiseMethod::B1;
-    if alpha == 1 {
-        if let Some(a) = rn_alpha(x, m) {
-            alpha = a;
-            method = NoiseMethod::B1Rn;
-        }
-    }
-    Some(NoiseId {
-        alpha,
-        alpha_est: f64::from(alpha),
-        method,
+    let alpha = b1_alpha(&ybar)?;
+    Some(if alpha == 1 {
+        Partial::NeedsRn
+    } else {
+        Partial::Done(NoiseId {
+            alpha,
+            alpha_est: f64::from(alpha),
+            method: NoiseMethod::B1,
+        })
     })
 }
+
+/// [`identify`] up to the O(N) R(n) step: the identification, or the B1 verdict "PM",
+/// which R(n) then splits into white and flicker PM ([`finish_rn`]).
+enum Partial {
+    Done(NoiseId),
+    NeedsRn,
+}
+
+/// The identification after B1 said PM, given R(n)'s verdict (`None`: R(n) could not
+/// run, and B1's alpha = 1 stands).
+fn finish_rn(rn: Option<i32>) -> NoiseId {
+    match rn {
+        Some(a) => NoiseId {
+            alpha: a,
+            alpha_est: f64::from(a),
+            method: NoiseMethod::B1Rn,
+        },
+        None => NoiseId {
+            alpha: 1,
+            alpha_est: 1.0,
+            method: NoiseMethod::B1,
+        },
+    }
+}
+
+/// [`rn_alpha`] at every factor of `ms`, with the same verdicts. Few factors: one
+/// O(N) [`rn_alpha`] each. Many (a dense grid has thousands in the B1 range
+/// `N/30 < m <= N/10`): the Allan and modified Allan sums of all of them at once,
+/// O(N log^2 N) ([`crate::variance::mvar_sums_many`]), each with a rounding bound; the
+/// verdict `r < boundary` is taken from them when the whole interval that the bounds
+/// allow for `r`, widened by [`RN_MANY_MARGIN`], lies on one side of the boundary, and
+/// from [`rn_alpha`] itself otherwise. So the verdicts are those of [`rn_alpha`]
+/// except where its own sums would be off by more than the margin.
+fn rn_alpha_many(x: &[f64], ms: &[usize]) -> Vec<Option<i32>> {
+    use rayon::prelude::*;
+    let n = x.len().saturating_sub(1);
+    let ok = |m: usize| m >= 1 && 3 * m <= n;
+    let (lo, hi) = (
+        ms.iter().copied().filter(|&m| ok(m)).min(),
+        ms.iter().copied().filter(|&m| ok(m)).max(),
+    );
+    let (Some(lo), Some(hi)) = (lo, hi) else {
+        return ms.iter().map(|_| None).collect();
+    };
+    // Direct: two O(N) passes per factor; batched: about that of RN_MANY_MIN factors.
+    if ms.len() < RN_MANY_MIN || n < 1024 {
+        return ms.par_iter().map(|&m| rn_alpha(x, m)).collect();
+    }
+    let [s2, b2, s3, b3] = crate::variance::mvar_sums_many(x, lo, hi);
+    ms.par_iter()
+        .map(|&m| {
+            if !ok(m) {
+                return None;
+            }
+            let i = m - lo;
+            let (t2, t3) = ((n - 2 * m + 1) as f64, (n - 3 * m + 1) as f64);
+            let mm = (m * m) as f64;
+            if s2[i] - b2[i] > 0.0 {
+                let r_lo = ((s3[i] - b3[i]).max(0.0) / (t3 * mm)) / ((s2[i] + b2[i]) / t2);
+                let r_hi = ((s3[i] + b3[i]) / (t3 * mm)) / ((s2[i] - b2[i]) / t2);
+                let boundary = rn_boundary(m);
+                if r_hi * (1.0 + RN_MANY_MARGIN) < boundary {
+                    return Some(2);
+                }
+                if r_lo * (1.0 - RN_MANY_MARGIN) > boundary {
+                    return Some(1);
+                }
+            }
+            rn_alpha(x, m)
+        })
+        .collect()
+}
+
+/// From this many factors on, [`rn_alpha_many`] batches (see there).
+const RN_MANY_MIN: usize = 64;
+
+/// Relative margin around the R(n) boundary inside which [`rn_alpha_many`] leaves the
+/// verdict to the direct [`rn_alpha`].
+const RN_MANY_MARGIN: f64 = 1e-6;
 
 /// Identifies the noise at each averaging factor of a curve (`ms` increasing), as
 /// [`identify`] but carrying the previous point's noise type forward where a point has
@@ -352,15 +447,31 @@ pub fn identify_curve(
     // no previous point to carry from (the B1/R(n) estimate there costs O(N) per point).
     let few = |m: usize| m > 0 && n / m < MIN_B1_AVERAGES;
     let first_ok = ms.iter().position(|&m| !few(m));
-    let owns: Vec<Option<NoiseId>> = ms
+    // The R(n) step (O(N) each) is batched over the points that need it
+    // ([`rn_alpha_many`]; a dense grid has thousands).
+    let partials: Vec<Option<Partial>> = ms
         .par_iter()
         .enumerate()
         .map(|(k, &m)| {
             if few(m) && first_ok.is_some_and(|f| f < k) {
                 None
             } else {
-                identify(x, tau0_s, m, d_max, input)
+                identify_partial(x, tau0_s, m, d_max, input)
             }
+        })
+        .collect();
+    let need: Vec<usize> = ms
+        .iter()
+        .zip(&partials)
+        .filter(|(_, p)| matches!(p, Some(Partial::NeedsRn)))
+        .map(|(&m, _)| m)
+        .collect();
+    let mut rn = rn_alpha_many(x, &need).into_iter();
+    let owns: Vec<Option<NoiseId>> = partials
+        .into_iter()
+        .map(|p| match p? {
+            Partial::Done(id) => Some(id),
+            Partial::NeedsRn => Some(finish_rn(rn.next().expect("one verdict per point"))),
         })
         .collect();
     let mut out = Vec::with_capacity(ms.len());
@@ -387,4 +498,101 @@ pub fn identify_curve(
         out.push(id);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::{flicker, phase_from_rate, white};
+
+    /// Phase series of the four classic types, `n` rate samples each.
+    fn series(n: usize, seed: u64) -> Vec<(&'static str, Vec<f64>)> {
+        let w = white(n, seed);
+        let mut rw = Vec::with_capacity(n);
+        let mut s = 0.0;
+        for v in &w {
+            s += v;
+            rw.push(s);
+        }
+        let mut wpm = vec![0.0];
+        wpm.extend_from_slice(&w);
+        let mut fpm = vec![0.0];
+        fpm.extend_from_slice(&flicker(n, seed + 1));
+        vec![
+            ("white PM", wpm),
+            ("flicker PM", fpm),
+            ("white FM", phase_from_rate(&w, 1.0)),
+            ("random walk FM", phase_from_rate(&rw, 1.0)),
+        ]
+    }
+
+    #[test]
+    fn batched_rn_gives_the_direct_verdicts() {
+        for (name, x) in series(3000, 5) {
+            let n = x.len() - 1;
+            let ms: Vec<usize> = (1..=n / 3 + 2).collect();
+            let many = rn_alpha_many(&x, &ms);
+            for (&m, got) in ms.iter().zip(&many) {
+                assert_eq!(*got, rn_alpha(&x, m), "{name} m={m}");
+            }
+            // Both verdicts occur on these series (white PM: 2, the others: 1).
+            let twos = many.iter().filter(|a| **a == Some(2)).count();
+            assert_eq!(twos > ms.len() / 2, name == "white PM", "{name}: {twos}");
+        }
+    }
+
+    /// The curve identification before the R(n) step was batched: every point by
+    /// [`identify`], then the carry rule.
+    fn identify_curve_reference(
+        x: &[f64],
+        ms: &[usize],
+        input: NoiseInput,
+    ) -> Vec<Option<NoiseId>> {
+        let n = x.len() - 1;
+        let few = |m: usize| n / m < MIN_B1_AVERAGES;
+        let mut out = Vec::new();
+        let mut prev: Option<NoiseId> = None;
+        for &m in ms {
+            let own = identify(x, 1.0, m, 2, input);
+            let id = match (own, prev) {
+                (Some(o), Some(p)) if few(m) && o.method != NoiseMethod::Acf => Some(NoiseId {
+                    alpha: p.alpha,
+                    alpha_est: f64::from(p.alpha),
+                    method: NoiseMethod::Carried,
+                }),
+                (None, Some(p)) if few(m) => Some(NoiseId {
+                    alpha: p.alpha,
+                    alpha_est: f64::from(p.alpha),
+                    method: NoiseMethod::Carried,
+                }),
+                (o, _) => o,
+            };
+            if id.is_some() {
+                prev = id;
+            }
+            out.push(id);
+        }
+        out
+    }
+
+    #[test]
+    fn dense_curve_identification_is_unchanged() {
+        let mut with_rn = 0;
+        for (name, x) in series(4000, 9) {
+            let n = x.len() - 1;
+            let ms: Vec<usize> = (1..=n / 2).collect();
+            for input in [NoiseInput::Phase, NoiseInput::Frequency] {
+                let got = identify_curve(&x, 1.0, &ms, 2, input);
+                let want = identify_curve_reference(&x, &ms, input);
+                assert_eq!(got, want, "{name} {input:?}");
+                let k = got
+                    .iter()
+                    .filter(|id| id.is_some_and(|i| i.method == NoiseMethod::B1Rn))
+                    .count();
+                with_rn = with_rn.max(k);
+            }
+        }
+        // The batched R(n) step was exercised (a curve with well over RN_MANY_MIN points).
+        assert!(with_rn > 2 * RN_MANY_MIN, "{with_rn}");
+    }
 }

@@ -299,7 +299,7 @@ pub(crate) fn mvar_sums_many(x: &[f64], m_lo: usize, m_hi: usize) -> [Vec<f64>; 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::testutil::{phase_from_rate, white};
+    use crate::testutil::{flicker, phase_from_rate, white};
 
     fn cumsum(v: &[f64]) -> Vec<f64> {
         let mut s = 0.0;
@@ -309,27 +309,6 @@ mod tests {
                 s
             })
             .collect()
-    }
-
-    /// Flicker-like rate noise: a sum of first-order Gauss–Markov processes with time
-    /// constants spaced by 4 (equal power per octave pair), which gives S_y ~ 1/f between
-    /// the shortest and longest of them.
-    fn flicker(n: usize, seed: u64) -> Vec<f64> {
-        let w = white(n * 8, seed);
-        let mut y = vec![0.0; n];
-        for (j, tc) in [2.0f64, 8.0, 32.0, 128.0, 512.0, 2048.0, 8192.0, 32768.0]
-            .iter()
-            .enumerate()
-        {
-            let phi = (-1.0 / tc).exp();
-            let g = (1.0 - phi * phi).sqrt();
-            let mut s = 0.0;
-            for (k, yk) in y.iter_mut().enumerate() {
-                s = phi * s + g * w[j * n + k];
-                *yk += s;
-            }
-        }
-        y
     }
 
     /// `a + b` as an unevaluated pair (Knuth's TwoSum).
