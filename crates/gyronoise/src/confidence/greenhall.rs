@@ -54,22 +54,122 @@ fn sx(t: f64, f: Filter, alpha: i32) -> f64 {
     }
 }
 
-/// Binomial coefficient as f64 (small arguments).
+/// Binomial coefficient as f64 (small arguments). From a table for `n <= 6` (every
+/// `2d` here; the edf of a dense tau grid evaluates it millions of times), otherwise
+/// the product formula; both are exact (small whole numbers).
 fn binom(n: u32, k: u32) -> f64 {
-    (0..k).fold(1.0, |acc, i| acc * f64::from(n - i) / f64::from(i + 1))
+    const PASCAL: [[f64; 7]; 7] = [
+        [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [1.0, 2.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+        [1.0, 3.0, 3.0, 1.0, 0.0, 0.0, 0.0],
+        [1.0, 4.0, 6.0, 4.0, 1.0, 0.0, 0.0],
+        [1.0, 5.0, 10.0, 10.0, 5.0, 1.0, 0.0],
+        [1.0, 6.0, 15.0, 20.0, 15.0, 6.0, 1.0],
+    ];
+    match PASCAL.get(n as usize).and_then(|row| row.get(k as usize)) {
+        Some(&c) if k <= n => c,
+        _ => (0..k).fold(1.0, |acc, i| acc * f64::from(n - i) / f64::from(i + 1)),
+    }
 }
 
 /// `s_z(t, F, alpha, d)` (eq. 9): the autocovariance of the d-th difference of the
 /// filtered phase, `sum_{k=-d}^{d} (-1)^k C(2d, d+k) s_x(t + k)`.
 fn sz(t: f64, f: Filter, alpha: i32, d: u32) -> f64 {
     let di = d as i32;
-    (-di..=di)
-        .map(|k| {
+    // The same products and additions, in the same order, as
+    // `(-d..=d).map(|k| (-1)^k C(2d, d+k) s_x(t + k)).sum()` (bit for bit), without the
+    // iterator and coefficient arithmetic in the loop.
+    let mut acc = -0.0f64;
+    for k in -di..=di {
+        let c = binom(2 * d, (di + k) as u32);
+        let coef = if k % 2 == 0 { c } else { -c };
+        acc += coef * sx(t + f64::from(k), f, alpha);
+    }
+    acc
+}
+
+/// `BasicSum(J, J, S, F = S, alpha = 1, d)` (eq. 10 with M = J and F = S, the form case 3
+/// of [`edf_greenhall`] uses for r < d + 1), equal to [`basic_sum`] in exact arithmetic
+/// but with about a seventh of its logarithms, and less cancellation.
+///
+/// With `F = S`, `t = j/S + k` is `u/S` for `u = j + k S`, and eq. 8 with
+/// `s_w(t) = t^2 ln|t|` gives `s_x(u/S) = g(u) + 2 ln S`, where
+/// `g(u) = 2 u^2 ln|u| − (u−1)^2 ln|u−1| − (u+1)^2 ln|u+1|` (minus the second difference
+/// of `u^2 ln|u|`); the `2 ln S` cancels in eq. 9 (the coefficients sum to zero). For
+/// `|u| >= 16`, the Taylor series of the second difference gives
+/// `g(u) = −2 ln|u| − 3 + sum_{n>=2} u^{2−2n} / (n (n−1)(2n−1))` (6 terms are exact to
+/// rounding there), so the pair `k, −k` (equal coefficients) needs one logarithm,
+/// `ln|(j + kS)(j − kS)|`.
+fn basic_sum_flicker_pm(j_max: f64, s: f64, d: u32) -> f64 {
+    /// `sum_{n>=2} w^(n-1) / (n (n-1) (2n-1))` for `w = 1/u^2 <= 1/256`, to rounding:
+    /// the terms after n = 7 are below 1e-19 (after n = 5 for `w <= 1/4096`).
+    fn series(w: f64) -> f64 {
+        const A: [f64; 6] = [
+            1.0 / 6.0,
+            1.0 / 30.0,
+            1.0 / 84.0,
+            1.0 / 180.0,
+            1.0 / 330.0,
+            1.0 / 546.0,
+        ];
+        if w <= 1.0 / 4096.0 {
+            w * (A[0] + w * (A[1] + w * (A[2] + w * A[3])))
+        } else {
+            w * (A[0] + w * (A[1] + w * (A[2] + w * (A[3] + w * (A[4] + w * A[5])))))
+        }
+    }
+    fn direct(u: f64) -> f64 {
+        let f = |v: f64| {
+            let a = v.abs();
+            if a == 0.0 {
+                0.0
+            } else {
+                a * a * a.ln()
+            }
+        };
+        2.0 * f(u) - f(u - 1.0) - f(u + 1.0)
+    }
+    const FAR: f64 = 16.0;
+    let g = |u: f64| {
+        if u.abs() >= FAR {
+            -2.0 * u.abs().ln() - 3.0 + series(1.0 / (u * u))
+        } else {
+            direct(u)
+        }
+    };
+    // g at the whole numbers j (k = 0), the same for every S: computed once.
+    static G_INT: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
+    let g_int = G_INT.get_or_init(|| (0..=J_MAX as usize).map(|j| g(j as f64)).collect());
+    let di = d as i32;
+    let szj = |j: f64| -> f64 {
+        let g0 = g_int.get(j as usize).copied().unwrap_or_else(|| g(j));
+        let mut acc = binom(2 * d, d) * g0;
+        for k in 1..=di {
             let c = binom(2 * d, (di + k) as u32);
-            let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
-            sign * c * sx(t + f64::from(k), f, alpha)
-        })
-        .sum()
+            let coef = if k % 2 == 0 { c } else { -c };
+            let (up, um) = (j + f64::from(k) * s, j - f64::from(k) * s);
+            let pair = if up.abs() >= FAR && um.abs() >= FAR {
+                // One division for both 1/u^2.
+                let (p2, q2) = (up * up, um * um);
+                let inv = 1.0 / (p2 * q2);
+                -2.0 * (up * um).abs().ln() - 6.0 + series(q2 * inv) + series(p2 * inv)
+            } else {
+                g(up) + g(um)
+            };
+            acc += coef * pair;
+        }
+        acc
+    };
+    let z0 = szj(0.0);
+    let mut sum = z0 * z0;
+    let jn = j_max as u64;
+    for j in 1..jn {
+        let j = j as f64;
+        let z = szj(j);
+        sum += 2.0 * (1.0 - j / j_max) * z * z;
+    }
+    sum
 }
 
 /// `BasicSum(J, M, S, F, alpha, d)` (eq. 10):
@@ -243,7 +343,7 @@ pub fn edf_greenhall(
                 (a0 - a1 / r) / (r * z0 * z0)
             } else {
                 let s2 = J_MAX / r;
-                basic_sum(J_MAX, J_MAX, s2, Filter::Finite(s2), alpha, d) / (J_MAX * z0 * z0)
+                basic_sum_flicker_pm(J_MAX, s2, d) / (J_MAX * z0 * z0)
             }
         }
     } else {
@@ -414,6 +514,54 @@ mod tests {
                         );
                     }
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn flicker_pm_basic_sum_is_exact() {
+        // BasicSum(100, 100, S, S, 1, d) to 20 digits (50-digit arithmetic, mpmath, from
+        // eqs. 7–10 as written).
+        let exact = [
+            (1, 33.4, 2299.4974380038690744),
+            (1, 101.5, 5517.3365925899607477),
+            (1, 1234.5, 27731.994941555196301),
+            (1, 1e5, 115072.07996053500054),
+            (1, 2.5e6, 218253.20514367156208),
+            (2, 33.4, 21281.569588877462762),
+            (2, 101.5, 41174.98525486933581),
+            (2, 1234.5, 223644.00133976682347),
+            (2, 1e5, 980470.44674739870035),
+            (2, 2.5e6, 1887681.4920433139661),
+            (3, 33.4, 253110.64371438403529),
+            (3, 101.5, 432140.30344727479353),
+            (3, 1234.5, 2395048.6823236456211),
+            (3, 1e5, 10698832.093027901683),
+            (3, 2.5e6, 20701724.458510357334),
+        ];
+        for (d, s, want) in exact {
+            let fast = basic_sum_flicker_pm(J_MAX, s, d);
+            assert!(
+                ((fast - want) / want).abs() < 1e-13,
+                "d={d} S={s}: {fast} vs {want}"
+            );
+            // The general form cancels (s_x is a second difference of step 1/S of
+            // t^2 ln t): about 1e-12 at S ~ 100, 1e-11 at S ~ 1000, 2e-9 at S = 1e5.
+            let general = basic_sum(J_MAX, J_MAX, s, Filter::Finite(s), 1, d);
+            let tol = if s < 200.0 { 1e-11 } else { 1e-5 };
+            assert!(
+                ((general - want) / want).abs() < tol,
+                "d={d} S={s}: {general}"
+            );
+        }
+    }
+
+    #[test]
+    fn binomial_table_is_the_product_formula() {
+        for n in 0..=8u32 {
+            for k in 0..=n {
+                let p = (0..k).fold(1.0, |acc, i| acc * f64::from(n - i) / f64::from(i + 1));
+                assert_eq!(binom(n, k).to_bits(), p.to_bits(), "C({n}, {k})");
             }
         }
     }
