@@ -240,9 +240,66 @@ pub fn chi2_bounds(dev: f64, edf: f64, confidence: f64) -> Result<(f64, f64)> {
     let chi = ChiSquared::new(edf)
         .map_err(|e| Error::Numerical(format!("chi-squared with {edf} degrees of freedom: {e}")))?;
     let p = (1.0 - confidence) / 2.0;
-    let lo_q = chi.inverse_cdf(p);
-    let hi_q = chi.inverse_cdf(1.0 - p);
+    let lo_q = chi2_quantile(&chi, edf, p);
+    let hi_q = chi2_quantile(&chi, edf, 1.0 - p);
     Ok((dev * (edf / hi_q).sqrt(), dev * (edf / lo_q).sqrt()))
+}
+
+/// The `p` quantile of `chi` (chi-squared with `edf` degrees of freedom): statrs'
+/// safeguarded Newton iteration (its `Gamma::inverse_cdf`, same step rule), but
+/// bracketed around and started from the Wilson–Hilferty approximation
+/// `edf (1 - 2/(9 edf) + z sqrt(2/(9 edf)))^3` instead of from the bracket `[1, 2]`
+/// doubled outwards, and stopped once the step is below 4 eps relative or Newton's own
+/// error estimate for the next iterate is below eps/4 (statrs also stops on an absolute
+/// step of 1e-9, which can end a few steps early). The results equal statrs' to 1e-12
+/// relative (1e-11 at edf >= 1e6, where the incomplete gamma function itself limits
+/// both to about 1e-12 from the exact quantile), or are closer to the root where statrs stops early (the tests check
+/// both); where Wilson–Hilferty gives no positive start (edf well below 1 and small
+/// `p`) statrs' own iteration is used. Two or three evaluations of the incomplete gamma
+/// function instead of about 25 at edf ~ 1e4 (a dense tau grid asks for 1e5
+/// quantiles).
+fn chi2_quantile(chi: &ChiSquared, edf: f64, p: f64) -> f64 {
+    use statrs::distribution::{Continuous, Normal};
+    let z = Normal::standard().inverse_cdf(p);
+    let h = 2.0 / (9.0 * edf);
+    let g = edf * (1.0 - h + z * h.sqrt()).powi(3);
+    if !(g.is_finite() && g > 0.0 && p > 0.0 && p < 1.0) {
+        return chi.inverse_cdf(p);
+    }
+    // The bracket [low, high] (cdf(low) < p <= cdf(high)) is narrowed by every
+    // evaluation; a step that would leave it bisects (or doubles while there is no
+    // upper end yet).
+    let (mut low, mut high) = (0.0f64, f64::INFINITY);
+    // Newton's relative error after a step of relative size `rel` is about
+    // `K rel^2`, `K = |x (log pdf)'| / 2 = |a - 1 - x/2| / 2` for chi-squared (a = edf/2);
+    // twice that, plus one, for safety.
+    let a = edf / 2.0;
+    let mut x = g;
+    for _ in 0..100 {
+        let value = chi.cdf(x);
+        if value >= p {
+            high = x;
+        } else {
+            low = x;
+        }
+        let mut next = x - (value - p) / chi.pdf(x);
+        let newton = next.is_finite() && next > low && next < high;
+        if !newton {
+            next = if high.is_finite() {
+                (high + low) / 2.0
+            } else {
+                2.0 * x
+            };
+        }
+        let rel = (x - next).abs() / x.abs().max(next.abs());
+        let k = (a - 1.0 - x / 2.0).abs() + 1.0;
+        let done = rel <= 4.0 * f64::EPSILON || (newton && k * rel * rel <= f64::EPSILON / 4.0);
+        x = next;
+        if done {
+            break;
+        }
+    }
+    x
 }
 
 /// Options of [`annotate_with`].
@@ -332,21 +389,27 @@ pub fn annotate_with(
             .map(|id| id.map(|i| i.alpha))
             .collect(),
     };
-    for (p, alpha) in curve.points.iter_mut().zip(ids) {
-        p.alpha = alpha;
-        p.edf = None;
-        p.ci_low = None;
-        p.ci_high = None;
-        let Some(a) = alpha else { continue };
-        let Some(e) = edf(kind, a, p.m, n) else {
-            continue;
-        };
-        let (lo, hi) = chi2_bounds(p.deviation, e, options.confidence)?;
-        p.edf = Some(e);
-        p.ci_low = Some(lo);
-        p.ci_high = Some(hi);
-    }
-    Ok(())
+    // Points in parallel (each on its own; a dense grid has N/2 of them).
+    use rayon::prelude::*;
+    curve
+        .points
+        .par_iter_mut()
+        .zip(ids)
+        .try_for_each(|(p, alpha)| -> Result<()> {
+            p.alpha = alpha;
+            p.edf = None;
+            p.ci_low = None;
+            p.ci_high = None;
+            let Some(a) = alpha else { return Ok(()) };
+            let Some(e) = edf(kind, a, p.m, n) else {
+                return Ok(());
+            };
+            let (lo, hi) = chi2_bounds(p.deviation, e, options.confidence)?;
+            p.edf = Some(e);
+            p.ci_low = Some(lo);
+            p.ci_high = Some(hi);
+            Ok(())
+        })
 }
 
 #[cfg(test)]
@@ -431,6 +494,38 @@ mod tests {
         let (l95, h95) = chi2_bounds(1.0, 10.0, 0.95).unwrap();
         let (l68, h68) = chi2_bounds(1.0, 10.0, 0.683).unwrap();
         assert!(l95 < l68 && h95 > h68);
+    }
+
+    #[test]
+    fn chi2_quantile_matches_statrs() {
+        for edf in [
+            0.3, 1.0, 1.5, 2.0, 3.7, 10.0, 57.3, 1e3, 4567.8, 78_260.0, 1e6, 1e7,
+        ] {
+            let chi = ChiSquared::new(edf).unwrap();
+            for c in [0.5, 0.683, 0.9, 0.95, 0.99, 0.999] {
+                for p in [(1.0 - c) / 2.0, (1.0 + c) / 2.0] {
+                    let want = chi.inverse_cdf(p);
+                    let got = chi2_quantile(&chi, edf, p);
+                    // Equal to statrs' result to 1e-12 (1e-11 at edf >= 1e6, where the
+                    // incomplete gamma function itself is accurate to about 1e-10: both
+                    // are about 1e-12 from the exact quantile there), or closer to the
+                    // root where statrs stops early (its absolute step rule of 1e-9:
+                    // edf = 0.3, p = 0.9995 misses cdf = p by 2e-13) ...
+                    let rel = ((got - want) / want).abs();
+                    let (miss, statrs_miss) = ((chi.cdf(got) - p).abs(), (chi.cdf(want) - p).abs());
+                    let tol = if edf >= 1e6 { 1e-11 } else { 1e-12 };
+                    assert!(
+                        rel < tol || (want > 1e-6 && miss < statrs_miss),
+                        "edf={edf} p={p}: {got} vs {want}"
+                    );
+                    // ... except quantiles below about 1e-7, which both leave inaccurate
+                    // (there this falls back to statrs' own iteration).
+                    if want < 1e-6 {
+                        assert_eq!(got, want);
+                    }
+                }
+            }
+        }
     }
 
     #[test]
