@@ -31,25 +31,44 @@ fn opt(v: Option<f64>, sig: usize) -> String {
 
 /// Right-aligned columns under a header.
 pub fn table(headers: &[&str], rows: &[Vec<String>]) -> String {
+    use rayon::prelude::*;
     let mut w: Vec<usize> = headers.iter().map(|h| h.len()).collect();
     for r in rows {
         for (i, c) in r.iter().enumerate() {
             w[i] = w[i].max(c.chars().count());
         }
     }
-    let mut out = String::new();
-    let line = |cells: Vec<&str>, out: &mut String| {
-        let parts: Vec<String> = cells
-            .iter()
-            .enumerate()
-            .map(|(i, c)| format!("{:>width$}", c, width = w[i]))
-            .collect();
-        out.push_str(parts.join("  ").trim_end());
+    // Each cell right-aligned to its column's width (as `{:>width$}`), two spaces
+    // between cells, trailing blanks dropped.
+    let line = |cells: &mut dyn Iterator<Item = &str>, out: &mut String| {
+        let start = out.len();
+        for (i, c) in cells.enumerate() {
+            if i > 0 {
+                out.push_str("  ");
+            }
+            let pad = w[i].saturating_sub(c.chars().count());
+            out.extend(std::iter::repeat_n(' ', pad));
+            out.push_str(c);
+        }
+        let kept = out[start..].trim_end().len();
+        out.truncate(start + kept);
         out.push('\n');
     };
-    line(headers.to_vec(), &mut out);
-    for r in rows {
-        line(r.iter().map(String::as_str).collect(), &mut out);
+    let mut out = String::new();
+    line(&mut headers.iter().copied(), &mut out);
+    // Long tables (a dense tau grid has N/2 rows) in parallel blocks, joined in order.
+    let blocks: Vec<String> = rows
+        .par_chunks(2048)
+        .map(|block| {
+            let mut s = String::new();
+            for r in block {
+                line(&mut r.iter().map(String::as_str), &mut s);
+            }
+            s
+        })
+        .collect();
+    for b in blocks {
+        out.push_str(&b);
     }
     out
 }
@@ -108,9 +127,10 @@ pub fn allan(curve: &Curve, source: &str, style: Style) -> String {
         }
     };
     let missing = if precise { "" } else { "-" };
+    use rayon::prelude::*;
     let rows: Vec<Vec<String>> = curve
         .points
-        .iter()
+        .par_iter()
         .map(|p| {
             let mut r = vec![
                 p.m.to_string(),
