@@ -25,7 +25,7 @@ pub fn oavar(x: &[f64], tau0_s: f64, m: usize) -> Option<(f64, usize)> {
 /// 1e7 samples, octave grid, one thread: 0.16–0.18 s in one pass against 0.20–0.27 s
 /// with the factors above 2^16 in a pass each (their `x_{i+m}` and `x_{i+2m}` streams
 /// are shared between neighbouring octaves, so one pass reads each once).
-pub fn oavar_many(x: &[f64], tau0_s: f64, ms: &[usize]) -> Vec<Option<(f64, usize)>> {
+pub fn oavar_fused(x: &[f64], tau0_s: f64, ms: &[usize]) -> Vec<Option<(f64, usize)>> {
     let n = x.len().saturating_sub(1);
     let valid: Vec<usize> = ms
         .iter()

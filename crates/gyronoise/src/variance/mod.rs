@@ -36,6 +36,7 @@
 //! drift at small m, or HTOT of PM noise at large m).
 
 mod allan;
+mod allm;
 mod bias;
 mod fastsum;
 mod hadamard;
@@ -44,7 +45,9 @@ mod theo;
 mod tie;
 mod total;
 
-pub use allan::{avar, classical, oavar, oavar_gaps, oavar_many};
+pub use allan::{avar, classical, oavar, oavar_fused, oavar_gaps};
+pub(crate) use allm::mvar_sums_many;
+pub use allm::{oavar_many, oavar_many_is_faster, MANY_MAX_REL};
 pub use bias::{apply_bias_correction, bias_factor};
 pub use hadamard::{hvar, ohvar};
 pub use modified::{mvar, tvar};
@@ -351,7 +354,13 @@ pub fn compute(series: &Series, estimator: Estimator, grid: &TauGrid) -> Result<
     use rayon::prelude::*;
     let evaluated: Vec<(usize, Option<(f64, usize)>)> =
         if estimator == Estimator::Oavar && series.missing_prefix().is_none() {
-            let r = oavar_many(series.phase(), tau0, &ms);
+            // Dense grids (`all`): every factor at once in O(N log^2 N) ([`oavar_many`]);
+            // sparse ones (octave, per-decade) in one cache-blocked pass ([`oavar_fused`]).
+            let r = if oavar_many_is_faster(n, &ms) {
+                oavar_many(series.phase(), tau0, &ms)
+            } else {
+                oavar_fused(series.phase(), tau0, &ms)
+            };
             ms.iter().copied().zip(r).rev().collect()
         } else {
             ms.par_iter()
