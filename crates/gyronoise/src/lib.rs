@@ -21,6 +21,7 @@
 #![deny(missing_docs)]
 
 pub mod confidence;
+pub mod covariance;
 pub mod error;
 pub mod manifest;
 pub mod model;
