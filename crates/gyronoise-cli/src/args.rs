@@ -142,9 +142,15 @@ pub struct AllanArgs {
 /// Model-fit flags.
 #[derive(Debug, Args, Clone)]
 pub struct FitFlags {
-    /// Weighting: uncertainty (default) or none.
-    #[arg(long, default_value = "uncertainty")]
+    /// Weighting: gls (default; generalized least squares with the covariance of the
+    /// overlapping Allan variance points), uncertainty (each point's own variance, the
+    /// points taken as independent) or none.
+    #[arg(long, default_value = "gls")]
     pub weighting: String,
+    /// Quantization a2 of a counts input: counting (default; held at the counting error
+    /// q^2/4 of one count, the fit starting where that error is white) or fit.
+    #[arg(long, default_value = "counting")]
+    pub quantization: String,
     /// Constrain coefficients to be non-negative: true or false.
     #[arg(long, default_value = "true")]
     pub nonneg: String,
@@ -198,6 +204,7 @@ impl FitFlags {
                 max_work: self.bootstrap_max_work,
             },
             counting: None,
+            quantization: self.quantization.parse()?,
         })
     }
 

@@ -257,7 +257,10 @@ fn run(cli: Cli) -> Result<()> {
 fn unresolved_terms(f: &gyronoise::model::ModelFit) -> Vec<String> {
     use gyronoise::model::{TERM_MEANINGS, TERM_NAMES};
     (0..5)
-        .filter(|&j| f.coefficients[j].value.is_some() && !f.coefficients[j].resolved)
+        .filter(|&j| {
+            let c = f.coefficients[j];
+            c.value.is_some() && !c.resolved && !c.fixed
+        })
         .map(|j| {
             let bound = if f.coefficients[j].at_bound {
                 ", at bound"

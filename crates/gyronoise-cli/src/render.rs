@@ -255,10 +255,7 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                 f.tau_range_s.0,
                 f.tau_range_s.1,
                 f.n_points,
-                match f.weighting {
-                    gyronoise::model::Weighting::None => "none",
-                    gyronoise::model::Weighting::Uncertainty => "uncertainty",
-                },
+                f.weighting.name(),
                 if f.nonneg { "non-negative" } else { "unconstrained" },
                 num(f.reduced_chi2, 3),
             );
@@ -273,6 +270,8 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                         TERM_UNITS[j].to_string(),
                         if c.value.is_none() {
                             "-".into()
+                        } else if c.fixed {
+                            "fixed (counting)".into()
                         } else if c.resolved {
                             "yes".into()
                         } else if c.at_bound {
@@ -320,7 +319,8 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
         coefficients.insert(
             TERM_NAMES[j].into(),
             json!({"value": c.value, "stderr": c.stderr, "resolved": c.resolved,
-                   "at_bound": c.at_bound, "fitted": c.value.is_some()}),
+                   "at_bound": c.at_bound, "fixed": c.fixed,
+                   "fitted": c.value.is_some()}),
         );
     }
     let mut terms = serde_json::Map::new();
@@ -342,6 +342,7 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
         "nonneg": f.nonneg,
         "reduced_chi2": f.reduced_chi2,
         "uncertainty": f.uncertainty,
+        "counting_model": f.counting,
         "uncertainty_method": gyronoise::uncertainty::describe(&f.uncertainty),
         "warnings": f.warnings,
         "units": {

@@ -6,7 +6,7 @@ use crate::figures::{allan_figure, allan_sweep_figure, run_label, sweep_figure};
 use crate::fmt::{esc, is_sci, num, opt, sci_forced_html, sci_html, short, short_html};
 use crate::{ALLAN_FIGURE_SIZE, SWEEP_FIGURE_SIZE};
 use gyronoise::manifest::RunAnalysis;
-use gyronoise::model::{Coefficient, ModelFit, Weighting, TERM_MEANINGS, TERM_NAMES};
+use gyronoise::model::{Coefficient, ModelFit, TERM_MEANINGS, TERM_NAMES};
 use gyronoise::read::{Format as FileFormat, InputKind, ReadOptions};
 use gyronoise::sweep::CampaignFit;
 use gyronoise::theory::{Arw, Cavity, Losses};
@@ -170,6 +170,8 @@ fn pm(value: f64, stderr: Option<f64>, sig: usize) -> String {
 fn mark(c: &Coefficient) -> (&'static str, &'static str) {
     if c.value.is_none() {
         ("na", "not fitted")
+    } else if c.fixed {
+        ("na", "fixed (counting step)")
     } else if c.resolved {
         ("ok", "✓ resolved")
     } else if c.at_bound {
@@ -619,10 +621,7 @@ fn fit_tables(h: &mut String, f: &ModelFit, run: usize) {
         short(f.tau_range_s.0, 6),
         short(f.tau_range_s.1, 6),
         f.n_points,
-        match f.weighting {
-            Weighting::None => "none (ordinary least squares)",
-            Weighting::Uncertainty => "by each point's uncertainty",
-        },
+        f.weighting.description(),
         if f.nonneg {
             "coefficients constrained non-negative"
         } else {
@@ -866,10 +865,7 @@ fn inputs_section(h: &mut String, data: &ReportData) {
         estimator_title(o.estimator.name()),
         esc(&grid_text(&o.grid)),
         terms.join(", "),
-        match f.weighting {
-            Weighting::None => "none",
-            Weighting::Uncertainty => "uncertainty",
-        },
+        f.weighting.name(),
         if f.nonneg { "yes" } else { "no" },
         f.tau_min_s.map_or("smallest τ of the grid".into(), |t| format!("{} s", num(t, 6))),
         f.tau_max_s.map_or("largest τ with m ≤ N/8".into(), |t| format!("{} s", num(t, 6))),

@@ -67,7 +67,7 @@
 //! is 3.5–3.7 times the Cramér–Rao variance in regime a (aim 1.5: not met; see the
 //! report), equal to the unweighted fit's and 5–10 times better than the MATLAB reading.
 
-use gyronoise::model::{fit, FitOptions, ModelFit, Weighting};
+use gyronoise::model::{fit, FitOptions, ModelFit, Quantization, TermSet, Weighting};
 use gyronoise::sim::{run_seed, GyroParams, OutputKind, Simulator, WhiteRate};
 use gyronoise::sweep::{fit_sweep, SweepOptions, SweepRun};
 use gyronoise::uncertainty::{Counting, UncertaintyMethod};
@@ -144,14 +144,25 @@ fn regimes(samples: Option<u64>) -> Vec<Regime> {
     ]
 }
 
-/// One analysed run: default fit, independent-se fit, unweighted fit, MATLAB reading.
+/// One analysed run: the fit under test, and the comparison fits.
 struct RunResult {
     a1: f64,
     se_boot: f64,
-    se_ind: f64,
     resolved: bool,
+    /// Uncertainty-weighted fit, least-squares se (points taken as independent).
+    a1_wls: f64,
+    se_wls: f64,
+    /// GLS fit, its least-squares se (the working covariance of the points).
+    a1_gls: f64,
+    se_gls: f64,
+    /// GLS with a2 fitted (`Quantization::Fit`).
+    a1_fit_a2: f64,
     a1_unweighted: f64,
     a1_matlab: f64,
+    /// The counting model held a2 at the counting value.
+    a2_fixed: bool,
+    /// Start of the fit range, s.
+    tau_min_s: f64,
 }
 
 fn curve_of(p: &GyroParams) -> (Curve, Counting) {
@@ -163,11 +174,22 @@ fn curve_of(p: &GyroParams) -> (Curve, Counting) {
     (c, Counting::of_series(&s, p.counts_per_rad()))
 }
 
-fn default_fit(c: &Curve, k: Counting, replicates: usize, seed: u64) -> ModelFit {
+/// The fit under test: the library's defaults (or `--weighting`), with the bootstrap
+/// (`--replicates 0`: the least-squares errors only, for quick efficiency runs).
+fn default_fit(c: &Curve, k: Counting, cfg: &Config, seed: u64) -> ModelFit {
     let mut o = FitOptions::new();
+    if let Some(w) = cfg.weighting {
+        o.weighting = w;
+    }
+    if let Some(t) = cfg.terms {
+        o.terms = t;
+    }
     o.counting = Some(k);
-    o.bootstrap.replicates = replicates;
+    o.bootstrap.replicates = cfg.replicates;
     o.bootstrap.seed = seed;
+    if cfg.replicates == 0 {
+        o.uncertainty = UncertaintyMethod::Independent;
+    }
     fit(c, &o).expect("fit")
 }
 
@@ -188,21 +210,41 @@ fn matlab_a1(c: &Curve) -> f64 {
     p.variance * p.tau_s / 3600.0
 }
 
-fn analyse(p: &GyroParams, replicates: usize) -> RunResult {
+fn analyse(p: &GyroParams, cfg: &Config) -> RunResult {
     let (c, k) = curve_of(p);
-    let f = default_fit(&c, k, replicates, p.seed ^ 0x5eed);
+    let f = default_fit(&c, k, cfg, p.seed ^ 0x5eed);
+    // The comparison fits: the same options (counting model included) but another
+    // weighting, or a2 fitted, with the least-squares errors.
     let mut o = FitOptions::new();
+    if let Some(t) = cfg.terms {
+        o.terms = t;
+    }
+    o.counting = Some(k);
     o.uncertainty = UncertaintyMethod::Independent;
-    let fi = fit(&c, &o).expect("fit");
+    o.weighting = Weighting::Uncertainty;
+    let fw = fit(&c, &o).expect("fit");
+    o.weighting = Weighting::Gls;
+    let fg = fit(&c, &o).expect("fit");
+    o.quantization = Quantization::Fit;
+    let fq = fit(&c, &o).expect("fit");
+    o.quantization = Quantization::Counting;
     o.weighting = Weighting::None;
     let fu = fit(&c, &o).expect("fit");
+    let a1 = |f: &ModelFit| f.coefficients[1].value.unwrap_or(0.0);
+    let se = |f: &ModelFit| f.coefficients[1].stderr.unwrap_or(f64::NAN);
     RunResult {
-        a1: f.coefficients[1].value.unwrap_or(0.0),
-        se_boot: f.coefficients[1].stderr.unwrap_or(f64::NAN),
-        se_ind: fi.coefficients[1].stderr.unwrap_or(f64::NAN),
+        a1: a1(&f),
+        se_boot: se(&f),
         resolved: f.coefficients[1].resolved,
-        a1_unweighted: fu.coefficients[1].value.unwrap_or(0.0),
+        a1_wls: a1(&fw),
+        se_wls: se(&fw),
+        a1_gls: a1(&fg),
+        se_gls: se(&fg),
+        a1_fit_a2: a1(&fq),
+        a1_unweighted: a1(&fu),
         a1_matlab: matlab_a1(&c),
+        a2_fixed: f.counting.is_some_and(|m| m.a2_fixed),
+        tau_min_s: f.tau_range_s.0,
     }
 }
 
@@ -226,7 +268,7 @@ struct SweepResult {
     weighted_b1: bool,
 }
 
-fn sweep_once(r: &Regime, seed: u64, replicates: usize) -> SweepResult {
+fn sweep_once(r: &Regime, seed: u64, cfg: &Config) -> SweepResult {
     let (b0, b1) = (14.0, 3.8);
     let ps = [0.22, 0.36, 0.44, 0.57, 0.68];
     let runs: Vec<SweepRun> = ps
@@ -243,7 +285,7 @@ fn sweep_once(r: &Regime, seed: u64, replicates: usize) -> SweepResult {
                 ..r.base.clone()
             };
             let (c, k) = curve_of(&p);
-            let f = default_fit(&c, k, replicates, p.seed ^ 0x5eed);
+            let f = default_fit(&c, k, cfg, p.seed ^ 0x5eed);
             let (a1, se) = f.a1_paper_units();
             SweepRun {
                 campaign: "c".into(),
@@ -276,11 +318,24 @@ fn pct(k: usize, n: usize) -> f64 {
     100.0 * k as f64 / n.max(1) as f64
 }
 
+/// The study's settings.
+struct Config {
+    replicates: usize,
+    weighting: Option<Weighting>,
+    terms: Option<TermSet>,
+    dump: bool,
+}
+
 fn main() {
     let mut runs = 200usize;
     let mut sweeps = 100usize;
     let mut seed = 1u64;
-    let mut replicates = gyronoise::uncertainty::DEFAULT_REPLICATES;
+    let mut cfg = Config {
+        replicates: gyronoise::uncertainty::DEFAULT_REPLICATES,
+        weighting: None,
+        terms: None,
+        dump: false,
+    };
     let mut samples: Option<u64> = None;
     let mut names: Vec<String> = ["a", "b1", "b4", "b16", "c", "short"]
         .map(String::from)
@@ -293,20 +348,30 @@ fn main() {
             "--runs" => runs = v.parse().expect("--runs N"),
             "--sweeps" => sweeps = v.parse().expect("--sweeps N"),
             "--seed" => seed = v.parse().expect("--seed S"),
-            "--replicates" => replicates = v.parse().expect("--replicates B"),
+            "--replicates" => cfg.replicates = v.parse().expect("--replicates B"),
+            "--weighting" => cfg.weighting = Some(v.parse().expect("--weighting W")),
+            "--dump" => {
+                cfg.dump = true;
+                i += 1;
+                continue;
+            }
+            "--terms" => cfg.terms = Some(v.parse().expect("--terms a0,a1,...")),
             "--samples" => samples = Some(v.parse::<f64>().expect("--samples N") as u64),
             "--regimes" => names = v.split(',').map(String::from).collect(),
             other => panic!("unknown argument {other}"),
         }
         i += 2;
     }
+    let weighting = cfg.weighting.unwrap_or(FitOptions::new().weighting);
     println!(
-        "calibration study: {runs} runs and {sweeps} sweeps per regime, seed {seed}, {replicates} bootstrap replicates"
+        "calibration study: {runs} runs and {sweeps} sweeps per regime, seed {seed}, {} bootstrap replicates, fit weighting {}",
+        cfg.replicates,
+        weighting.name()
     );
     println!(
-        "{:<6} {:<32} {:>7} {:>6} {:>7} {:>8} {:>6} {:>8} {:>7} {:>10} {:>8} {:>7} {:>7} {:>6} {:>6}",
-        "regime", "what", "N", "cov%", "cov_ind%", "mean/tru", "se/sd", "var/CRB", "unw/def",
-        "matlab/def", "resolv%", "b0_ols%", "b0_wt%", "b1_ols%", "b1_wt%"
+        "{:<6} {:>7} {:>6} {:>7} {:>7} {:>8} {:>6} {:>8} {:>8} {:>8} {:>9} {:>8} {:>10} {:>8} {:>7} {:>7} {:>7} {:>6} {:>6}",
+        "regime", "N", "cov%", "cov_wls", "cov_gls", "mean/tru", "se/sd", "var/CRB", "wls/CRB",
+        "gls/CRB", "fita2/CRB", "unw/CRB", "matlab/CRB", "resolv%", "a2fix%", "b0_ols%", "b0_wt%", "b1_ols%", "b1_wt%"
     );
     for r in regimes(samples)
         .into_iter()
@@ -323,61 +388,78 @@ fn main() {
                         ^ r.name.as_bytes()[0] as u64,
                     ..r.base.clone()
                 };
-                analyse(&p, replicates)
+                analyse(&p, &cfg)
             })
             .collect();
+        if cfg.dump {
+            for x in &rs {
+                eprintln!(
+                    "    a1 {:.4e} se {:.3e} resolved {} a2_fixed {} tau_min {} gls {:.4e} ± {:.3e}",
+                    x.a1, x.se_boot, x.resolved, x.a2_fixed, x.tau_min_s, x.a1_gls, x.se_gls
+                );
+            }
+        }
         let a1: Vec<f64> = rs.iter().map(|x| x.a1).collect();
-        let cov = rs
-            .iter()
-            .filter(|x| (x.a1 - truth).abs() <= Z95 * x.se_boot)
-            .count();
-        let cov_ind = rs
-            .iter()
-            .filter(|x| (x.a1 - truth).abs() <= Z95 * x.se_ind)
-            .count();
+        let covered = |v: &dyn Fn(&RunResult) -> (f64, f64)| {
+            rs.iter()
+                .filter(|x| {
+                    let (a, se) = v(x);
+                    (a - truth).abs() <= Z95 * se
+                })
+                .count()
+        };
+        let cov = covered(&|x| (x.a1, x.se_boot));
+        let cov_wls = covered(&|x| (x.a1_wls, x.se_wls));
+        let cov_gls = covered(&|x| (x.a1_gls, x.se_gls));
         let m = mean(&a1);
         let v = var(&a1, m);
         let se_med = median(rs.iter().map(|x| x.se_boot).collect());
+        // The Cramér–Rao bound of white rate noise alone, 2 a1^2 / N; the comparisons
+        // are mean squared errors about the truth over it (the MATLAB reading is biased
+        // where quantization or bias instability touch its point). The bound holds for
+        // regime a only; elsewhere the ratios still compare the estimators.
         let crb = 2.0 * truth * truth / n as f64;
-        let au: Vec<f64> = rs.iter().map(|x| x.a1_unweighted).collect();
-        let am: Vec<f64> = rs.iter().map(|x| x.a1_matlab).collect();
-        // Mean squared errors about the truth for the comparisons (the MATLAB reading is
-        // biased where quantization or bias instability touch its point).
-        let mse = |v: &[f64]| v.iter().map(|x| (x - truth).powi(2)).sum::<f64>() / v.len() as f64;
-        let mse_def = mse(&a1);
+        let mse = |f: &dyn Fn(&RunResult) -> f64| {
+            rs.iter().map(|x| (f(x) - truth).powi(2)).sum::<f64>() / rs.len() as f64 / crb
+        };
         let resolved = rs.iter().filter(|x| x.resolved).count();
         let sw: Vec<SweepResult> = (0..sweeps)
             .map(|k| {
                 sweep_once(
                     &r,
                     run_seed(seed ^ 0xabcdef ^ r.name.as_bytes()[0] as u64, 10_000 + k),
-                    replicates,
+                    &cfg,
                 )
             })
             .collect();
         let c =
             |f: &dyn Fn(&SweepResult) -> bool| pct(sw.iter().filter(|s| f(s)).count(), sw.len());
         println!(
-            "{:<6} {:<32} {:>7} {:>6.1} {:>7.1} {:>8.4} {:>6.2} {:>8} {:>7.2} {:>10.2} {:>8.1} {:>7.1} {:>7.1} {:>6.1} {:>6.1}",
+            "{:<6} {:>7} {:>6.1} {:>7.1} {:>7.1} {:>8.4} {:>6.2} {:>8.2} {:>8.2} {:>8.2} {:>9.2} {:>8.2} {:>10.2} {:>8.1} {:>7.1} {:>7.1} {:>7.1} {:>6.1} {:>6.1}",
             r.name,
-            r.what,
             n,
             pct(cov, runs),
-            pct(cov_ind, runs),
+            pct(cov_wls, runs),
+            pct(cov_gls, runs),
             m / truth,
             se_med / v.sqrt(),
-            if r.name == "a" { format!("{:.2}", v / crb) } else { "-".into() },
-            mse(&au) / mse_def,
-            mse(&am) / mse_def,
+            v / crb,
+            mse(&|x| x.a1_wls),
+            mse(&|x| x.a1_gls),
+            mse(&|x| x.a1_fit_a2),
+            mse(&|x| x.a1_unweighted),
+            mse(&|x| x.a1_matlab),
             pct(resolved, runs),
+            pct(rs.iter().filter(|x| x.a2_fixed).count(), runs),
             c(&|s| s.ols),
             c(&|s| s.weighted),
             c(&|s| s.ols_b1),
             c(&|s| s.weighted_b1),
         );
         eprintln!(
-            "  [{}: {:.1} s; a1 sd {:.3e}, median se {:.3e}, sqrt(CRB) {:.3e}, truth {:.3e} deg^2/h ({} 1e-8)]",
+            "  [{} ({}): {:.1} s; a1 sd {:.3e}, median se {:.3e}, sqrt(CRB) {:.3e}, truth {:.3e} deg^2/h ({} 1e-8)]",
             r.name,
+            r.what,
             t0.elapsed().as_secs_f64(),
             v.sqrt(),
             se_med,

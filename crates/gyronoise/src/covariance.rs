@@ -272,7 +272,13 @@ mod tests {
     #[test]
     fn closed_form_matches_the_direct_lag_sum() {
         let n = 100_003usize;
-        for (m1, m2) in [(1, 1), (1, 4096), (3000, 4096), (12_345, 777), (25_000, 25_000)] {
+        for (m1, m2) in [
+            (1, 1),
+            (1, 4096),
+            (3000, 4096),
+            (12_345, 777),
+            (25_000, 25_000),
+        ] {
             let (c1, c2) = ((n - 2 * m1 + 1) as i64, (n - 2 * m2 + 1) as i64);
             let mut direct = 0.0;
             for l in -2 * m2 as i64..=2 * m1 as i64 {
@@ -318,12 +324,15 @@ mod tests {
             for q in 0..3 {
                 let mp = vals.iter().map(|v| v[p]).sum::<f64>() / reps as f64;
                 let mq = vals.iter().map(|v| v[q]).sum::<f64>() / reps as f64;
-                let c = vals.iter().map(|v| (v[p] - mp) * (v[q] - mq)).sum::<f64>()
-                    / (reps - 1) as f64;
+                let c =
+                    vals.iter().map(|v| (v[p] - mp) * (v[q] - mq)).sum::<f64>() / (reps - 1) as f64;
                 let (m1, m2) = (ms[p], ms[q]);
                 let f = oavar_cov_white(m1, n - 2 * m1 + 1, m2, n - 2 * m2 + 1, levels);
                 // The sample covariance of 4000 replicates is known to a few per cent.
-                assert!((c / f - 1.0).abs() < 0.12, "m {m1},{m2}: MC {c}, formula {f}");
+                assert!(
+                    (c / f - 1.0).abs() < 0.12,
+                    "m {m1},{m2}: MC {c}, formula {f}"
+                );
             }
         }
     }

@@ -39,6 +39,8 @@
 //!   averaging windows of data (edf of roughly 10 or more); `tau_min_s`/`tau_max_s` narrow
 //!   it.
 
+use crate::confidence::{edf, EdfKind};
+use crate::covariance::{oavar_cov_white, WhiteLevels};
 use crate::error::{Error, Result};
 use crate::uncertainty::{
     affordable_replicates, bootstrap, BootstrapOptions, Counting, UncertaintyInfo,
@@ -61,6 +63,40 @@ pub const DEFAULT_MAX_M_FRACTION: usize = 8;
 
 /// Iterations of reweighting for the `uncertainty` weighting.
 const REWEIGHT_ITERATIONS: usize = 6;
+
+/// Iterations of the generalized least squares (covariance from the fit, refit), after
+/// the reweighted fit has given the starting coefficients.
+const GLS_ITERATIONS: usize = 4;
+
+/// The counting error of a counts readout is white once the white rate noise over tau
+/// has a variance of at least this many counts squared (0.71 count rms): its deviation
+/// from the uniform, independent phase error of `q^2 / (4 tau^2)` is then about
+/// `exp(-2 pi^2 * 0.5) = 5e-5` (the characteristic function of the phase increment at
+/// one count). From `tau = RANDOMIZED_COUNT_VAR q^2 / a1`.
+pub const RANDOMIZED_COUNT_VAR: f64 = 0.5;
+
+/// Steps of moving the start of the fit range with the fitted a1 (counting model).
+const COUNTING_RANGE_STEPS: usize = 4;
+
+/// A freely fitted a2 this many standard errors above the counting value `q^2 / 4`
+/// means the data carry more white angle noise than the counting step explains: a2 is
+/// then fitted.
+const EXCESS_A2_Z: f64 = 8.0;
+
+/// Above this many standard errors (and up to [`EXCESS_A2_Z`]) the fit keeps a2 at the
+/// counting value and warns.
+const SUGGESTIVE_A2_Z: f64 = 4.0;
+
+/// Most points the generalized least squares handles (the covariance is n x n).
+pub const MAX_GLS_POINTS: usize = 400;
+
+/// Ridge added to the diagonal of the correlation matrix of the points (numerical
+/// safety against round-off in nearly collinear neighbours).
+const GLS_RIDGE: f64 = 1e-10;
+
+/// Floor of a point's working variance, as a fraction of its edf-based variance at the
+/// measured value.
+const GLS_FLOOR: f64 = 1e-6;
 
 /// The five coefficients of eq. 1, in index order a0..a4.
 pub const TERM_NAMES: [&str; 5] = ["a0", "a1", "a2", "a3", "a4"];
@@ -92,9 +128,37 @@ pub const TERM_MEANINGS: [&str; 5] = [
 pub enum Weighting {
     /// Ordinary least squares.
     None,
-    /// Inverse variance of each point's estimate (the default).
-    #[default]
+    /// Inverse variance of each point's estimate, the points taken as independent.
     Uncertainty,
+    /// Generalized least squares with the working covariance of the overlapping Allan
+    /// variance points ([`crate::covariance`]): exact for white rate and white angle
+    /// noise, the edf-based diagonal for the other terms. Overlapping Allan variance
+    /// only; other estimators are fitted with `Uncertainty` (and the fit says so in
+    /// [`ModelFit::weighting`]). The default.
+    #[default]
+    Gls,
+}
+
+impl Weighting {
+    /// The name on the command line and in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Weighting::None => "none",
+            Weighting::Uncertainty => "uncertainty",
+            Weighting::Gls => "gls",
+        }
+    }
+
+    /// A short description for reports.
+    pub fn description(self) -> &'static str {
+        match self {
+            Weighting::None => "none (ordinary least squares)",
+            Weighting::Uncertainty => "by each point's uncertainty",
+            Weighting::Gls => {
+                "by the covariance of the Allan variance points (generalized least squares)"
+            }
+        }
+    }
 }
 
 impl FromStr for Weighting {
@@ -103,10 +167,11 @@ impl FromStr for Weighting {
         match s {
             "none" => Ok(Weighting::None),
             "uncertainty" => Ok(Weighting::Uncertainty),
+            "gls" => Ok(Weighting::Gls),
             _ => Err(Error::invalid(
                 "--weighting",
                 s,
-                "weightings are none and uncertainty",
+                "weightings are none, uncertainty and gls",
             )),
         }
     }
@@ -156,8 +221,70 @@ pub struct FitOptions {
     /// Replicates, seed and size limit of the bootstrap.
     pub bootstrap: BootstrapOptions,
     /// The counting readout of the input, when it was read from counts: the bootstrap
-    /// then simulates the real counting error instead of white phase noise.
+    /// then simulates the real counting error instead of white phase noise, and (with
+    /// [`Quantization::Counting`]) the quantization term is taken from it.
     pub counting: Option<Counting>,
+    /// How the quantization term a2 is obtained when the counting readout is known.
+    pub quantization: Quantization,
+}
+
+/// How the quantization coefficient a2 is obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Quantization {
+    /// From the counting step, when the input was counts with a known counts-per-radian
+    /// ([`FitOptions::counting`]) and a2 is among the terms (the default): a2 is held at
+    /// the counting error `q^2 / 4` (`Q = q / sqrt(12)`, IEEE Std 952-1997 Annex C; one
+    /// count `q` in deg) and the fit starts where that error is white, at
+    /// [`RANDOMIZED_COUNT_VAR`]` q^2 / a1` (see the module docs). Falls back to
+    /// fitting a2, with a warning, when the data carry more white angle noise than the
+    /// counting explains. Without a counting readout a2 is fitted.
+    #[default]
+    Counting,
+    /// Fitted like the other coefficients.
+    Fit,
+}
+
+impl Quantization {
+    /// The name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Quantization::Counting => "counting",
+            Quantization::Fit => "fit",
+        }
+    }
+}
+
+impl FromStr for Quantization {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "counting" => Ok(Quantization::Counting),
+            "fit" => Ok(Quantization::Fit),
+            _ => Err(Error::invalid(
+                "--quantization",
+                s,
+                "use counting (a2 from the counting step of a counts input) or fit",
+            )),
+        }
+    }
+}
+
+/// What the counting model of [`Quantization::Counting`] did.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CountingModel {
+    /// One count, deg.
+    pub count_deg: f64,
+    /// The counting error's a2, `q^2 / 4`, deg^2.
+    pub a2_deg2: f64,
+    /// Whether a2 was held at it (false: the data needed a larger, fitted a2).
+    pub a2_fixed: bool,
+    /// The averaging time from which the counting error is white,
+    /// [`RANDOMIZED_COUNT_VAR`]` q^2 / a1`, s (`None` when a1 is not resolved at all).
+    pub white_from_tau_s: Option<f64>,
+    /// Whether the record reaches far enough past it for a1 to be fitted there; when
+    /// not, a1 is reported unresolved.
+    pub resolvable: bool,
 }
 
 impl FitOptions {
@@ -182,6 +309,10 @@ pub struct Coefficient {
     pub resolved: bool,
     /// Held at the non-negativity bound (zero).
     pub at_bound: bool,
+    /// Not fitted but held at a known value (a2 at the counting error of a counts
+    /// readout, see [`Quantization::Counting`]); its standard error is zero.
+    #[serde(default)]
+    pub fixed: bool,
 }
 
 /// A noise term derived from a coefficient, with its standard error.
@@ -231,6 +362,9 @@ pub struct ModelFit {
     pub covariance: [[f64; 5]; 5],
     /// How the standard errors and covariance were obtained.
     pub uncertainty: UncertaintyInfo,
+    /// The counting model, when a2 was taken from the counting step.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub counting: Option<CountingModel>,
     /// Human-readable warnings (unresolved terms, poor fit, bootstrap skipped).
     pub warnings: Vec<String>,
 }
@@ -308,10 +442,18 @@ pub fn fit(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
     Ok(f)
 }
 
-/// The fit with the least-squares standard errors (Allan points taken as independent).
+/// The fit with the least-squares standard errors (without the bootstrap): with the
+/// counting model when it applies, else a plain fit of the requested terms.
 fn fit_independent(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
-    let requested: Vec<usize> = (0..5).filter(|&i| opts.terms.0[i]).collect();
-    if requested.is_empty() {
+    check_options(opts)?;
+    match counting_step_deg(curve, opts) {
+        Some(q) => fit_counting(curve, opts, q),
+        None => fit_on(curve, opts, None, opts.tau_min_s),
+    }
+}
+
+fn check_options(opts: &FitOptions) -> Result<()> {
+    if !opts.terms.0.iter().any(|&t| t) {
         return Err(Error::invalid("--terms", "", "at least one term is needed"));
     }
     for (name, v) in [("--tau-min", opts.tau_min_s), ("--tau-max", opts.tau_max_s)] {
@@ -334,25 +476,211 @@ fn fit_independent(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
             ));
         }
     }
+    Ok(())
+}
+
+/// The points of `curve` in the fit range `[tau_min, tau_max or m <= N/8]`.
+fn fit_points<'a>(
+    curve: &'a Curve,
+    opts: &FitOptions,
+    tau_min: Option<f64>,
+) -> Vec<&'a CurvePoint> {
     let max_m = (curve.n_samples / DEFAULT_MAX_M_FRACTION).max(1);
-    let explicit_max = opts.tau_max_s.is_some();
-    let pts: Vec<&CurvePoint> = curve
+    curve
         .points
         .iter()
         .filter(|p| p.variance.is_finite() && p.variance > 0.0)
-        .filter(|p| opts.tau_min_s.is_none_or(|t| p.tau_s >= t * (1.0 - 1e-9)))
+        .filter(|p| tau_min.is_none_or(|t| p.tau_s >= t * (1.0 - 1e-9)))
         .filter(|p| match opts.tau_max_s {
             Some(t) => p.tau_s <= t * (1.0 + 1e-9),
             None => p.m <= max_m,
         })
+        .collect()
+}
+
+/// One count in deg when the counting model applies: counts input with a known
+/// counts-per-radian, a curve in deg/h, an Allan-type estimator, a2 among the terms and
+/// [`Quantization::Counting`].
+fn counting_step_deg(curve: &Curve, opts: &FitOptions) -> Option<f64> {
+    let k = opts.counting?;
+    let applies = opts.quantization == Quantization::Counting
+        && opts.terms.0[2]
+        && curve.unit == crate::units::SeriesUnit::DegPerHour
+        && matches!(curve.estimator, Estimator::Oavar | Estimator::Avar)
+        && k.counts_per_rad.is_finite()
+        && k.counts_per_rad > 0.0;
+    applies.then(|| crate::units::DEG_PER_RAD / k.counts_per_rad)
+}
+
+/// The averaging time (s) from which the counting error of step `q_deg` is white for
+/// white rate noise `a1` (deg^2/h).
+fn white_counting_tau_s(q_deg: f64, a1: f64) -> f64 {
+    RANDOMIZED_COUNT_VAR * q_deg * q_deg / a1 * S_PER_H
+}
+
+/// The fit with a2 held at the counting error (see [`Quantization::Counting`]).
+fn fit_counting(curve: &Curve, opts: &FitOptions, q: f64) -> Result<ModelFit> {
+    let a2 = q * q / 4.0;
+    // Where to start: the first point whose measured angle scatter shows the
+    // randomizing noise, `tau^2 sigma^2 >= (RANDOMIZED_COUNT_VAR + 1/4) q^2` (white rate
+    // noise gives `a1 tau + q^2 / 4` there once the counting error is white; a counting
+    // error that is not yet white contributes at most `q^2 / 2`, so this start is at
+    // least half-way to the white range). Each fit's a1 then moves the start up to
+    // `RANDOMIZED_COUNT_VAR q^2 / a1` until the range is consistent with its own a1.
+    let all = fit_points(curve, opts, opts.tau_min_s);
+    let threshold = (RANDOMIZED_COUNT_VAR + 0.25) * q * q;
+    let first = all.iter().find(|p| {
+        let t = p.tau_s / S_PER_H;
+        t * t * p.variance >= threshold
+    });
+    let mut start = match (first, opts.tau_min_s) {
+        (Some(p), Some(u)) => Some(p.tau_s.max(u)),
+        (Some(p), None) => Some(p.tau_s),
+        (None, _) => None,
+    };
+    let mut white_from = None;
+    let mut fitted: Option<ModelFit> = None;
+    let free = (0..5).filter(|&j| j != 2 && opts.terms.0[j]).count();
+    for _ in 0..COUNTING_RANGE_STEPS {
+        let Some(t) = start else {
+            break;
+        };
+        let tau_min = (t > curve.tau0_s * (1.0 + 1e-9)).then_some(t);
+        if fit_points(curve, opts, tau_min).len() <= free {
+            fitted = None;
+            break;
+        }
+        let f = fit_on(curve, opts, Some(a2), tau_min)?;
+        let a1 = f.coefficients[1].value.unwrap_or(0.0);
+        if a1.is_nan() || a1 <= 0.0 {
+            white_from = None;
+            fitted = None;
+            break;
+        }
+        let tw = white_counting_tau_s(q, a1);
+        white_from = Some(tw);
+        fitted = Some(f);
+        if tw <= t * (1.0 + 1e-9) {
+            break;
+        }
+        start = Some(tw);
+    }
+    // Not consistent after the last step: the range is still too early.
+    if let (Some(t), Some(tw)) = (start, white_from) {
+        if tw > t * (1.0 + 1e-9) {
+            fitted = None;
+        }
+    }
+    let start = start.unwrap_or(0.0);
+    let info = |a2_fixed: bool, resolvable: bool| CountingModel {
+        count_deg: q,
+        a2_deg2: a2,
+        a2_fixed,
+        white_from_tau_s: white_from,
+        resolvable,
+    };
+    let Some(mut f) = fitted else {
+        // The record does not reach past the time the counting error needs to become
+        // white (or a1 is zero): fit a2 freely over the whole range for the other terms,
+        // and say that a1 cannot be resolved.
+        let mut f = fit_on(curve, opts, None, opts.tau_min_s)?;
+        let m = info(false, false);
+        force_unresolved_a1(&mut f, &m);
+        f.counting = Some(m);
+        return Ok(f);
+    };
+    // More white angle noise than counting explains (another readout error): fit a2
+    // when the evidence is decisive, warn when it is only suggestive. The thresholds
+    // are far out because the counting error just past the white range is not quite
+    // Gaussian white noise: in the calibration study (regime b1, plain counting) the
+    // free a2 exceeds the counting value by more than 5 of its standard errors in 1 %
+    // of the runs, by 6.5 at most in 200.
+    let tau_min = (start > curve.tau0_s * (1.0 + 1e-9)).then_some(start);
+    let mut note = None;
+    if let Ok(g) = fit_on(curve, opts, None, tau_min) {
+        let c = g.coefficients[2];
+        if let (Some(v), Some(se)) = (c.value, c.stderr) {
+            let z = if c.at_bound || se <= 0.0 {
+                0.0
+            } else {
+                (v - a2) / se
+            };
+            let what = format!(
+                "a2 fitted freely is {v:.3e} ± {se:.2e} deg^2, {z:.1} standard errors above the counting value q^2/4 = {a2:.3e} deg^2 (one count {q:.3e} deg)"
+            );
+            if z > EXCESS_A2_Z {
+                let mut g = g;
+                g.warnings.push(format!(
+                    "the data carry more white angle noise than the counting step explains ({what}): a2 is fitted, not held at the counting value"
+                ));
+                g.counting = Some(info(false, true));
+                return Ok(g);
+            }
+            if z > SUGGESTIVE_A2_Z {
+                note = Some(format!(
+                    "the data may carry more white angle noise than the counting step explains ({what}); a2 is held at the counting value — if the readout has other white angle noise, fit it with --quantization fit"
+                ));
+            }
+        }
+    }
+    f.warnings.extend(note);
+    f.counting = Some(info(true, true));
+    if let Some(t) = tau_min {
+        if opts.tau_min_s.is_none_or(|u| t > u * (1.0 + 1e-9)) {
+            f.warnings.push(format!(
+                "fit range starts at {t:.4} s: below it the white rate noise has not randomized the counting error (one count {q:.3e} deg; it is white from {} q^2/a1), so its Allan variance is not q^2/(4 tau^2)",
+                RANDOMIZED_COUNT_VAR
+            ));
+        }
+    }
+    Ok(f)
+}
+
+/// Marks a1 unresolved because the record is too short for the counting model.
+fn force_unresolved_a1(f: &mut ModelFit, m: &CountingModel) {
+    if f.coefficients[1].value.is_none() {
+        return;
+    }
+    f.coefficients[1].resolved = false;
+    f.terms = noise_terms(&f.coefficients);
+    f.warnings.retain(|w| !w.starts_with("a1 "));
+    f.warnings.push(match m.white_from_tau_s {
+        Some(t) => format!(
+            "a1 (angle random walk N) is not resolved by the data: with a counting readout of one count = {:.3e} deg the counting error is white only from about {t:.0} s, and the record does not reach far enough beyond it; below that time the counts do not separate the angle random walk from the counting error",
+            m.count_deg
+        ),
+        None => format!(
+            "a1 (angle random walk N) is not resolved by the data: no angle random walk is seen above the counting error (one count = {:.3e} deg)",
+            m.count_deg
+        ),
+    });
+}
+
+/// The fit over `[tau_min, ..]`, with a2 held at `fixed_a2` when given.
+fn fit_on(
+    curve: &Curve,
+    opts: &FitOptions,
+    fixed_a2: Option<f64>,
+    tau_min: Option<f64>,
+) -> Result<ModelFit> {
+    let requested: Vec<usize> = (0..5)
+        .filter(|&i| opts.terms.0[i] && !(i == 2 && fixed_a2.is_some()))
         .collect();
+    if requested.is_empty() {
+        return Err(Error::invalid(
+            "--terms",
+            "a2",
+            "a2 alone is held at the counting value; fit another term too or use --quantization fit",
+        ));
+    }
+    let explicit_max = opts.tau_max_s.is_some();
+    let pts = fit_points(curve, opts, tau_min);
     if pts.len() < requested.len() {
         return Err(Error::TooFewSamples {
             what: format!(
                 "a fit of {} term(s) over tau {}{} ({} usable point(s))",
                 requested.len(),
-                opts.tau_min_s
-                    .map_or("from the start".into(), |t| format!("from {t} s")),
+                tau_min.map_or("from the start".into(), |t| format!("from {t} s")),
                 if explicit_max {
                     format!(" to {} s", opts.tau_max_s.unwrap_or_default())
                 } else {
@@ -365,50 +693,96 @@ fn fit_independent(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
         });
     }
     let tau_h: Vec<f64> = pts.iter().map(|p| p.tau_s / S_PER_H).collect();
-    let y: Vec<f64> = pts.iter().map(|p| p.variance).collect();
+    let y_all: Vec<f64> = pts.iter().map(|p| p.variance).collect();
     let edf: Vec<f64> = pts.iter().map(|p| point_edf(curve, p)).collect();
-    let design = |i: usize, j: usize| tau_h[i].powi(TERM_POWERS[j]);
+    let n = y_all.len();
+    let design = DMatrix::from_fn(n, 5, |i, j| tau_h[i].powi(TERM_POWERS[j]));
+    // A fixed a2 is taken off the data; the weights and the covariance see the whole model.
+    let offset: Vec<f64> = (0..n)
+        .map(|i| fixed_a2.map_or(0.0, |a| a * design[(i, 2)]))
+        .collect();
+    let y: Vec<f64> = (0..n).map(|i| y_all[i] - offset[i]).collect();
+    let model_at = |sol: &Solution, i: usize| -> f64 {
+        offset[i]
+            + sol
+                .coef
+                .iter()
+                .map(|&(j, c)| c * design[(i, j)])
+                .sum::<f64>()
+    };
 
-    // Weights: 1 for OLS; edf / (2 model^2) for the uncertainty weighting.
+    // Weights: 1 for OLS; edf / (2 model^2) for the uncertainty weighting (and as the
+    // start of GLS).
     let mut w = match opts.weighting {
-        Weighting::None => vec![1.0; y.len()],
-        Weighting::Uncertainty => (0..y.len()).map(|i| edf[i] / (2.0 * y[i] * y[i])).collect(),
+        Weighting::None => vec![1.0; n],
+        _ => (0..n)
+            .map(|i| edf[i] / (2.0 * y_all[i] * y_all[i]))
+            .collect(),
     };
     let iterations = match opts.weighting {
         Weighting::None => 1,
-        Weighting::Uncertainty => REWEIGHT_ITERATIONS,
+        _ => REWEIGHT_ITERATIONS,
     };
+    let mut sys = System::diagonal(&design, &y, &w);
     let mut best: Option<Solution> = None;
     for _ in 0..iterations {
-        let sol = solve_constrained(&requested, opts.nonneg, y.len(), &design, &y, &w)?;
-        if opts.weighting == Weighting::Uncertainty {
-            for i in 0..y.len() {
-                let model: f64 = sol.coef.iter().map(|&(j, c)| c * design(i, j)).sum();
-                let v = if model > 0.0 { model } else { y[i] };
+        let sol = solve_constrained(&requested, opts.nonneg, &sys)?;
+        if opts.weighting != Weighting::None {
+            for i in 0..n {
+                let model = model_at(&sol, i);
+                let v = if model > 0.0 { model } else { y_all[i] };
                 w[i] = edf[i] / (2.0 * v * v);
             }
+            sys = System::diagonal(&design, &y, &w);
         }
         best = Some(sol);
     }
     let sol = best.expect("at least one iteration");
     // Final solution and statistics at the final weights.
-    let sol = solve_constrained(&requested, opts.nonneg, y.len(), &design, &y, &w).unwrap_or(sol);
-    let active: Vec<usize> = sol.coef.iter().map(|&(j, _)| j).collect();
-    let n = y.len();
-    let dof = n.saturating_sub(active.len()).max(1) as f64;
-    let wssr: f64 = (0..n)
-        .map(|i| {
-            let model: f64 = sol.coef.iter().map(|&(j, c)| c * design(i, j)).sum();
-            w[i] * (y[i] - model).powi(2)
-        })
-        .sum();
-    let reduced = wssr / dof;
-    let scale = match opts.weighting {
-        Weighting::None => reduced,
-        Weighting::Uncertainty => reduced.max(1.0),
+    let mut sol = solve_constrained(&requested, opts.nonneg, &sys).unwrap_or(sol);
+    let mut weighting = match opts.weighting {
+        Weighting::Gls => Weighting::Uncertainty,
+        other => other,
     };
-    let cov_active = covariance(&active, n, &design, &w)?;
-    let cov_full = covariance(&requested, n, &design, &w).ok();
+    let mut warnings = Vec::new();
+    if opts.weighting == Weighting::Gls && curve.estimator == Estimator::Oavar {
+        if n > MAX_GLS_POINTS {
+            warnings.push(format!(
+                "generalized least squares skipped: {n} points is over its limit of {MAX_GLS_POINTS}; fitted with each point's uncertainty as weight"
+            ));
+        } else {
+            let oc = OtherEdf::new(curve, &pts);
+            for _ in 0..GLS_ITERATIONS {
+                let c = working_covariance(curve, &pts, &tau_h, &y_all, &edf, &oc, &sol, fixed_a2);
+                let Some(g) = System::generalized(&design, &y, &c) else {
+                    warnings.push(
+                        "generalized least squares skipped: the working covariance of the Allan points is not positive definite; fitted with each point's uncertainty as weight".into(),
+                    );
+                    break;
+                };
+                let Ok(next) = solve_constrained(&requested, opts.nonneg, &g) else {
+                    break;
+                };
+                sys = g;
+                sol = next;
+                weighting = Weighting::Gls;
+            }
+            if weighting != Weighting::Gls {
+                sys = System::diagonal(&design, &y, &w);
+                sol = solve_constrained(&requested, opts.nonneg, &sys)?;
+            }
+        }
+    }
+    let active: Vec<usize> = sol.coef.iter().map(|&(j, _)| j).collect();
+    let dof = n.saturating_sub(active.len()).max(1) as f64;
+    let wssr = sys.residual_ss(&sol);
+    let reduced = wssr / dof;
+    let scale = match weighting {
+        Weighting::None => reduced,
+        _ => reduced.max(1.0),
+    };
+    let cov_active = covariance(&active, &sys)?;
+    let cov_full = covariance(&requested, &sys).ok();
     let mut covariance = [[0.0; 5]; 5];
     for (a, &ja) in active.iter().enumerate() {
         for (b, &jb) in active.iter().enumerate() {
@@ -429,8 +803,18 @@ fn fit_independent(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
             }),
         })
         .collect();
-    let (coefficients, mut warnings) = judge(&values, &stderr);
-    if opts.weighting == Weighting::Uncertainty && reduced > 4.0 {
+    let (mut coefficients, judged) = judge(&values, &stderr);
+    warnings.extend(judged);
+    if let Some(a) = fixed_a2 {
+        coefficients[2] = Coefficient {
+            value: Some(a),
+            stderr: Some(0.0),
+            resolved: false,
+            at_bound: false,
+            fixed: true,
+        };
+    }
+    if weighting != Weighting::None && reduced > 4.0 {
         warnings.push(format!(
             "the model does not describe the data within their uncertainties (reduced chi-squared {reduced:.1}); standard errors are scaled up accordingly"
         ));
@@ -441,7 +825,7 @@ fn fit_independent(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
         terms,
         tau_range_s: (pts[0].tau_s, pts[pts.len() - 1].tau_s),
         n_points: n,
-        weighting: opts.weighting,
+        weighting,
         nonneg: opts.nonneg,
         reduced_chi2: reduced,
         covariance,
@@ -454,6 +838,7 @@ fn fit_independent(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
             replicate_mean: [None; 5],
             chi2_inflation: 1.0,
         },
+        counting: None,
         warnings,
     })
 }
@@ -469,6 +854,7 @@ fn judge(
         stderr: None,
         resolved: false,
         at_bound: false,
+        fixed: false,
     }; 5];
     let mut warnings = Vec::new();
     for (&(j, value), &stderr) in values.iter().zip(stderr) {
@@ -498,6 +884,7 @@ fn judge(
             stderr,
             resolved,
             at_bound,
+            fixed: false,
         };
     }
     (coefficients, warnings)
@@ -545,7 +932,7 @@ fn apply_bootstrap(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
     // non-negative.
     let mut corrected = Vec::new();
     let values: Vec<(usize, Option<f64>)> = (0..5)
-        .filter(|&j| f.coefficients[j].value.is_some())
+        .filter(|&j| f.coefficients[j].value.is_some() && !f.coefficients[j].fixed)
         .map(|j| {
             let c = f.coefficients[j];
             let v = c.value.unwrap_or(0.0);
@@ -573,7 +960,22 @@ fn apply_bootstrap(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
             })
         })
         .collect();
-    let (coefficients, mut warnings) = judge(&values, &stderr);
+    let (mut coefficients, mut warnings) = judge(&values, &stderr);
+    for j in 0..5 {
+        if f.coefficients[j].fixed {
+            coefficients[j] = f.coefficients[j];
+        }
+    }
+    // The fit's other messages (range, weighting, counting model) stay; the
+    // coefficients' own are judged afresh above.
+    let coefficient_message = |w: &str| TERM_NAMES.iter().any(|t| w.starts_with(&format!("{t} (")));
+    let kept: Vec<String> = f
+        .warnings
+        .iter()
+        .filter(|w| !coefficient_message(w) && !w.starts_with("the model does not describe"))
+        .cloned()
+        .collect();
+    warnings.splice(0..0, kept);
     if k > 1.0 {
         warnings.push(format!(
             "the data scatter about the model more than simulated records of the fitted model do (reduced chi-squared {:.2}, {:.0} % above the replicates'); standard errors are scaled up by {:.2}",
@@ -606,6 +1008,9 @@ fn apply_bootstrap(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
     f.covariance = covariance;
     f.uncertainty = bs.info;
     f.warnings = warnings;
+    if let Some(m) = f.counting.filter(|m| !m.resolvable) {
+        force_unresolved_a1(f, &m);
+    }
 }
 
 /// The noise terms of SPEC §4 from the coefficients.
@@ -647,33 +1052,75 @@ struct Solution {
     coef: Vec<(usize, f64)>,
 }
 
-/// Weighted least squares on the terms `cols`, by SVD of the column-normalised,
-/// row-weighted design matrix. Returns the coefficients in `cols` order.
-fn wls(
-    cols: &[usize],
-    n: usize,
-    design: &dyn Fn(usize, usize) -> f64,
-    y: &[f64],
-    w: &[f64],
-) -> Result<(Vec<f64>, f64)> {
-    let (a, norms) = scaled_design(cols, n, design, w);
-    let b = DVector::from_iterator(n, (0..n).map(|i| y[i] * w[i].sqrt()));
+/// The whitened least-squares system `|b - A c|^2` over all five terms: rows of the
+/// design and the data multiplied by the square roots of the weights (diagonal
+/// weighting), or by the inverse Cholesky factor of the covariance (GLS).
+struct System {
+    /// Whitened design, n x 5.
+    a: DMatrix<f64>,
+    /// Whitened data.
+    b: DVector<f64>,
+}
+
+impl System {
+    fn diagonal(design: &DMatrix<f64>, y: &[f64], w: &[f64]) -> System {
+        let n = y.len();
+        System {
+            a: DMatrix::from_fn(n, 5, |i, j| design[(i, j)] * w[i].sqrt()),
+            b: DVector::from_iterator(n, (0..n).map(|i| y[i] * w[i].sqrt())),
+        }
+    }
+
+    /// Whitening by the covariance `c`: `L^-1 A`, `L^-1 y` with `L` the Cholesky factor
+    /// of the correlation matrix after scaling by the standard deviations (for
+    /// conditioning), or `None` when `c` is not positive definite.
+    fn generalized(design: &DMatrix<f64>, y: &[f64], c: &DMatrix<f64>) -> Option<System> {
+        let n = y.len();
+        let sd: Vec<f64> = (0..n).map(|i| c[(i, i)].sqrt()).collect();
+        if sd.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+            return None;
+        }
+        let mut k = DMatrix::from_fn(n, n, |i, j| c[(i, j)] / (sd[i] * sd[j]));
+        for i in 0..n {
+            k[(i, i)] += GLS_RIDGE;
+        }
+        let l = k.cholesky()?.l();
+        let a0 = DMatrix::from_fn(n, 5, |i, j| design[(i, j)] / sd[i]);
+        let b0 = DVector::from_iterator(n, (0..n).map(|i| y[i] / sd[i]));
+        let a = l.solve_lower_triangular(&a0)?;
+        let b = l.solve_lower_triangular(&b0)?;
+        (a.iter().all(|v| v.is_finite()) && b.iter().all(|v| v.is_finite()))
+            .then_some(System { a, b })
+    }
+
+    /// The whitened residual sum of squares of a solution (the weighted / generalized
+    /// chi-squared).
+    fn residual_ss(&self, sol: &Solution) -> f64 {
+        let mut r = self.b.clone();
+        for &(j, c) in &sol.coef {
+            r.axpy(-c, &self.a.column(j), 1.0);
+        }
+        r.norm_squared()
+    }
+}
+
+/// Least squares on the terms `cols` of the whitened system, by SVD of the
+/// column-normalised design. Returns the coefficients in `cols` order and the residual
+/// sum of squares.
+fn wls(cols: &[usize], sys: &System) -> Result<(Vec<f64>, f64)> {
+    let (a, norms) = scaled_design(cols, sys);
     let svd = a.clone().svd(true, true);
     let x = svd
-        .solve(&b, 1e-12 * svd.singular_values.max())
+        .solve(&sys.b, 1e-12 * svd.singular_values.max())
         .map_err(|e| Error::Numerical(format!("least squares failed: {e}")))?;
-    let r = &a * &x - &b;
+    let r = &a * &x - &sys.b;
     let coef = (0..cols.len()).map(|k| x[k] / norms[k]).collect();
     Ok((coef, r.norm_squared()))
 }
 
-fn scaled_design(
-    cols: &[usize],
-    n: usize,
-    design: &dyn Fn(usize, usize) -> f64,
-    w: &[f64],
-) -> (DMatrix<f64>, Vec<f64>) {
-    let mut a = DMatrix::from_fn(n, cols.len(), |i, k| design(i, cols[k]) * w[i].sqrt());
+fn scaled_design(cols: &[usize], sys: &System) -> (DMatrix<f64>, Vec<f64>) {
+    let n = sys.a.nrows();
+    let mut a = DMatrix::from_fn(n, cols.len(), |i, k| sys.a[(i, cols[k])]);
     let mut norms = vec![1.0; cols.len()];
     for (k, norm) in norms.iter_mut().enumerate() {
         let nk = a.column(k).norm();
@@ -685,14 +1132,9 @@ fn scaled_design(
     (a, norms)
 }
 
-/// `(A^T W A)^-1` for the terms `cols`.
-fn covariance(
-    cols: &[usize],
-    n: usize,
-    design: &dyn Fn(usize, usize) -> f64,
-    w: &[f64],
-) -> Result<DMatrix<f64>> {
-    let (a, norms) = scaled_design(cols, n, design, w);
+/// `(A^T W A)^-1` (or `(A^T C^-1 A)^-1`) for the terms `cols`.
+fn covariance(cols: &[usize], sys: &System) -> Result<DMatrix<f64>> {
+    let (a, norms) = scaled_design(cols, sys);
     let ata = a.transpose() * &a;
     let inv = ata.try_inverse().ok_or_else(|| {
         Error::Numerical("singular fit: the terms are not separable on this tau range".into())
@@ -703,17 +1145,10 @@ fn covariance(
 }
 
 /// NNLS by exhaustive search over subsets of `requested` (exact for at most five terms),
-/// or plain WLS when `nonneg` is off.
-fn solve_constrained(
-    requested: &[usize],
-    nonneg: bool,
-    n: usize,
-    design: &dyn Fn(usize, usize) -> f64,
-    y: &[f64],
-    w: &[f64],
-) -> Result<Solution> {
+/// or plain least squares when `nonneg` is off.
+fn solve_constrained(requested: &[usize], nonneg: bool, sys: &System) -> Result<Solution> {
     if !nonneg {
-        let (c, _) = wls(requested, n, design, y, w)?;
+        let (c, _) = wls(requested, sys)?;
         return Ok(Solution {
             coef: requested.iter().copied().zip(c).collect(),
         });
@@ -724,7 +1159,7 @@ fn solve_constrained(
             .filter(|k| mask & (1 << k) != 0)
             .map(|k| requested[k])
             .collect();
-        let Ok((c, ssr)) = wls(&cols, n, design, y, w) else {
+        let Ok((c, ssr)) = wls(&cols, sys) else {
             continue;
         };
         if c.iter().any(|&v| v < 0.0) {
@@ -741,6 +1176,96 @@ fn solve_constrained(
     }
     best.map(|(_, s)| s)
         .ok_or_else(|| Error::Numerical("no non-negative solution of the model fit".into()))
+}
+
+/// The Greenhall & Riley (2003) edf of the overlapping Allan variance at each fitted
+/// point for flicker FM (the a0 term) and random walk FM (the a3 and a4 terms).
+struct OtherEdf {
+    flicker: Vec<f64>,
+    random_walk: Vec<f64>,
+}
+
+impl OtherEdf {
+    fn new(curve: &Curve, pts: &[&CurvePoint]) -> OtherEdf {
+        let kind = EdfKind::Allan { overlapping: true };
+        let of = |alpha: i32| -> Vec<f64> {
+            pts.iter()
+                .map(|p| {
+                    edf(kind, alpha, p.m, curve.n_samples)
+                        .unwrap_or_else(|| point_edf(curve, p))
+                        .max(1.0)
+                })
+                .collect()
+        };
+        OtherEdf {
+            flicker: of(-1),
+            random_walk: of(-2),
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+/// The working covariance of the fitted points at the coefficients of `sol`: the exact
+/// white-FM + white-PM covariance of [`crate::covariance`] plus the edf-based diagonal
+/// of the other terms (see the module docs there).
+fn working_covariance(
+    curve: &Curve,
+    pts: &[&CurvePoint],
+    tau_h: &[f64],
+    y: &[f64],
+    edf: &[f64],
+    oc: &OtherEdf,
+    sol: &Solution,
+    fixed_a2: Option<f64>,
+) -> DMatrix<f64> {
+    let n = pts.len();
+    let coef = |j: usize| -> f64 {
+        if j == 2 {
+            if let Some(a) = fixed_a2 {
+                return a;
+            }
+        }
+        sol.coef
+            .iter()
+            .find(|&&(k, _)| k == j)
+            .map_or(0.0, |&(_, c)| c.max(0.0))
+    };
+    let tau0_h = curve.tau0_s / S_PER_H;
+    let levels = WhiteLevels {
+        rate: coef(1) / tau0_h,
+        angle: coef(2) / (3.0 * tau0_h * tau0_h),
+    };
+    let mut c = DMatrix::zeros(n, n);
+    for i in 0..n {
+        for k in 0..=i {
+            let v = oavar_cov_white(pts[i].m, pts[i].n_terms, pts[k].m, pts[k].n_terms, levels);
+            c[(i, k)] = v;
+            c[(k, i)] = v;
+        }
+    }
+    for i in 0..n {
+        let t = tau_h[i];
+        let white = coef(1) / t + coef(2) / (t * t);
+        let flicker = coef(0);
+        let walk = coef(3) * t + coef(4) * t * t;
+        let other = flicker + walk;
+        let mut d = 0.0;
+        if other > 0.0 {
+            // o^2 / edf_o with the two kinds weighted by their share of o.
+            let o2_over_edf = other * (flicker / oc.flicker[i] + walk / oc.random_walk[i]);
+            let edf_o = other * other / o2_over_edf;
+            d = 2.0 * o2_over_edf;
+            if white > 0.0 && c[(i, i)] > 0.0 {
+                let edf_w = 2.0 * white * white / c[(i, i)];
+                d += 4.0 * white * other / (edf_w * edf_o).sqrt();
+            }
+        }
+        // A floor from the measured value keeps the matrix positive definite where
+        // the model is zero.
+        let floor = GLS_FLOOR * 2.0 * y[i] * y[i] / edf[i];
+        c[(i, i)] = (c[(i, i)] + d).max(floor);
+    }
+    c
 }
 
 #[cfg(test)]
@@ -784,7 +1309,7 @@ mod tests {
         let truth = [1e-7, 20e-8, 3.0 * q * q, 2e-9, 0.0];
         let taus: Vec<f64> = (0..18).map(|k| 2f64.powi(k)).collect();
         let c = curve_from(truth, &taus);
-        for weighting in [Weighting::None, Weighting::Uncertainty] {
+        for weighting in [Weighting::None, Weighting::Uncertainty, Weighting::Gls] {
             let o = FitOptions {
                 weighting,
                 nonneg: true,
@@ -833,30 +1358,35 @@ mod tests {
                 stderr: Some(0.0),
                 resolved: true,
                 at_bound: false,
+                fixed: false,
             },
             Coefficient {
                 value: Some(4e-6),
                 stderr: Some(4e-7),
                 resolved: true,
                 at_bound: false,
+                fixed: false,
             },
             Coefficient {
                 value: Some(3.0 * 1e-8),
                 stderr: Some(0.0),
                 resolved: true,
                 at_bound: false,
+                fixed: false,
             },
             Coefficient {
                 value: Some(1.0 / 3.0),
                 stderr: Some(0.0),
                 resolved: true,
                 at_bound: false,
+                fixed: false,
             },
             Coefficient {
                 value: Some(0.5),
                 stderr: Some(0.0),
                 resolved: true,
                 at_bound: false,
+                fixed: false,
             },
         ];
         let t = noise_terms(&c);
@@ -867,6 +1397,144 @@ mod tests {
         close(t.quantization_deg.value, 1e-4);
         close(t.rate_random_walk_deg_per_h_per_sqrt_h.value, 1.0);
         close(t.rate_ramp_deg_per_h2.value, 1.0);
+    }
+
+    fn counts_curve(p: &crate::sim::GyroParams) -> (Curve, Counting) {
+        use crate::sim::{OutputKind, Simulator};
+        let s = Simulator::new(p)
+            .unwrap()
+            .into_series(OutputKind::Counts)
+            .unwrap();
+        let c = crate::compute(&s, Estimator::Oavar, &crate::TauGrid::Octave).unwrap();
+        (c, Counting::of_series(&s, p.counts_per_rad()))
+    }
+
+    fn independent(counting: Option<Counting>) -> FitOptions {
+        FitOptions {
+            uncertainty: UncertaintyMethod::Independent,
+            counting,
+            ..FitOptions::new()
+        }
+    }
+
+    /// GLS is the default and is used on an OAVAR curve; a2 of a counts input is held at
+    /// the counting value q^2/4 and reported as fixed.
+    #[test]
+    fn gls_with_the_counting_model_on_a_fine_readout() {
+        use crate::sim::{GyroParams, WhiteRate};
+        let p = GyroParams {
+            white: WhiteRate::Arw {
+                arw_deg_per_sqrt_h: 20e-8f64.sqrt(),
+            },
+            bias_deg_per_h: 10.0,
+            resolution: 256,
+            n_samples: 1 << 14,
+            seed: 5,
+            ..GyroParams::default()
+        };
+        let (c, k) = counts_curve(&p);
+        let f = fit(&c, &independent(Some(k))).unwrap();
+        assert_eq!(f.weighting, Weighting::Gls);
+        let q = p.count_deg();
+        let a2 = f.coefficients[2];
+        assert!(a2.fixed && !a2.resolved && a2.stderr == Some(0.0));
+        assert!((a2.value.unwrap() / (q * q / 4.0) - 1.0).abs() < 1e-12);
+        let m = f.counting.unwrap();
+        assert!(m.a2_fixed && m.resolvable);
+        assert_eq!(f.tau_range_s.0, 1.0, "fine readout: white from tau0");
+        let a1 = f.coefficients[1];
+        assert!(a1.resolved && (a1.value.unwrap() / 20e-8 - 1.0).abs() < 0.05);
+        assert!(
+            f.warnings.iter().all(|w| !w.starts_with("a2 ")),
+            "{:?}",
+            f.warnings
+        );
+        // Without the counting readout (or with --quantization fit) a2 is fitted.
+        for o in [
+            independent(None),
+            FitOptions {
+                quantization: Quantization::Fit,
+                ..independent(Some(k))
+            },
+        ] {
+            let g = fit(&c, &o).unwrap();
+            assert!(!g.coefficients[2].fixed && g.counting.is_none());
+        }
+    }
+
+    /// Plain counting on the paper's gyro (regime b of the calibration study): the fit
+    /// starts where the counting error is white, about 0.5 q^2 / a1 = 1550 s.
+    #[test]
+    fn plain_counting_starts_where_the_counting_error_is_white() {
+        use crate::sim::{GyroParams, WhiteRate};
+        let p = GyroParams {
+            white: WhiteRate::Arw {
+                arw_deg_per_sqrt_h: 20e-8f64.sqrt(),
+            },
+            bias_deg_per_h: 10.0,
+            resolution: 1,
+            n_samples: 1 << 18,
+            seed: 11,
+            ..GyroParams::default()
+        };
+        let (c, k) = counts_curve(&p);
+        let f = fit(&c, &independent(Some(k))).unwrap();
+        let m = f.counting.unwrap();
+        let tw = m.white_from_tau_s.unwrap();
+        assert!((1000.0..2500.0).contains(&tw), "white from {tw} s");
+        assert!(f.tau_range_s.0 >= tw, "{:?}", f.tau_range_s);
+        assert!(f.warnings.iter().any(|w| w.starts_with("fit range starts")));
+        let a1 = f.coefficients[1];
+        assert!(a1.resolved, "{:?} {:?}", a1, f.warnings);
+        assert!((a1.value.unwrap() - 20e-8).abs() < 3.0 * a1.stderr.unwrap());
+    }
+
+    /// White angle noise well above the counting error (another readout error): a2 is
+    /// fitted, with a warning.
+    #[test]
+    fn excess_white_angle_noise_is_fitted() {
+        use crate::sim::{GyroParams, OutputKind, Simulator, WhiteRate};
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, StandardNormal};
+        let p = GyroParams {
+            white: WhiteRate::Arw {
+                arw_deg_per_sqrt_h: 20e-8f64.sqrt(),
+            },
+            bias_deg_per_h: 10.0,
+            resolution: 256,
+            n_samples: 1 << 14,
+            seed: 9,
+            ..GyroParams::default()
+        };
+        let s = Simulator::new(&p)
+            .unwrap()
+            .into_series(OutputKind::Counts)
+            .unwrap();
+        // White angle noise of 3e-4 deg (in deg/h·s), 200 times the counting step.
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let x: Vec<f64> = s
+            .phase()
+            .iter()
+            .map(|&v| {
+                let z: f64 = StandardNormal.sample(&mut rng);
+                v + 3e-4 * S_PER_H * z
+            })
+            .collect();
+        let s2 = crate::Series::from_phase(x, 1.0, crate::SeriesUnit::DegPerHour).unwrap();
+        let c = crate::compute(&s2, Estimator::Oavar, &crate::TauGrid::Octave).unwrap();
+        let f = fit(
+            &c,
+            &independent(Some(Counting::of_series(&s2, p.counts_per_rad()))),
+        )
+        .unwrap();
+        assert!(!f.coefficients[2].fixed);
+        assert!(!f.counting.unwrap().a2_fixed);
+        assert!(f
+            .warnings
+            .iter()
+            .any(|w| w.contains("more white angle noise")));
+        let a2 = f.coefficients[2].value.unwrap();
+        assert!((a2 / (3.0 * 9e-8) - 1.0).abs() < 0.3, "a2 {a2}");
     }
 
     #[test]

@@ -11,9 +11,13 @@
 //! nominal for the mild heteroscedasticity of a sweep (the a1 error grows with a1, at
 //! most by the ratio of the largest to the smallest a1, 1.6 in SPEC §5's campaign 1).
 //! `--weight-by-a1` propagates each run's a1 standard error (the calibrated bootstrap
-//! error of [`crate::model::fit`]) as absolute weights with a normal interval: narrower
-//! when the runs' errors are right, and protected by a lack-of-fit test (below) when the
-//! runs scatter more than their errors say. Both intervals' coverage is measured by
+//! error of [`crate::model::fit`]) into weights with a normal interval: narrower when
+//! the runs' errors are right, and protected by a lack-of-fit test (below) when the runs
+//! scatter more than their errors say. A run's error scales with its a1 (the bootstrap
+//! simulates the fitted model), so each run's *relative* error is applied to the fitted
+//! line, `sigma_k = (se_k / a1_k) (b0 + b1 / P_k)`, iteratively: weighting by the error
+//! of each run's own estimate would favour the runs that scattered low and bias b0 down
+//! (a second-order effect: 0.5 % of coverage at 12 % a1 errors in the unit test). Both intervals' coverage is measured by
 //! the `calibration` example (`cargo run --release -p gyronoise --example calibration`).
 //! Reported per campaign: b0 (the non-quantum part a1e), b1, their standard errors and
 //! 95 % intervals (Student t with n - 2 degrees of freedom for OLS; normal for the
@@ -30,6 +34,18 @@ use std::path::Path;
 
 /// Fewest runs a campaign needs: two parameters and at least one degree of freedom.
 pub const MIN_RUNS: usize = 3;
+
+/// Reweighting steps of the weighted sweep fit (relative a1 errors on the fitted line).
+const SWEEP_REWEIGHT_ITERATIONS: usize = 4;
+
+/// A weighted straight-line fit in `x = 1/P`.
+struct LineFit {
+    b0: f64,
+    b1: f64,
+    sw: f64,
+    xm: f64,
+    sxx: f64,
+}
 
 /// One run of a sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -184,18 +200,60 @@ fn fit_campaign(name: &str, runs: &[&SweepRun], opts: SweepOptions) -> Result<Ca
     } else {
         vec![1.0; n]
     };
-    let sw: f64 = w.iter().sum();
-    let xm = x.iter().zip(&w).map(|(a, b)| a * b).sum::<f64>() / sw;
-    let ym = y.iter().zip(&w).map(|(a, b)| a * b).sum::<f64>() / sw;
-    let sxx: f64 = (0..n).map(|i| w[i] * (x[i] - xm).powi(2)).sum();
-    let sxy: f64 = (0..n).map(|i| w[i] * (x[i] - xm) * (y[i] - ym)).sum();
-    if sxx <= f64::EPSILON * sw * xm * xm {
-        return Err(Error::Numerical(format!(
-            "campaign {name:?}: all runs have the same intensity; b0 and b1 cannot be separated"
-        )));
+    let line = |w: &[f64]| -> Result<LineFit> {
+        let sw: f64 = w.iter().sum();
+        let xm = x.iter().zip(w).map(|(a, b)| a * b).sum::<f64>() / sw;
+        let ym = y.iter().zip(w).map(|(a, b)| a * b).sum::<f64>() / sw;
+        let sxx: f64 = (0..n).map(|i| w[i] * (x[i] - xm).powi(2)).sum();
+        let sxy: f64 = (0..n).map(|i| w[i] * (x[i] - xm) * (y[i] - ym)).sum();
+        if sxx <= f64::EPSILON * sw * xm * xm {
+            return Err(Error::Numerical(format!(
+                "campaign {name:?}: all runs have the same intensity; b0 and b1 cannot be separated"
+            )));
+        }
+        let b1 = sxy / sxx;
+        Ok(LineFit {
+            b0: ym - b1 * xm,
+            b1,
+            sw,
+            xm,
+            sxx,
+        })
+    };
+    let mut w = w;
+    let mut fit = line(&w)?;
+    if opts.weight_by_a1_uncertainty {
+        // A run's a1 error scales with its a1 (the bootstrap simulates the fitted model:
+        // for angle random walk the error is a fixed fraction of a1), so weighting by
+        // the error of each run's own estimate favours the runs that scattered low and
+        // biases b0 down, with too narrow an interval. Each run's relative error is
+        // applied to the fitted a1 instead, iteratively (as the uncertainty weighting of
+        // the Allan fit does, crate::model).
+        let rel: Vec<f64> = (0..n)
+            .map(|i| (1.0 / w[i]).sqrt() / y[i].abs().max(f64::MIN_POSITIVE))
+            .collect();
+        for _ in 0..SWEEP_REWEIGHT_ITERATIONS {
+            let next: Vec<f64> = (0..n)
+                .map(|i| {
+                    let a = fit.b0 + fit.b1 * x[i];
+                    let a = if a > 0.0 { a } else { y[i].abs() };
+                    1.0 / (rel[i] * a).powi(2)
+                })
+                .collect();
+            if !next.iter().all(|v| v.is_finite() && *v > 0.0) {
+                break;
+            }
+            w = next;
+            fit = line(&w)?;
+        }
     }
-    let b1 = sxy / sxx;
-    let b0 = ym - b1 * xm;
+    let LineFit {
+        b0,
+        b1,
+        sw,
+        xm,
+        sxx,
+    } = fit;
     let fitted: Vec<f64> = x.iter().map(|xi| b0 + b1 * xi).collect();
     let ssr: f64 = (0..n).map(|i| (y[i] - fitted[i]).powi(2)).sum();
     let wssr: f64 = (0..n).map(|i| w[i] * (y[i] - fitted[i]).powi(2)).sum();
@@ -492,7 +550,7 @@ mod tests {
     #[test]
     fn weighted_fit_with_understated_errors_falls_back_to_the_scatter() {
         // The published runs scatter by about 0.2 (SPEC §5 Error); stating 0.01 fails
-        // the lack-of-fit test, and the interval becomes the OLS-like t interval.
+        // the lack-of-fit test, and the interval becomes the scatter-scaled t interval.
         let mut t = table1();
         for r in &mut t {
             r.a1_stderr = Some(0.01);
@@ -507,8 +565,10 @@ mod tests {
         let o = fit_sweep(&table1(), SweepOptions::default()).unwrap();
         for (a, b) in w.iter().zip(&o) {
             assert!(a.warnings.iter().any(|m| m.contains("scatter")));
-            assert!((a.b0_stderr - b.b0_stderr).abs() < 1e-9 * b.b0_stderr);
-            assert!((a.b0_ci95.1 - b.b0_ci95.1).abs() < 1e-9);
+            // Nearly equal relative errors: close to OLS, and the same t quantile.
+            assert!((a.b0_stderr / b.b0_stderr - 1.0).abs() < 0.1);
+            let q = |f: &CampaignFit| (f.b0_ci95.1 - f.b0) / f.b0_stderr;
+            assert!((q(a) - q(b)).abs() < 1e-9);
         }
         // Honest errors (0.2) pass it: normal interval from the stated errors.
         for r in &mut t {
@@ -525,11 +585,18 @@ mod tests {
     }
 
     #[test]
-    fn weighted_equals_ols_for_equal_weights() {
-        let mut t = table1();
-        for r in &mut t {
-            r.a1_stderr = Some(0.5);
-        }
+    fn weighted_equals_ols_for_equal_weights_on_the_line() {
+        // Runs on the line with equal errors: the reweighted fit keeps equal weights.
+        let t: Vec<SweepRun> = [0.2, 0.35, 0.5, 0.7]
+            .iter()
+            .map(|&p| SweepRun {
+                campaign: "c".into(),
+                current_ma: p,
+                intensity: p,
+                a1: 14.0 + 3.8 / p,
+                a1_stderr: Some(0.5 * (14.0 + 3.8 / p)),
+            })
+            .collect();
         let a = fit_sweep(&t, SweepOptions::default()).unwrap();
         let b = fit_sweep(
             &t,
@@ -542,5 +609,48 @@ mod tests {
             assert!((x.b0 - y.b0).abs() < 1e-10 && (x.b1 - y.b1).abs() < 1e-10);
             assert!(y.weighted);
         }
+    }
+
+    /// Synthetic sweeps with a1 errors proportional to a1 (as the bootstrap's are, here
+    /// a large 12 %) and each run's error computed from its own estimate: the weighted
+    /// b0 interval covers at about the nominal rate (measured 94.1 % over these 4000
+    /// sweeps; weighting by the runs' own errors without the reweighting gives 93.5 %).
+    #[test]
+    fn weighted_interval_covers_with_errors_proportional_to_a1() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, StandardNormal};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let (b0, b1, rel) = (14.0, 3.8, 0.12);
+        let ps = [0.22, 0.36, 0.44, 0.57, 0.68];
+        let sweeps = 4000;
+        let mut inside = 0;
+        for _ in 0..sweeps {
+            let runs: Vec<SweepRun> = ps
+                .iter()
+                .map(|&p| {
+                    let z: f64 = StandardNormal.sample(&mut rng);
+                    let a1 = (b0 + b1 / p) * (1.0 + rel * z);
+                    SweepRun {
+                        campaign: "c".into(),
+                        current_ma: p,
+                        intensity: p,
+                        a1,
+                        a1_stderr: Some(rel * a1),
+                    }
+                })
+                .collect();
+            let f = &fit_sweep(
+                &runs,
+                SweepOptions {
+                    weight_by_a1_uncertainty: true,
+                },
+            )
+            .unwrap()[0];
+            if f.b0_ci95.0 <= b0 && b0 <= f.b0_ci95.1 {
+                inside += 1;
+            }
+        }
+        let cov = inside as f64 / sweeps as f64;
+        assert!((0.93..=0.965).contains(&cov), "coverage {cov}");
     }
 }

@@ -437,9 +437,11 @@ mod tests {
 
     /// A few-seed version of the calibration study (regime (a), fine readout, ARW
     /// dominant; short records): the bootstrap standard error of a1 is within a factor
-    /// 1.6 of the spread of a1 over 12 seeds (the spread itself is known to about 20 %
-    /// from 12 seeds), while the least-squares error taking the points as independent
-    /// is smaller than the bootstrap's. The full study is the `calibration` example.
+    /// 1.35 of the spread of a1 over 40 seeds (the spread itself is known to about 11 %
+    /// from 40 seeds), and the estimator is efficient: its variance is within 1.6 times
+    /// the Cramér–Rao bound 2 a1^2 / N of white rate noise (the counting model holds a2
+    /// at the counting value, see `model::Quantization`). The full study is the
+    /// `calibration` example.
     #[test]
     fn bootstrap_se_matches_spread_over_seeds() {
         let base = GyroParams {
@@ -451,14 +453,15 @@ mod tests {
             n_samples: 1 << 12,
             ..GyroParams::default()
         };
-        let fits: Vec<ModelFit> = (0..12)
+        let seeds = 40;
+        let fits: Vec<ModelFit> = (0..seeds)
             .map(|k| {
                 run(
                     &GyroParams {
                         seed: run_seed(7, k),
                         ..base.clone()
                     },
-                    30,
+                    20,
                 )
             })
             .collect();
@@ -467,7 +470,7 @@ mod tests {
             .map(|f| f.coefficients[1].value.unwrap())
             .collect();
         let m = a1.iter().sum::<f64>() / a1.len() as f64;
-        let sd = (a1.iter().map(|x| (x - m).powi(2)).sum::<f64>() / 11.0).sqrt();
+        let sd = (a1.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (seeds - 1) as f64).sqrt();
         let mut se: Vec<f64> = fits
             .iter()
             .map(|f| f.coefficients[1].stderr.unwrap())
@@ -475,9 +478,11 @@ mod tests {
         se.sort_by(f64::total_cmp);
         let med = se[se.len() / 2];
         assert!(
-            med / sd > 1.0 / 1.6 && med / sd < 1.6,
+            med / sd > 1.0 / 1.35 && med / sd < 1.35,
             "se {med:e}, sd {sd:e}"
         );
+        let crb = 2.0 * 20e-8f64.powi(2) / base.n_samples as f64;
+        assert!(sd * sd / crb < 1.6, "var/CRB {}", sd * sd / crb);
         assert!((m / 20e-8 - 1.0).abs() < 0.1, "mean a1 {m:e}");
         for f in &fits {
             assert_eq!(f.uncertainty.method, UncertaintyMethod::Bootstrap);
