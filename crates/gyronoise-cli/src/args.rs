@@ -167,8 +167,9 @@ pub struct FitFlags {
     #[arg(long, default_value = "oavar")]
     pub estimator: String,
     /// Standard errors: bootstrap (default; a seeded parametric bootstrap of the whole
-    /// fit, calibrated) or independent (least squares taking Allan points as
-    /// independent: fast, understates the error).
+    /// fit, calibrated) or independent (the fit's least-squares covariance: fast; with
+    /// --weighting gls it includes the white-noise covariance of the Allan points, with
+    /// uncertainty it takes them as independent and understates the error).
     #[arg(long, default_value = "bootstrap")]
     pub uncertainty: String,
     /// Bootstrap replicates.

@@ -113,7 +113,14 @@ fn fit_recovers_a1_with_uncertainty() {
     assert!(v["tau_range_s"].as_array().unwrap().len() == 2);
     // a0 is zero in truth: it must not be claimed as resolved.
     assert!(!v["coefficients"]["a0"]["resolved"].as_bool().unwrap());
-    // The readable table marks it.
+    // Counts input: GLS, and a2 held at the counting value of one count.
+    assert_eq!(v["weighting"], "gls");
+    assert!(v["coefficients"]["a2"]["fixed"].as_bool().unwrap());
+    let q = 180.0 / std::f64::consts::PI / 2208000.0;
+    let a2 = v["coefficients"]["a2"]["value"].as_f64().unwrap();
+    assert!((a2 / (q * q / 4.0) - 1.0).abs() < 1e-9, "a2 = {a2}");
+    assert!(v["counting_model"]["a2_fixed"].as_bool().unwrap());
+    // The readable table marks both.
     gyronoise()
         .args(["fit", "--input", "counts", "--scale-factor", "2208000"])
         .args(["--terms", "a0,a1,a2"])
@@ -122,7 +129,19 @@ fn fit_recovers_a1_with_uncertainty() {
         .success()
         .stdout(predicate::str::contains(
             "warning: a0 (bias instability B) is not resolved",
-        ));
+        ))
+        .stdout(predicate::str::contains("fixed (counting)"));
+    // --quantization fit fits it; --weighting uncertainty is the independent-point fit.
+    let v = json_of(
+        gyronoise()
+            .args(["fit", "--input", "counts", "--scale-factor", "2208000"])
+            .args(["--terms", "a0,a1,a2", "--quantization", "fit"])
+            .args(["--weighting", "uncertainty", "--uncertainty", "independent"])
+            .arg(&f),
+    );
+    assert!(!v["coefficients"]["a2"]["fixed"].as_bool().unwrap());
+    assert_eq!(v["weighting"], "uncertainty");
+    assert!(v["counting_model"].is_null());
 }
 
 #[test]
@@ -413,6 +432,16 @@ fn bad_flag_values() {
         &["fit", "a.txt", "--terms", "a9"],
         d.path(),
         &["--terms", "a9"],
+    );
+    bad(
+        &["fit", "a.txt", "--quantization", "guess"],
+        d.path(),
+        &["--quantization", "guess"],
+    );
+    bad(
+        &["fit", "a.txt", "--weighting", "heavy"],
+        d.path(),
+        &["--weighting", "heavy"],
     );
     bad(&["allan", "nofile.txt"], d.path(), &["nofile.txt"]);
 }

@@ -7,12 +7,43 @@
 //! hours**. The model is linear in the coefficients, so each fit is a (weighted) linear
 //! least-squares problem, solved by SVD on unit-norm columns for conditioning.
 //!
-//! - **Weighting** `uncertainty` (default): each point is weighted by the inverse variance
-//!   of its estimate, `var(sigma^2) = 2 sigma^4 / edf`, with `sigma^2` taken from the
-//!   model itself (iteratively reweighted: weighting by the measured value would favour
-//!   points that scattered low and bias the fit downwards). The edf is the point's own
-//!   when the curve carries one, else the white-noise approximation of NIST SP 1065 §5.2.
-//!   `none` is ordinary least squares on the variances.
+//! - **Weighting** `gls` (default, overlapping Allan variance): generalized least
+//!   squares, minimising `r^T C^-1 r` with `C` the working covariance of the Allan
+//!   variance points of [`crate::covariance`] — exact for white rate noise (a1) and white
+//!   angle noise (a2), whose estimates at different tau are strongly correlated, plus
+//!   the Greenhall–Riley edf variance on the diagonal for bias instability, rate random
+//!   walk and ramp. `C` is computed from the model (start: the `uncertainty` fit below;
+//!   then [`GLS_ITERATIONS`] refits), never from the measured values, which would pull
+//!   the fit below the data (Peelle's puzzle). Other estimators, and curves with more
+//!   than [`MAX_GLS_POINTS`] points, are fitted with `uncertainty` ([`ModelFit::weighting`]
+//!   says which was used).
+//!   `uncertainty`: each point is weighted by the inverse variance of its estimate,
+//!   `var(sigma^2) = 2 sigma^4 / edf`, with `sigma^2` taken from the model itself
+//!   (iteratively reweighted: weighting by the measured value would favour points that
+//!   scattered low and bias the fit downwards), the points taken as independent. The edf
+//!   is the point's own when the curve carries one, else the white-noise approximation
+//!   of NIST SP 1065 §5.2. `none` is ordinary least squares on the variances.
+//! - **Counting model** ([`Quantization::Counting`], default, for counts input with a
+//!   known counts-per-radian, [`FitOptions::counting`]): the quantization of a counter is
+//!   its counting error, `a2 = q^2 / 4` (`Q = q / sqrt(12)`, q one count in deg; IEEE Std
+//!   952-1997 Annex C), once the random angle motion over tau has randomized it. a2 is
+//!   then held at that value rather than fitted, and the fit starts at
+//!   `tau_w = `[`RANDOMIZED_COUNT_VAR`]` q^2 / a1`, the time the angle random walk needs
+//!   to spread the phase over 0.71 count rms (found from the data and the fitted a1,
+//!   iteratively; SPEC §4: with plain counting the paper's gyro has `tau_w` = 1550 s).
+//!   Below `tau_w` the counting error of a steadily turning gyro is a deterministic
+//!   pattern, not `q^2 / (4 tau^2)`, and no version of eq. 1 describes it. When the
+//!   record does not reach far enough past `tau_w` to fit the terms there, a1 is
+//!   reported **not resolved**, with a warning. A freely fitted a2 more than
+//!   [`EXCESS_A2_Z`] standard errors above `q^2 / 4` (white angle noise besides the
+//!   counting) makes the fit fit a2, with a warning; above [`SUGGESTIVE_A2_Z`] it warns.
+//!   Why hold a2: a free a2 is a nuisance parameter strongly correlated with a1 at short
+//!   tau; with white rate and white angle noise its Fisher information leaves a1 a
+//!   variance of `3 x 2 a1^2 / N`, three times the Cramér–Rao bound of white rate noise
+//!   alone (the Whittle information of `S(f) = s_y + 2 s_e (1 - cos 2 pi f)` at small
+//!   `s_e`). Holding it at the known counting value brings the fit to the bound: measured
+//!   `var(a1) = 1.03 x 2 a1^2 / N` in regime a of the calibration study, against 2.8 with
+//!   a2 fitted (see the `calibration` example).
 //! - **Non-negativity** (default on): every coefficient is a power and cannot be negative.
 //!   The constrained problem is solved exactly by trying every subset of the requested
 //!   terms (at most 2^5 = 32) and keeping the best feasible one: the NNLS optimum is the
@@ -26,12 +57,14 @@
 //!   the fit falls back to the least-squares errors below, with a warning).
 //!   [`ModelFit::uncertainty`] says what was done.
 //! - **Least-squares errors** (`uncertainty = independent`, and the fallback): for
-//!   coefficients off the bound, from the covariance of the fit on
-//!   the active terms, `(A^T W A)^-1` scaled by the reduced chi-squared when that exceeds
-//!   1 (and `s^2 (A^T A)^-1` for the unweighted fit); for a coefficient on the bound, its
-//!   marginal standard error in the fit with every requested term. Neighbouring Allan
-//!   variance points are correlated, so these errors are a lower bound on the true
-//!   scatter.
+//!   coefficients off the bound, from the covariance of the fit on the active terms,
+//!   `(A^T C^-1 A)^-1` for GLS and `(A^T W A)^-1` for the `uncertainty` weighting, scaled
+//!   by the reduced chi-squared when that exceeds 1 (and `s^2 (A^T A)^-1` for the
+//!   unweighted fit); for a coefficient on the bound, its marginal standard error in the
+//!   fit with every requested term. The GLS errors account for the correlation of the
+//!   white-noise parts (measured coverage of the nominal 95 % a1 interval 94.5 % in
+//!   regimes a and c of the calibration study); the `uncertainty` weighting takes the
+//!   points as independent and its errors understate the scatter (80–85 %).
 //! - **Resolved**: a coefficient is resolved when it is off the bound and its 95 % interval
 //!   (±1.96 standard errors) excludes zero. Unresolved coefficients are reported with a
 //!   warning, never silently.
@@ -66,7 +99,7 @@ const REWEIGHT_ITERATIONS: usize = 6;
 
 /// Iterations of the generalized least squares (covariance from the fit, refit), after
 /// the reweighted fit has given the starting coefficients.
-const GLS_ITERATIONS: usize = 4;
+pub const GLS_ITERATIONS: usize = 4;
 
 /// The counting error of a counts readout is white once the white rate noise over tau
 /// has a variance of at least this many counts squared (0.71 count rms): its deviation
@@ -81,11 +114,11 @@ const COUNTING_RANGE_STEPS: usize = 4;
 /// A freely fitted a2 this many standard errors above the counting value `q^2 / 4`
 /// means the data carry more white angle noise than the counting step explains: a2 is
 /// then fitted.
-const EXCESS_A2_Z: f64 = 8.0;
+pub const EXCESS_A2_Z: f64 = 8.0;
 
 /// Above this many standard errors (and up to [`EXCESS_A2_Z`]) the fit keeps a2 at the
 /// counting value and warns.
-const SUGGESTIVE_A2_Z: f64 = 4.0;
+pub const SUGGESTIVE_A2_Z: f64 = 4.0;
 
 /// Most points the generalized least squares handles (the covariance is n x n).
 pub const MAX_GLS_POINTS: usize = 400;
@@ -233,7 +266,7 @@ pub struct FitOptions {
 #[serde(rename_all = "lowercase")]
 pub enum Quantization {
     /// From the counting step, when the input was counts with a known counts-per-radian
-    /// ([`FitOptions::counting`]) and a2 is among the terms (the default): a2 is held at
+    /// ([`FitOptions::counting`]) and a1 and a2 are among the terms (the default): a2 is held at
     /// the counting error `q^2 / 4` (`Q = q / sqrt(12)`, IEEE Std 952-1997 Annex C; one
     /// count `q` in deg) and the fit starts where that error is white, at
     /// [`RANDOMIZED_COUNT_VAR`]` q^2 / a1` (see the module docs). Falls back to
@@ -499,11 +532,12 @@ fn fit_points<'a>(
 }
 
 /// One count in deg when the counting model applies: counts input with a known
-/// counts-per-radian, a curve in deg/h, an Allan-type estimator, a2 among the terms and
-/// [`Quantization::Counting`].
+/// counts-per-radian, a curve in deg/h, an Allan-type estimator, a1 and a2 among the
+/// terms and [`Quantization::Counting`].
 fn counting_step_deg(curve: &Curve, opts: &FitOptions) -> Option<f64> {
     let k = opts.counting?;
     let applies = opts.quantization == Quantization::Counting
+        && opts.terms.0[1]
         && opts.terms.0[2]
         && curve.unit == crate::units::SeriesUnit::DegPerHour
         && matches!(curve.estimator, Estimator::Oavar | Estimator::Avar)
@@ -524,8 +558,8 @@ fn fit_counting(curve: &Curve, opts: &FitOptions, q: f64) -> Result<ModelFit> {
     // Where to start: the first point whose measured angle scatter shows the
     // randomizing noise, `tau^2 sigma^2 >= (RANDOMIZED_COUNT_VAR + 1/4) q^2` (white rate
     // noise gives `a1 tau + q^2 / 4` there once the counting error is white; a counting
-    // error that is not yet white contributes at most `q^2 / 2`, so this start is at
-    // least half-way to the white range). Each fit's a1 then moves the start up to
+    // error that is not yet white contributes at most `q^2 / 2` on average over a
+    // steadily turning phase, so this start is at least half-way to the white range). Each fit's a1 then moves the start up to
     // `RANDOMIZED_COUNT_VAR q^2 / a1` until the range is consistent with its own a1.
     let all = fit_points(curve, opts, opts.tau_min_s);
     let threshold = (RANDOMIZED_COUNT_VAR + 0.25) * q * q;
@@ -890,16 +924,26 @@ fn judge(
     (coefficients, warnings)
 }
 
+/// What the least-squares errors of a fit with `w` stand for, when the bootstrap could
+/// not run.
+fn fallback_note(w: Weighting) -> &'static str {
+    match w {
+        Weighting::Gls => "the standard errors are the generalized least-squares ones (the white-noise covariance of the Allan points; not calibrated for a counting error that is not white or for the other noise terms)",
+        _ => "the standard errors treat the Allan points as independent and understate the error",
+    }
+}
+
 /// Replaces the least-squares errors of `f` by the bootstrap's (see
 /// [`crate::uncertainty`]), or says why not.
 fn apply_bootstrap(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
     let Some(b) = affordable_replicates(curve, f, &opts.bootstrap) else {
         f.warnings.push(format!(
-            "bootstrap skipped: {} samples x {} points x {} replicates is over the work limit of {:.2e}; the standard errors treat the Allan points as independent and understate the error",
+            "bootstrap skipped: {} samples x {} points x {} replicates is over the work limit of {:.2e}; {}",
             curve.n_samples,
             f.n_points,
             crate::uncertainty::MIN_REPLICATES,
-            opts.bootstrap.max_work as f64
+            opts.bootstrap.max_work as f64,
+            fallback_note(f.weighting)
         ));
         return;
     };
@@ -911,9 +955,8 @@ fn apply_bootstrap(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
     let bs = match bootstrap(curve, f, opts.counting, b, opts.bootstrap.seed, &refit) {
         Ok(bs) => bs,
         Err(e) => {
-            f.warnings.push(format!(
-                "{e}; the standard errors treat the Allan points as independent and understate the error"
-            ));
+            f.warnings
+                .push(format!("{e}; {}", fallback_note(f.weighting)));
             return;
         }
     };

@@ -3,18 +3,21 @@
 //!
 //! ## Why not the least-squares covariance
 //!
-//! The weighted least-squares covariance `(A^T W A)^-1` of [`crate::model`] treats the
-//! Allan variance points at different tau as independent. Overlapping Allan variance
-//! estimates at neighbouring tau share most of their data and are strongly correlated
-//! (for white FM the correlation of OAVAR at m and 2m is about 0.8; Greenhall, "Estimating
-//! the modified Allan variance", and the covariance analysis of the structure function in
-//! Lesage & Audoin, IEEE Trans. IM 22(2), 1973, and Yoshimura, Phys. Rev. A 1978), so that
-//! formula counts the information of the record several times over and understates the
-//! error of a1 by a factor of 2–3 on an octave grid. On top of that the fit is not linear
-//! in the data: it is iteratively reweighted and non-negativity constrained (the active
-//! set changes from record to record), and with a counting readout the quantization error
-//! is not white when the noise per sample is comparable to one count (SPEC §4, §7), so
-//! no closed-form covariance of the Allan points describes regime (b) of the issue.
+//! The weighted least-squares covariance `(A^T W A)^-1` treats the Allan variance points
+//! at different tau as independent. Overlapping Allan variance estimates at neighbouring
+//! tau share most of their data and are strongly correlated (for white FM the
+//! correlation of OAVAR at m and 2m is about 0.8; Lesage & Audoin, IEEE Trans. IM 22(2),
+//! 1973; Greenhall & Riley, PTTI 2003), so that formula counts the information of the
+//! record several times over and understates the error of a1 by a factor of 2–3 on an
+//! octave grid. The default generalized least squares of [`crate::model`] uses the exact
+//! covariance of the white-noise parts ([`crate::covariance`]) and its covariance
+//! `(A^T C^-1 A)^-1` is close to right where white rate noise dominates; but the fit is
+//! still not linear in the data — its covariance is recomputed from the fitted model,
+//! the non-negativity bound changes the active set from record to record, the other
+//! noise terms enter only through an approximate diagonal — and with a counting readout
+//! the quantization error is not white when the noise per sample is comparable to one
+//! count (SPEC §4, §7), so no closed-form covariance describes regime (b) of the issue
+//! at short tau.
 //!
 //! ## What is done instead
 //!
@@ -89,8 +92,9 @@ pub enum UncertaintyMethod {
     /// Parametric bootstrap of the whole estimator (the default; calibrated).
     #[default]
     Bootstrap,
-    /// The least-squares covariance treating Allan points as independent (fast; it
-    /// understates the error of overlapping estimates).
+    /// The least-squares covariance of the fit (fast): with GLS weighting it includes the
+    /// white-noise covariance of the Allan points; with the `uncertainty` weighting it
+    /// treats them as independent and understates the error of overlapping estimates.
     Independent,
 }
 
@@ -409,8 +413,7 @@ pub fn describe(info: &UncertaintyInfo) -> String {
             }
         ),
         UncertaintyMethod::Independent => {
-            "standard errors from the least-squares covariance (Allan points taken as independent)"
-                .into()
+            "standard errors from the least-squares covariance of the fit (no bootstrap)".into()
         }
     }
 }
