@@ -142,9 +142,15 @@ pub struct AllanArgs {
 /// Model-fit flags.
 #[derive(Debug, Args, Clone)]
 pub struct FitFlags {
-    /// Weighting: uncertainty (default) or none.
-    #[arg(long, default_value = "uncertainty")]
+    /// Weighting: gls (default; generalized least squares with the covariance of the
+    /// overlapping Allan variance points), uncertainty (each point's own variance, the
+    /// points taken as independent) or none.
+    #[arg(long, default_value = "gls")]
     pub weighting: String,
+    /// Quantization a2 of a counts input: counting (default; held at the counting error
+    /// q^2/4 of one count, the fit starting where that error is white) or fit.
+    #[arg(long, default_value = "counting")]
+    pub quantization: String,
     /// Constrain coefficients to be non-negative: true or false.
     #[arg(long, default_value = "true")]
     pub nonneg: String,
@@ -161,8 +167,9 @@ pub struct FitFlags {
     #[arg(long, default_value = "oavar")]
     pub estimator: String,
     /// Standard errors: bootstrap (default; a seeded parametric bootstrap of the whole
-    /// fit, calibrated) or independent (least squares taking Allan points as
-    /// independent: fast, understates the error).
+    /// fit, calibrated) or independent (the fit's least-squares covariance: fast; with
+    /// --weighting gls it includes the white-noise covariance of the Allan points, with
+    /// uncertainty it takes them as independent and understates the error).
     #[arg(long, default_value = "bootstrap")]
     pub uncertainty: String,
     /// Bootstrap replicates.
@@ -198,6 +205,7 @@ impl FitFlags {
                 max_work: self.bootstrap_max_work,
             },
             counting: None,
+            quantization: self.quantization.parse()?,
         })
     }
 

@@ -3,18 +3,21 @@
 //!
 //! ## Why not the least-squares covariance
 //!
-//! The weighted least-squares covariance `(A^T W A)^-1` of [`crate::model`] treats the
-//! Allan variance points at different tau as independent. Overlapping Allan variance
-//! estimates at neighbouring tau share most of their data and are strongly correlated
-//! (for white FM the correlation of OAVAR at m and 2m is about 0.8; Greenhall, "Estimating
-//! the modified Allan variance", and the covariance analysis of the structure function in
-//! Lesage & Audoin, IEEE Trans. IM 22(2), 1973, and Yoshimura, Phys. Rev. A 1978), so that
-//! formula counts the information of the record several times over and understates the
-//! error of a1 by a factor of 2–3 on an octave grid. On top of that the fit is not linear
-//! in the data: it is iteratively reweighted and non-negativity constrained (the active
-//! set changes from record to record), and with a counting readout the quantization error
-//! is not white when the noise per sample is comparable to one count (SPEC §4, §7), so
-//! no closed-form covariance of the Allan points describes regime (b) of the issue.
+//! The weighted least-squares covariance `(A^T W A)^-1` treats the Allan variance points
+//! at different tau as independent. Overlapping Allan variance estimates at neighbouring
+//! tau share most of their data and are strongly correlated (for white FM the
+//! correlation of OAVAR at m and 2m is about 0.8; Lesage & Audoin, IEEE Trans. IM 22(2),
+//! 1973; Greenhall & Riley, PTTI 2003), so that formula counts the information of the
+//! record several times over and understates the error of a1 by a factor of 2–3 on an
+//! octave grid. The default generalized least squares of [`crate::model`] uses the exact
+//! covariance of the white-noise parts ([`crate::covariance`]) and its covariance
+//! `(A^T C^-1 A)^-1` is close to right where white rate noise dominates; but the fit is
+//! still not linear in the data — its covariance is recomputed from the fitted model,
+//! the non-negativity bound changes the active set from record to record, the other
+//! noise terms enter only through an approximate diagonal — and with a counting readout
+//! the quantization error is not white when the noise per sample is comparable to one
+//! count (SPEC §4, §7), so no closed-form covariance describes regime (b) of the issue
+//! at short tau.
 //!
 //! ## What is done instead
 //!
@@ -89,8 +92,9 @@ pub enum UncertaintyMethod {
     /// Parametric bootstrap of the whole estimator (the default; calibrated).
     #[default]
     Bootstrap,
-    /// The least-squares covariance treating Allan points as independent (fast; it
-    /// understates the error of overlapping estimates).
+    /// The least-squares covariance of the fit (fast): with GLS weighting it includes the
+    /// white-noise covariance of the Allan points; with the `uncertainty` weighting it
+    /// treats them as independent and understates the error of overlapping estimates.
     Independent,
 }
 
@@ -409,8 +413,7 @@ pub fn describe(info: &UncertaintyInfo) -> String {
             }
         ),
         UncertaintyMethod::Independent => {
-            "standard errors from the least-squares covariance (Allan points taken as independent)"
-                .into()
+            "standard errors from the least-squares covariance of the fit (no bootstrap)".into()
         }
     }
 }
@@ -437,9 +440,11 @@ mod tests {
 
     /// A few-seed version of the calibration study (regime (a), fine readout, ARW
     /// dominant; short records): the bootstrap standard error of a1 is within a factor
-    /// 1.6 of the spread of a1 over 12 seeds (the spread itself is known to about 20 %
-    /// from 12 seeds), while the least-squares error taking the points as independent
-    /// is smaller than the bootstrap's. The full study is the `calibration` example.
+    /// 1.35 of the spread of a1 over 40 seeds (the spread itself is known to about 11 %
+    /// from 40 seeds), and the estimator is efficient: its variance is within 1.6 times
+    /// the Cramér–Rao bound 2 a1^2 / N of white rate noise (the counting model holds a2
+    /// at the counting value, see `model::Quantization`). The full study is the
+    /// `calibration` example.
     #[test]
     fn bootstrap_se_matches_spread_over_seeds() {
         let base = GyroParams {
@@ -451,14 +456,15 @@ mod tests {
             n_samples: 1 << 12,
             ..GyroParams::default()
         };
-        let fits: Vec<ModelFit> = (0..12)
+        let seeds = 40;
+        let fits: Vec<ModelFit> = (0..seeds)
             .map(|k| {
                 run(
                     &GyroParams {
                         seed: run_seed(7, k),
                         ..base.clone()
                     },
-                    30,
+                    20,
                 )
             })
             .collect();
@@ -467,7 +473,7 @@ mod tests {
             .map(|f| f.coefficients[1].value.unwrap())
             .collect();
         let m = a1.iter().sum::<f64>() / a1.len() as f64;
-        let sd = (a1.iter().map(|x| (x - m).powi(2)).sum::<f64>() / 11.0).sqrt();
+        let sd = (a1.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (seeds - 1) as f64).sqrt();
         let mut se: Vec<f64> = fits
             .iter()
             .map(|f| f.coefficients[1].stderr.unwrap())
@@ -475,9 +481,11 @@ mod tests {
         se.sort_by(f64::total_cmp);
         let med = se[se.len() / 2];
         assert!(
-            med / sd > 1.0 / 1.6 && med / sd < 1.6,
+            med / sd > 1.0 / 1.35 && med / sd < 1.35,
             "se {med:e}, sd {sd:e}"
         );
+        let crb = 2.0 * 20e-8f64.powi(2) / base.n_samples as f64;
+        assert!(sd * sd / crb < 1.6, "var/CRB {}", sd * sd / crb);
         assert!((m / 20e-8 - 1.0).abs() < 0.1, "mean a1 {m:e}");
         for f in &fits {
             assert_eq!(f.uncertainty.method, UncertaintyMethod::Bootstrap);
