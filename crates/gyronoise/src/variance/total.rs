@@ -189,8 +189,9 @@ const FAST_MAX_M: usize = 1 << 23;
 /// few (under `4 log2 N` per point), the direct O(N m) kernel. Otherwise the O(N log N) form
 /// [`fast_sum`] (in the domain of `v` or of its first differences, see [`Domain`]),
 /// kept when its rounding bound is below `1e-10` of the result; when neither domain's
-/// bound passes, the direct kernel. So O(N log N) per tau on data the bound accepts
-/// (every power-law noise tested, see the tests), O(N m) otherwise.
+/// bound passes, the direct kernel. So O(N log N) per tau on data the bound accepts (in
+/// the tests: the five power-law noises as MTOT phase, and as HTOT rate all but PM
+/// noise at large m), O(N m) otherwise.
 fn reflected_window_sum(v: &[f64], m: usize) -> Option<(f64, usize)> {
     reflected_window_sum_guarded(v, m, FAST_MAX_REL).map(|(total, windows, _)| (total, windows))
 }
@@ -383,10 +384,10 @@ fn rho_level(m: usize) -> Vec<i128> {
     r
 }
 
-/// `rho(L) = sum_j H_j H_{j+L}`, `L < 3m - 1`, for `H_j = -sum_{k<=j} g_k`'s negation
-/// (`H` = the running sum of `g`, zero from `3m - 1` on since `g` sums to zero). Its
-/// fourth difference is `sigma(L + 2)` (the second difference of `H` is the four
-/// impulses).
+/// `rho(L) = sum_j H_j H_{j+L}`, `L < 3m - 1`, for the running sum `H_j = sum_{k<=j} g_k`
+/// of the filter of [`rho_level`] (zero from `j = 3m - 1` on, since `g` sums to zero).
+/// Its fourth difference is `sigma(L + 2)` (the second difference of `H` is the four
+/// impulses), so it too follows exactly from `rho(L) = 0` for `L >= 3m - 1`.
 fn rho_increment(m: usize) -> Vec<i128> {
     let d = 3 * m - 1;
     let mut r = vec![0i128; d + 4];
@@ -509,7 +510,8 @@ impl Weights {
 /// the number of windows, `c` the `W` detrend slopes (with absolute error at most
 /// `2 eps |c_n| + c_abs_err`).
 ///
-/// **The quadratic form.** Within a window the `6m` terms of eq. 28 are a filter `g`
+/// **The quadratic form.** Within a window the `6m` terms of SP 1065 §5.2.12 eq. 28 (and
+/// of §5.2.14 eq. 31, the same kernel on rate samples) are a filter `g`
 /// (`T_i = sum_j g_j e_{i+j}`) run once around the `6m`-periodic even extension
 /// `[z, rev z]` of the detrended window `z`, so `S_n = sum_{a,b} p_a p_b rho_c(a - b)`
 /// over one period, `rho_c` the periodic autocorrelation of `g`; folding the reflected
@@ -540,9 +542,14 @@ impl Weights {
 ///
 /// **Bound.** Each spectrum bin is taken to be within [`Spectra::bin_err`] of its exact
 /// value, and each product of spectra to first order in those errors, plus a few ulps for
-/// the products and sums; the errors of `c` enter through `sum_n b_n^2 <= (1/n) sum_f
-/// |A|^2 |B|^2`. The bound is relative to the spectral density of `a` where the
-/// estimator's pass band is, not to `sum a^2`, so a red `a` costs little.
+/// the products and sums. The errors of the data's spectra are summed over the bins as
+/// if they all had one sign; those of the weights' spectra, a fixed pattern that does
+/// not depend on the data, as independent terms ([`Spectra::hermitian_sum`]). The errors
+/// of `c` enter through `sum_n b_n^2 <= (1/n) sum_f |A|^2 |B|^2`. The bound so scales
+/// with `||a||` times `|A|` in the estimator's pass band, against a result of the order
+/// of `|A|^2` there: small unless most of the power of `a` lies far from the pass band
+/// (which the choice of [`Domain`] avoids for power-law noise), or the first and last
+/// windows dominate the sum (the largest m, with few windows).
 fn fast_sum(a: &[f64], c: &[f64], c_abs_err: f64, w: &Weights) -> (f64, f64) {
     let eps = f64::EPSILON;
     let d = w.d;
