@@ -28,6 +28,17 @@
 //! estimate: with so few averages the sampling spread of B1 covers the neighbouring
 //! noise types, and this reproduces Stable32's Alpha column at the last points of the
 //! reference tables (6 of 8 such points; the ocxo set's last two differ, see the tests).
+//!
+//! Cost along a dense curve. The ACF and B1 steps cost O(N/m) per point; R(n) costs
+//! O(N) (it needs the Allan and modified Allan variances at m), and on the `all` grid
+//! B1 says "PM" at thousands of points of the B1 range `N/30 < m <= N/10`. There the
+//! R(n) step is batched: the two sums for every factor of the range at once, with
+//! rounding bounds, O(N log^2 N) (the expanded lag sums of
+//! [`crate::variance::oavar_many`], applied to both); a verdict is
+//! taken from them only where it is certain (the ratio, widened by its bounds and
+//! 1e-6, lies on one side of the boundary), else from the direct R(n). The verdicts,
+//! and so the identified types, are the ones the point-by-point method gives (tested
+//! on white, flicker and random-walk series over full grids).
 
 /// Fewest points (after decimation/averaging) for the lag-1 ACF method (SP 1065
 /// and Stable32's rule: "at least 30").

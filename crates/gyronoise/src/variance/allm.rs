@@ -193,9 +193,10 @@ pub(crate) fn stencil_sums(w: &[f64], c: &[f64], m_lo: usize, m_hi: usize) -> (V
 
 /// Whether [`oavar_many`] is expected to beat the direct per-tau sums for the factors
 /// `ms` on `n` rate samples: the direct sums cost one multiply-add per term, the
-/// expanded form about [`MANY_COST_PER_N_LOG2SQ`] `N log2(N)^2` (measured, release
-/// build) plus the direct fallbacks (unknown in advance; a few hundred small factors for
-/// white FM).
+/// expanded form about `3 N log2(N)^2` of them (measured at N = 1e5, release build; 4
+/// is used) plus the
+/// direct fallbacks (unknown in advance; taken as 300 factors, a few hundred small
+/// factors being typical: about 60 for white FM, 340 for random walk FM at N = 2e4).
 pub fn oavar_many_is_faster(n: usize, ms: &[usize]) -> bool {
     if n < 1024 {
         return false;
@@ -211,7 +212,7 @@ pub fn oavar_many_is_faster(n: usize, ms: &[usize]) -> bool {
 }
 
 /// Cost of [`oavar_many`] in units of one direct term, per `N log2(N)^2`.
-pub const MANY_COST_PER_N_LOG2SQ: f64 = 4.0;
+const MANY_COST_PER_N_LOG2SQ: f64 = 4.0;
 
 /// Overlapping Allan variance (SP 1065 eq. 11) at every factor of `ms` (sorted or not),
 /// as [`oavar`] gives it but O(N log^2 N) for all of them (see the module

@@ -6,7 +6,7 @@
 //!
 //! | estimator | NIST SP 1065 | terms (`n_terms`, N rate samples) | cost per tau | gaps |
 //! |---|---|---|---|---|
-//! | [`oavar`] | §5.2.4 eq. 11 | N - 2m + 1 (used terms with gaps) | O(N) | skipped ([`oavar_gaps`]) |
+//! | [`oavar`] | §5.2.4 eq. 11 | N - 2m + 1 (used terms with gaps) | O(N); dense grids: O(N log^2 N) for all m ([`oavar_many`]) | skipped ([`oavar_gaps`]) |
 //! | [`avar`] | §5.2.2 eq. 7 | floor(N/m) - 1 | O(N/m) | refused |
 //! | [`classical`] | SPEC §3 | floor(N/m) means | O(N/m) | refused |
 //! | [`mvar`], [`tvar`] | §5.2.5 eq. 14, §5.2.6 eq. 17 | N - 3m + 2 | O(N) | refused |
@@ -34,6 +34,17 @@
 //! below 1e-10 relative accuracy the direct O(N m) sums are used instead (Thêo1: phase
 //! dominated by low frequencies, e.g. random walk FM at small m; MTOT and HTOT: a strong
 //! drift at small m, or HTOT of PM noise at large m).
+//!
+//! The overlapping Allan variance on a dense grid (`all`: every m up to N/2, which
+//! costs O(N^2) one tau at a time) is computed for all factors at once when
+//! [`oavar_many_is_faster`] says so: eq. 11's squares expanded into prefix sums of
+//! `x^2`, one FFT autocorrelation and divide-and-conquer sums of the first and last m
+//! lag-m products, O(N log^2 N) in all ([`oavar_many`]). Each factor's rounding bound is
+//! checked as for Thêo1 and the factors where it exceeds [`MANY_MAX_REL`] = 1e-10 of
+//! the result are summed directly: the smallest factors, about 60 of 10^4 for white FM
+//! and 340 for random walk FM at N = 2 10^4. Series with gaps keep the direct
+//! gap-tolerant sums. At N = 10^5 the whole `all` grid takes about 45 ms of one core
+//! instead of about 2 s.
 
 mod allan;
 mod allm;
