@@ -69,3 +69,14 @@ pub fn nbs14_1000() -> Vec<f64> {
     }
     y
 }
+
+/// Running sum (no leading zero): `[v0, v0 + v1, ...]`.
+pub fn cumsum(v: &[f64]) -> Vec<f64> {
+    let mut s = 0.0;
+    v.iter()
+        .map(|a| {
+            s += a;
+            s
+        })
+        .collect()
+}

@@ -415,20 +415,10 @@ pub fn annotate_with(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::testutil::white;
+    use crate::testutil::{cumsum, white};
     use crate::units::SeriesUnit;
     use crate::variance::{compute, Estimator};
     use crate::TauGrid;
-
-    fn cumsum(v: &[f64]) -> Vec<f64> {
-        let mut s = 0.0;
-        v.iter()
-            .map(|a| {
-                s += a;
-                s
-            })
-            .collect()
-    }
 
     #[test]
     fn identifies_synthetic_power_laws() {

@@ -300,17 +300,7 @@ pub(crate) fn mvar_sums_many(x: &[f64], m_lo: usize, m_hi: usize) -> [Vec<f64>; 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::testutil::{flicker, phase_from_rate, white};
-
-    fn cumsum(v: &[f64]) -> Vec<f64> {
-        let mut s = 0.0;
-        v.iter()
-            .map(|a| {
-                s += a;
-                s
-            })
-            .collect()
-    }
+    use crate::testutil::{cumsum, flicker, phase_from_rate, white};
 
     /// `a + b` as an unevaluated pair (Knuth's TwoSum).
     fn two_sum(a: f64, b: f64) -> (f64, f64) {
