@@ -21,7 +21,7 @@ pub fn oavar(x: &[f64], tau0_s: f64, m: usize) -> Option<(f64, usize)> {
 }
 
 /// [`oavar`] at several factors (any order), as [`oavar`] would return each (the same
-/// bits), from one cache-blocked pass over the array ([`oavar_sums`]). Measured on
+/// bits), from one cache-blocked pass over the array (`oavar_sums`). Measured on
 /// 1e7 samples, octave grid, one thread: 0.16–0.18 s in one pass against 0.20–0.27 s
 /// with the factors above 2^16 in a pass each (their `x_{i+m}` and `x_{i+2m}` streams
 /// are shared between neighbouring octaves, so one pass reads each once).
