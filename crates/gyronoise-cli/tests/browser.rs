@@ -13,6 +13,7 @@
 mod common;
 
 use assert_cmd::Command;
+use base64::Engine as _;
 use serde_json::{json, Value};
 use std::io::{Read, Write};
 use std::os::fd::AsRawFd;
@@ -47,29 +48,22 @@ fn in_ci() -> bool {
     std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "false" && v != "0")
 }
 
-mod sys {
-    use std::fs::File;
+/// A close-on-exec pipe: (read end, write end).
+fn pipe() -> (std::fs::File, std::fs::File) {
     use std::os::fd::FromRawFd;
-    use std::os::raw::c_int;
-    extern "C" {
-        pub fn dup2(old: c_int, new: c_int) -> c_int;
-        pub fn fcntl(fd: c_int, cmd: c_int, ...) -> c_int;
-        fn pipe2(fds: *mut c_int, flags: c_int) -> c_int;
-    }
-    /// F_DUPFD on Linux.
-    pub const F_DUPFD: c_int = 0;
-    /// O_CLOEXEC on Linux.
-    const O_CLOEXEC: c_int = 0o2_000_000;
-
-    /// A close-on-exec pipe: (read end, write end). (`std::io::pipe` needs Rust 1.87.)
-    pub fn pipe() -> (File, File) {
-        let mut fds: [c_int; 2] = [-1, -1];
-        // SAFETY: pipe2 writes two new file descriptors into `fds`, which this function
-        // then owns.
-        unsafe {
-            assert_eq!(pipe2(fds.as_mut_ptr(), O_CLOEXEC), 0, "pipe2 failed");
-            (File::from_raw_fd(fds[0]), File::from_raw_fd(fds[1]))
-        }
+    let mut fds: [libc::c_int; 2] = [-1, -1];
+    // SAFETY: pipe2 writes two new file descriptors into `fds`, which this function then
+    // owns (wrapped in `File`s that close them).
+    unsafe {
+        assert_eq!(
+            libc::pipe2(fds.as_mut_ptr(), libc::O_CLOEXEC),
+            0,
+            "pipe2 failed"
+        );
+        (
+            std::fs::File::from_raw_fd(fds[0]),
+            std::fs::File::from_raw_fd(fds[1]),
+        )
     }
 }
 
@@ -86,8 +80,8 @@ struct Browser {
 
 impl Browser {
     fn launch(exe: &Path, work: &Path) -> Browser {
-        let (in_read, in_write) = sys::pipe();
-        let (out_read, out_write) = sys::pipe();
+        let (in_read, in_write) = pipe();
+        let (out_read, out_write) = pipe();
         let profile = work.join("profile");
         std::fs::create_dir_all(&profile).unwrap();
         let stderr_log = work.join("chromium-stderr.log");
@@ -118,9 +112,9 @@ impl Browser {
         // overwrite one with the other; dup2 clears close-on-exec on the new fds.
         unsafe {
             cmd.pre_exec(move || {
-                let r = sys::fcntl(r, sys::F_DUPFD, 10);
-                let w = sys::fcntl(w, sys::F_DUPFD, 10);
-                if r < 0 || w < 0 || sys::dup2(r, 3) < 0 || sys::dup2(w, 4) < 0 {
+                let r = libc::fcntl(r, libc::F_DUPFD, 10);
+                let w = libc::fcntl(w, libc::F_DUPFD, 10);
+                if r < 0 || w < 0 || libc::dup2(r, 3) < 0 || libc::dup2(w, 4) < 0 {
                     return Err(std::io::Error::last_os_error());
                 }
                 Ok(())
@@ -237,38 +231,6 @@ impl Drop for Browser {
     }
 }
 
-fn base64_decode(s: &str) -> Vec<u8> {
-    let val = |c: u8| -> u32 {
-        match c {
-            b'A'..=b'Z' => u32::from(c - b'A'),
-            b'a'..=b'z' => u32::from(c - b'a') + 26,
-            b'0'..=b'9' => u32::from(c - b'0') + 52,
-            b'+' => 62,
-            b'/' => 63,
-            _ => panic!("bad base64 byte {c}"),
-        }
-    };
-    let bytes: Vec<u8> = s
-        .bytes()
-        .filter(|&c| c != b'=' && !c.is_ascii_whitespace())
-        .collect();
-    let mut out = Vec::with_capacity(bytes.len() * 3 / 4);
-    for chunk in bytes.chunks(4) {
-        let mut acc = 0u32;
-        for (i, &c) in chunk.iter().enumerate() {
-            acc |= val(c) << (18 - 6 * i);
-        }
-        out.push((acc >> 16) as u8);
-        if chunk.len() > 2 {
-            out.push((acc >> 8) as u8);
-        }
-        if chunk.len() > 3 {
-            out.push(acc as u8);
-        }
-    }
-    out
-}
-
 /// Decodes a PNG to (width, height, RGBA8 pixels).
 fn decode_png(bytes: &[u8]) -> (u32, u32, Vec<[u8; 4]>) {
     let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
@@ -313,7 +275,9 @@ fn screenshot(b: &mut Browser, session: &str, x: f64, y: f64, w: f64, h: f64) ->
         json!({"format": "png", "captureBeyondViewport": true, "fromSurface": true,
                "clip": {"x": x, "y": y, "width": w, "height": h, "scale": 1}}),
     );
-    base64_decode(r["data"].as_str().unwrap())
+    base64::engine::general_purpose::STANDARD
+        .decode(r["data"].as_str().unwrap())
+        .expect("screenshot data is base64")
 }
 
 /// Loads `html` in Chromium and checks it; returns the number of figures checked.
