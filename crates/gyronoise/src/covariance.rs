@@ -178,6 +178,295 @@ pub fn oavar_cov_white(m1: usize, n1: usize, m2: usize, n2: usize, levels: White
     2.0 * s / (4.0 * f1 * f1 * f2 * f2 * n1 as f64 * n2 as f64)
 }
 
+mod lagsum;
+mod terms;
+
+use crate::error::{Error, Result};
+use nalgebra::DMatrix;
+
+/// One term of the noise model, in the series' own rate unit and seconds
+/// (`AVAR(tau)` of each as given; see the module docs for the process behind each).
+#[non_exhaustive]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Component {
+    /// White rate noise (angle random walk): `AVAR = a1 / tau`.
+    White {
+        /// `a1` in rate^2 s.
+        a1: f64,
+    },
+    /// White angle noise (white PM; counting error `q^2 / 4` once randomized):
+    /// `AVAR = a2 / tau^2`.
+    WhiteAngle {
+        /// `a2` in rate^2 s^2.
+        a2: f64,
+    },
+    /// Flicker rate noise (bias instability): `AVAR = a0`.
+    Flicker {
+        /// `a0` in rate^2.
+        a0: f64,
+    },
+    /// Rate random walk: `AVAR = a3 tau`.
+    RandomWalk {
+        /// `a3` in rate^2 / s.
+        a3: f64,
+    },
+    /// Deterministic rate ramp: `AVAR = a4 tau^2`.
+    Ramp {
+        /// `a4` in rate^2 / s^2.
+        a4: f64,
+    },
+    /// First-order Gauss–Markov rate noise, `d omega = -omega / T_c dt + q_c dW`
+    /// (IEEE Std 952-1997 Annex C):
+    /// `AVAR = (q_c T_c)^2 / tau [1 - T_c / (2 tau) (3 - 4 e^{-tau/T_c} + e^{-2 tau/T_c})]`.
+    Markov {
+        /// `q_c` in rate / sqrt(s).
+        q_c: f64,
+        /// Correlation time `T_c` in seconds.
+        t_c_s: f64,
+    },
+    /// A sinusoidal rate `Omega_0 sin(2 pi f t + phi)` of fixed unknown phase:
+    /// `AVAR = Omega_0^2 (sin^2(pi f tau) / (pi f tau))^2` (averaged over the phase).
+    Sinusoid {
+        /// `Omega_0` in the rate unit.
+        amplitude: f64,
+        /// Frequency `f` in Hz.
+        f_hz: f64,
+    },
+}
+
+/// One overlapping-Allan-variance point: the averaging factor `m` (`tau = m tau0`),
+/// estimated from all `N - 2m + 1` overlapping second differences of the record.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PointSpec {
+    /// Averaging factor.
+    pub m: usize,
+}
+
+fn bad(name: &str, value: impl std::fmt::Display, reason: &str) -> Error {
+    Error::InvalidParameter {
+        name: name.to_string(),
+        value: value.to_string(),
+        reason: reason.to_string(),
+    }
+}
+
+fn check_coef(name: &str, v: f64) -> Result<()> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(bad(name, v, "must be finite and >= 0"))
+    }
+}
+
+fn check_tau0(tau0_s: f64) -> Result<()> {
+    if tau0_s.is_finite() && tau0_s > 0.0 {
+        Ok(())
+    } else {
+        Err(bad("tau0_s", tau0_s, "must be finite and > 0"))
+    }
+}
+
+/// The model in per-sample units.
+fn model_of(tau0_s: f64, comps: &[Component]) -> Result<terms::Model> {
+    let mut md = terms::Model::default();
+    for c in comps {
+        match *c {
+            Component::White { a1 } => {
+                check_coef("a1", a1)?;
+                md.sy += a1 / tau0_s;
+            }
+            Component::WhiteAngle { a2 } => {
+                check_coef("a2", a2)?;
+                md.se += a2 / (3.0 * tau0_s * tau0_s);
+            }
+            Component::Flicker { a0 } => {
+                check_coef("a0", a0)?;
+                md.c_fl += a0 / (4.0 * std::f64::consts::LN_2);
+            }
+            Component::RandomWalk { a3 } => {
+                check_coef("a3", a3)?;
+                md.c_rw += a3 * tau0_s / 4.0;
+            }
+            Component::Ramp { a4 } => {
+                check_coef("a4", a4)?;
+                md.ramp += 2.0 * a4 * tau0_s * tau0_s;
+            }
+            Component::Markov { q_c, t_c_s } => {
+                check_coef("q_c", q_c)?;
+                if !(t_c_s.is_finite() && t_c_s > 0.0) {
+                    return Err(bad("t_c_s", t_c_s, "must be finite and > 0"));
+                }
+                if q_c > 0.0 {
+                    md.markov.push(terms::Markov {
+                        s2: q_c * q_c * t_c_s / 2.0,
+                        t: t_c_s / tau0_s,
+                    });
+                }
+            }
+            Component::Sinusoid { amplitude, f_hz } => {
+                if !amplitude.is_finite() {
+                    return Err(bad("amplitude", amplitude, "must be finite"));
+                }
+                check_coef("f_hz", f_hz)?;
+                let nu = 2.0 * std::f64::consts::PI * f_hz * tau0_s;
+                // A sinusoid of zero frequency is a constant rate: no Allan variance.
+                if amplitude != 0.0 && nu > 0.0 {
+                    md.sines.push(terms::Sine {
+                        amp: amplitude * amplitude / (2.0 * nu * nu),
+                        nu,
+                    });
+                }
+            }
+        }
+    }
+    Ok(md)
+}
+
+fn check_points(n_samples: usize, points: &[PointSpec]) -> Result<()> {
+    for p in points {
+        if p.m == 0 {
+            return Err(bad("m", 0, "the averaging factor must be >= 1"));
+        }
+        if n_samples < 2 * p.m {
+            return Err(Error::TooFewSamples {
+                what: format!("an overlapping Allan variance at m = {}", p.m),
+                needed: 2 * p.m as u64,
+                have: n_samples as u64,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// `Cov(OAVAR(m1), OAVAR(m2))` for one pair of points: the white closed form plus the
+/// lag sum of every other term, fast (`naive = false`) or lag by lag.
+fn pair_cov(md: &terms::Model, n: usize, m1: usize, m2: usize, naive: bool) -> f64 {
+    let (n1, n2) = (n - 2 * m1 + 1, n - 2 * m2 + 1);
+    let levels = WhiteLevels {
+        rate: md.sy,
+        angle: md.se,
+    };
+    let white = oavar_cov_white(m1, n1, m2, n2, levels);
+    if !md.has_other() {
+        return white;
+    }
+    let ps = lagsum::PairSum {
+        pair: terms::Pair::new(md, m1, m2),
+        n1: n1 as i64,
+        n2: n2 as i64,
+    };
+    let s = if naive { ps.direct() } else { ps.fast() };
+    let (f1, f2) = (m1 as f64, m2 as f64);
+    white + 2.0 * s / (4.0 * f1 * f1 * f2 * f2 * n1 as f64 * n2 as f64)
+}
+
+fn covariance_with(
+    n_samples: usize,
+    tau0_s: f64,
+    points: &[PointSpec],
+    comps: &[Component],
+    naive: bool,
+) -> Result<DMatrix<f64>> {
+    check_tau0(tau0_s)?;
+    check_points(n_samples, points)?;
+    let md = model_of(tau0_s, comps)?;
+    let k = points.len();
+    let mut c = DMatrix::zeros(k, k);
+    for i in 0..k {
+        for j in 0..=i {
+            let v = pair_cov(&md, n_samples, points[i].m, points[j].m, naive);
+            c[(i, j)] = v;
+            c[(j, i)] = v;
+        }
+    }
+    Ok(c)
+}
+
+/// The covariance matrix of the overlapping Allan variance at `points` on a record of
+/// `n_samples` rate samples at interval `tau0_s`, for the noise model `comps` (terms
+/// add; the Gaussian ones are independent). In the rate unit to the fourth power.
+/// Exact for the model (see the module docs for the processes and the sum's error
+/// bound); O(log N) per pair of points.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for a non-positive `tau0_s`, `m = 0`, a negative or
+/// non-finite coefficient; [`Error::TooFewSamples`] for a point with `2m > N`.
+pub fn oavar_covariance(
+    n_samples: usize,
+    tau0_s: f64,
+    points: &[PointSpec],
+    comps: &[Component],
+) -> Result<DMatrix<f64>> {
+    covariance_with(n_samples, tau0_s, points, comps, false)
+}
+
+/// [`oavar_covariance`] summed lag by lag: the naive O(N) per pair reference the fast
+/// path is tested against. For tests and studies only.
+///
+/// # Errors
+/// As [`oavar_covariance`].
+pub fn oavar_covariance_naive(
+    n_samples: usize,
+    tau0_s: f64,
+    points: &[PointSpec],
+    comps: &[Component],
+) -> Result<DMatrix<f64>> {
+    covariance_with(n_samples, tau0_s, points, comps, true)
+}
+
+/// The expected overlapping Allan variance of one term at factor `m`
+/// (`tau = m tau0_s`) for the sampling of the module docs (rate samples are averages
+/// over their interval; the angle is their running sum): exact, the closed forms of
+/// [`Component`] at `tau = m tau0`; the sinusoid's averaged over its phase.
+///
+/// # Errors
+/// As [`oavar_covariance`] for the arguments.
+pub fn oavar_expected(tau0_s: f64, m: usize, comp: &Component) -> Result<f64> {
+    check_tau0(tau0_s)?;
+    if m == 0 {
+        return Err(bad("m", 0, "the averaging factor must be >= 1"));
+    }
+    model_of(tau0_s, std::slice::from_ref(comp))?;
+    let tau = m as f64 * tau0_s;
+    Ok(match *comp {
+        Component::White { a1 } => a1 / tau,
+        Component::WhiteAngle { a2 } => a2 / (tau * tau),
+        Component::Flicker { a0 } => a0,
+        Component::RandomWalk { a3 } => a3 * tau,
+        Component::Ramp { a4 } => a4 * tau * tau,
+        Component::Markov { q_c, t_c_s } => {
+            let r = tau / t_c_s;
+            // 3 - 4 e^{-r} + e^{-2r} = expm1(-2r) - 4 expm1(-r); for small r the bracket
+            // is sum_{n>=3} (-1)^(n+1) r^(n-1) (2^n - 4) / (2 n!) = r^2/3 - r^3/4 + ...
+            let bracket = if r < 0.1 {
+                let mut s = 0.0;
+                let mut t = r * r / 6.0; // r^(n-1) / n! at n = 3
+                for n in 3..20 {
+                    let sign = if n % 2 == 1 { 1.0 } else { -1.0 };
+                    s += sign * t * (2f64.powi(n) - 4.0) / 2.0;
+                    t *= r / (n + 1) as f64;
+                }
+                s
+            } else {
+                1.0 - ((-2.0 * r).exp_m1() - 4.0 * (-r).exp_m1()) / (2.0 * r)
+            };
+            (q_c * t_c_s).powi(2) / tau * bracket
+        }
+        Component::Sinusoid { amplitude, f_hz } => {
+            let x = std::f64::consts::PI * f_hz * tau;
+            if x == 0.0 {
+                0.0
+            } else {
+                let s = x.sin();
+                amplitude * amplitude * (s * s / x).powi(2)
+            }
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests_general;
+
 #[cfg(test)]
 mod tests {
     use super::*;
