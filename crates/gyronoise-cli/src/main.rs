@@ -147,7 +147,7 @@ fn run(cli: Cli) -> Result<()> {
                 &series,
                 gyronoise::confidence::DEFAULT_CONFIDENCE,
             )?;
-            let f = gyronoise::model::fit(&curve, &opts)?;
+            let f = gyronoise::fit::fit(&curve, &opts)?;
             let src = a.read.file.display().to_string();
             plot_cmd::plot_allan(plot.as_ref(), &curve, Some(&f), &src)?;
             emit(&a.out, &render::fit(&f, &curve, &src, style(&a.out)))
@@ -252,23 +252,15 @@ fn run(cli: Cli) -> Result<()> {
     }
 }
 
-/// The fitted terms the data do not resolve, compactly: "a2 (quantization Q)", "a3
-/// (rate random walk K, at bound)".
-fn unresolved_terms(f: &gyronoise::model::ModelFit) -> Vec<String> {
-    use gyronoise::model::{TERM_MEANINGS, TERM_NAMES};
-    (0..5)
-        .filter(|&j| {
-            let c = f.coefficients[j];
+/// The fitted terms the data do not resolve, with whether each is at the bound.
+fn unresolved_terms(f: &gyronoise::model::ModelFit) -> Vec<(gyronoise::model::Term, bool)> {
+    gyronoise::model::Term::ALL
+        .into_iter()
+        .filter(|t| {
+            let c = f.coefficients[t.index()];
             c.value.is_some() && !c.resolved && !c.fixed
         })
-        .map(|j| {
-            let bound = if f.coefficients[j].at_bound {
-                ", at bound"
-            } else {
-                ""
-            };
-            format!("{} ({}{bound})", TERM_NAMES[j], TERM_MEANINGS[j])
-        })
+        .map(|t| (t, f.coefficients[t.index()].at_bound))
         .collect()
 }
 
@@ -317,7 +309,7 @@ fn order_details(
                 n_samples: a.n_samples,
                 a1_resolved: a.fit.coefficients[1].resolved,
                 unresolved: unresolved_terms(&a.fit),
-                warnings: a.fit.warnings.clone(),
+                warnings: a.fit.warnings.iter().map(ToString::to_string).collect(),
             });
         }
     }

@@ -114,7 +114,7 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
             let series = read_series(&a.read.file, &a.read.options(false)?)?;
             let curve = gyronoise::compute(&series, estimator, &grid)?;
             let fit = fit_opts
-                .map(|o| gyronoise::model::fit(&curve, &o))
+                .map(|o| gyronoise::fit::fit(&curve, &o))
                 .transpose()?;
             let label = file_label(&a.read.file.display().to_string());
             let fig = allan_figure(&label, &curve, fit.as_ref(), a.fig.title.clone());

@@ -1,7 +1,7 @@
 //! Renderers: each result as a readable table, CSV or JSON. Every renderer returns the
 //! bytes to write; nothing here prints.
 
-use gyronoise::model::{ModelFit, TERM_MEANINGS, TERM_NAMES, TERM_UNITS};
+use gyronoise::model::{ModelFit, NoiseTerm, Term};
 use gyronoise::sweep::CampaignFit;
 use gyronoise::theory::Arw;
 use gyronoise::{Curve, SeriesUnit};
@@ -314,28 +314,17 @@ pub fn allan_json(curve: &Curve) -> Value {
     })
 }
 
-const TERM_LABELS: [(&str, &str, &str); 5] = [
-    ("N", "angle random walk", "deg/sqrt(h)"),
-    ("B", "bias instability", "deg/h"),
-    ("Q", "quantization", "deg"),
-    ("K", "rate random walk", "deg/h/sqrt(h)"),
-    ("R", "rate ramp", "deg/h^2"),
+/// The IEEE terms in the order of the tables.
+const IEEE_ORDER: [Term; 5] = [
+    Term::AngleRandomWalk,
+    Term::BiasInstability,
+    Term::Quantization,
+    Term::RateRandomWalk,
+    Term::RateRamp,
 ];
 
-fn term_list(f: &ModelFit) -> [(&'static str, gyronoise::model::NoiseTerm); 5] {
-    [
-        ("arw_deg_per_sqrt_h", f.terms.arw_deg_per_sqrt_h),
-        (
-            "bias_instability_deg_per_h",
-            f.terms.bias_instability_deg_per_h,
-        ),
-        ("quantization_deg", f.terms.quantization_deg),
-        (
-            "rate_random_walk_deg_per_h_per_sqrt_h",
-            f.terms.rate_random_walk_deg_per_h_per_sqrt_h,
-        ),
-        ("rate_ramp_deg_per_h2", f.terms.rate_ramp_deg_per_h2),
-    ]
+fn term_list(f: &ModelFit) -> [(Term, NoiseTerm); 5] {
+    IEEE_ORDER.map(|t| (t, t.ieee_with_stderr(&f.coefficients[t.index()])))
 }
 
 /// The model fit.
@@ -344,22 +333,22 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
         Style::Json => json_string(&fit_json(f, curve)),
         Style::Csv => {
             let mut rows = Vec::new();
-            for j in 0..5 {
-                let c = f.coefficients[j];
+            for term in Term::ALL {
+                let c = f.coefficients[term.index()];
                 rows.push(vec![
-                    TERM_NAMES[j].to_string(),
+                    term.coefficient_name().to_string(),
                     opt(c.value, 8),
                     opt(c.stderr, 8),
-                    TERM_UNITS[j].to_string(),
+                    term.coefficient_unit().to_string(),
                     c.resolved.to_string(),
                 ]);
             }
-            for ((key, t), (_, _, unit)) in term_list(f).iter().zip(TERM_LABELS) {
+            for (term, t) in term_list(f) {
                 rows.push(vec![
-                    key.to_string(),
+                    term.ieee_key().to_string(),
                     opt(t.value, 8),
                     opt(t.stderr, 8),
-                    unit.to_string(),
+                    term.ieee_unit().to_string(),
                     String::new(),
                 ]);
             }
@@ -385,15 +374,16 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                 if f.nonneg { "non-negative" } else { "unconstrained" },
                 num(f.reduced_chi2, 3),
             );
-            let rows: Vec<Vec<String>> = (0..5)
-                .map(|j| {
-                    let c = f.coefficients[j];
+            let rows: Vec<Vec<String>> = Term::ALL
+                .iter()
+                .map(|term| {
+                    let c = f.coefficients[term.index()];
                     vec![
-                        TERM_NAMES[j].to_string(),
+                        term.coefficient_name().to_string(),
                         c.value
                             .map_or("(not fitted)".into(), |v| format!("{v:.5e}")),
                         c.stderr.map_or("-".into(), |v| format!("{v:.2e}")),
-                        TERM_UNITS[j].to_string(),
+                        term.coefficient_unit().to_string(),
                         if c.value.is_none() {
                             "-".into()
                         } else if c.fixed {
@@ -405,7 +395,7 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                         } else {
                             "NO".into()
                         },
-                        TERM_MEANINGS[j].to_string(),
+                        term.meaning().to_string(),
                     ]
                 })
                 .collect();
@@ -416,13 +406,12 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
             s.push('\n');
             let rows: Vec<Vec<String>> = term_list(f)
                 .iter()
-                .zip(TERM_LABELS)
-                .map(|((_, t), (sym, name, unit))| {
+                .map(|(term, t)| {
                     vec![
-                        format!("{sym} ({name})"),
+                        format!("{} ({})", term.symbol(), term.name()),
                         t.value.map_or("-".into(), |v| format!("{v:.5e}")),
                         t.stderr.map_or("-".into(), |v| format!("{v:.2e}")),
-                        unit.to_string(),
+                        term.ieee_unit().to_string(),
                     ]
                 })
                 .collect();
@@ -440,18 +429,21 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
 /// The model fit as a JSON value.
 pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
     let mut coefficients = serde_json::Map::new();
-    for j in 0..5 {
-        let c = f.coefficients[j];
+    for term in Term::ALL {
+        let c = f.coefficients[term.index()];
         coefficients.insert(
-            TERM_NAMES[j].into(),
+            term.coefficient_name().into(),
             json!({"value": c.value, "stderr": c.stderr, "resolved": c.resolved,
                    "at_bound": c.at_bound, "fixed": c.fixed,
                    "fitted": c.value.is_some()}),
         );
     }
     let mut terms = serde_json::Map::new();
-    for (key, t) in term_list(f) {
-        terms.insert(key.into(), json!({"value": t.value, "stderr": t.stderr}));
+    for (term, t) in term_list(f) {
+        terms.insert(
+            term.ieee_key().into(),
+            json!({"value": t.value, "stderr": t.stderr}),
+        );
     }
     let (a1, a1se) = f.a1_paper_units();
     json!({
@@ -470,10 +462,13 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
         "uncertainty": f.uncertainty,
         "counting_model": f.counting,
         "uncertainty_method": gyronoise::uncertainty::describe(&f.uncertainty),
-        "warnings": f.warnings,
+        "warnings": f.warnings.iter().map(ToString::to_string).collect::<Vec<_>>(),
         "units": {
-            "a0": TERM_UNITS[0], "a1": TERM_UNITS[1], "a2": TERM_UNITS[2],
-            "a3": TERM_UNITS[3], "a4": TERM_UNITS[4],
+            "a0": Term::BiasInstability.coefficient_unit(),
+            "a1": Term::AngleRandomWalk.coefficient_unit(),
+            "a2": Term::Quantization.coefficient_unit(),
+            "a3": Term::RateRandomWalk.coefficient_unit(),
+            "a4": Term::RateRamp.coefficient_unit(),
             "tau_in_model": "h", "tau_range_s": "s",
             "arw_deg_per_sqrt_h": "deg/sqrt(h)", "bias_instability_deg_per_h": "deg/h",
             "quantization_deg": "deg", "rate_random_walk_deg_per_h_per_sqrt_h": "deg/h/sqrt(h)",
@@ -490,10 +485,17 @@ pub struct RunDetail {
     pub n_samples: usize,
     /// Whether a1 is resolved by its run's fit.
     pub a1_resolved: bool,
-    /// The fitted terms the data do not resolve (compact labels).
-    pub unresolved: Vec<String>,
+    /// The fitted terms the data do not resolve, and whether each is at the bound.
+    pub unresolved: Vec<(Term, bool)>,
     /// The fit's warnings, in full (JSON).
     pub warnings: Vec<String>,
+}
+
+/// A compact label of an unresolved term: "a2 (quantization Q)", "a3 (rate random
+/// walk K, at bound)".
+fn unresolved_label(term: Term, at_bound: bool) -> String {
+    let bound = if at_bound { ", at bound" } else { "" };
+    format!("{} ({}{bound})", term.coefficient_name(), term.meaning())
 }
 
 /// The sweep.
@@ -597,13 +599,13 @@ pub fn sweep(fits: &[CampaignFit], details: Option<&[RunDetail]>, style: Style) 
                             det.file
                         );
                     }
-                    let others: Vec<&String> = det
+                    let list: Vec<String> = det
                         .unresolved
                         .iter()
-                        .filter(|u| !u.starts_with("a1 "))
+                        .filter(|(t, _)| *t != Term::AngleRandomWalk)
+                        .map(|&(t, b)| unresolved_label(t, b))
                         .collect();
-                    if !others.is_empty() {
-                        let list: Vec<&str> = others.iter().map(|s| s.as_str()).collect();
+                    if !list.is_empty() {
                         let _ = writeln!(
                             s,
                             "note: {}: terms not resolved by the data: {}",
@@ -638,7 +640,11 @@ pub fn sweep_json(fits: &[CampaignFit], details: Option<&[RunDetail]>) -> Value 
                         v["file"] = json!(det.file);
                         v["n_samples"] = json!(det.n_samples);
                         v["a1_resolved"] = json!(det.a1_resolved);
-                        v["unresolved_terms"] = json!(det.unresolved);
+                        v["unresolved_terms"] = json!(det
+                            .unresolved
+                            .iter()
+                            .map(|&(t, b)| unresolved_label(t, b))
+                            .collect::<Vec<_>>());
                         v["warnings"] = json!(det.warnings);
                     }
                     k += 1;

@@ -103,11 +103,11 @@ pub struct AllanFigure {
     pub model: Option<ModelOverlay>,
 }
 
-/// The IEEE terms of eq. (1): coefficient index, power of tau in sigma^2, letter, name,
-/// slope of the deviation on log-log axes.
+/// The IEEE terms of eq. (1) as drawn: coefficient index, letter, name, slope of the
+/// deviation on log-log axes (the power of tau and the IEEE value come from
+/// [`gyronoise::model::Term`]).
 struct Term {
     index: usize,
-    power: i32,
     letter: &'static str,
     name: &'static str,
     slope: &'static str,
@@ -117,55 +117,47 @@ struct Term {
 const TERMS: [Term; 5] = [
     Term {
         index: 2,
-        power: -2,
         letter: "Q",
         name: "Q (quantization)",
         slope: "slope −1",
     },
     Term {
         index: 1,
-        power: -1,
         letter: "N",
         name: "N (ARW)",
         slope: "slope −1/2",
     },
     Term {
         index: 0,
-        power: 0,
         letter: "B",
         name: "B (bias instability)",
         slope: "flat",
     },
     Term {
         index: 3,
-        power: 1,
         letter: "K",
         name: "K (RRW)",
         slope: "slope +1/2",
     },
     Term {
         index: 4,
-        power: 2,
         letter: "R",
         name: "R (rate ramp)",
         slope: "slope +1",
     },
 ];
 
-/// The IEEE coefficient of a term from its eq. (1) coefficient (SPEC §4 table), as text.
+/// The IEEE coefficient of a term from its eq. (1) coefficient (IEEE Std 952-1997
+/// Table C.1, through [`gyronoise::model::Term`]), as text.
 fn term_value(index: usize, a: f64) -> String {
+    let term = gyronoise::model::Term::from_index(index);
+    let v = term.ieee_from_coefficient(a);
     match index {
-        0 => {
-            let b = (a * std::f64::consts::PI / (2.0 * std::f64::consts::LN_2)).sqrt();
-            format!("B = {} deg/h", compact(b, 3))
-        }
-        1 => format!("N = {} deg/√h", compact(a.sqrt(), 3)),
-        2 => {
-            let q = (a / 3.0).sqrt();
-            format!("Q = {} deg = {}″", compact(q, 3), compact(q * 3600.0, 3))
-        }
-        3 => format!("K = {} deg/h/√h", compact((3.0 * a).sqrt(), 3)),
-        _ => format!("R = {} deg/h²", compact((2.0 * a).sqrt(), 3)),
+        0 => format!("B = {} deg/h", compact(v, 3)),
+        1 => format!("N = {} deg/√h", compact(v, 3)),
+        2 => format!("Q = {} deg = {}″", compact(v, 3), compact(v * 3600.0, 3)),
+        3 => format!("K = {} deg/h/√h", compact(v, 3)),
+        _ => format!("R = {} deg/h²", compact(v, 3)),
     }
 }
 
@@ -180,14 +172,7 @@ const MODEL_FLOOR_DECADES: f64 = 0.4;
 
 /// sigma^2 of the model at `tau_s`, rate in deg/h.
 fn model_var(a: &[Option<f64>; 5], tau_s: f64) -> f64 {
-    let t = tau_s / SECONDS_PER_HOUR;
-    let mut v = 0.0;
-    for term in &TERMS {
-        if let Some(c) = a[term.index] {
-            v += c * t.powi(term.power);
-        }
-    }
-    v
+    gyronoise::model::NoiseModel::from_coefficients(a.map(|c| c.unwrap_or(0.0))).avar(tau_s)
 }
 
 fn is_deg_per_hour(unit: &str) -> bool {
@@ -506,6 +491,13 @@ impl Figure for Prepared<'_> {
     }
 }
 
+impl Term {
+    /// The power of tau (in hours) of its coefficient in sigma^2.
+    fn power(&self) -> i32 {
+        gyronoise::model::Term::from_index(self.index).power()
+    }
+}
+
 impl Prepared<'_> {
     /// The visible part of each present, positive asymptote, in plotted coordinates.
     fn asymptote_runs(&self, m: &ModelOverlay) -> Vec<(&'static Term, Vec<(f64, f64)>)> {
@@ -518,7 +510,7 @@ impl Prepared<'_> {
                 continue;
             }
             // log10 dev = (log10 a + p (log10 tau_s - log10 3600)) / 2: a straight line.
-            let y = |x: f64| 0.5 * (a.log10() + f64::from(t.power) * (x - hour));
+            let y = |x: f64| 0.5 * (a.log10() + f64::from(t.power()) * (x - hour));
             let line = [(r.x0, y(r.x0)), (r.x1, y(r.x1))];
             if let Some(run) = clip_polyline(&line, &r).into_iter().next() {
                 out.push((t, run));

@@ -6,7 +6,7 @@ use crate::figures::{allan_figure, allan_sweep_figure, run_label, sweep_figure};
 use crate::fmt::{esc, is_sci, num, opt, sci_forced_html, sci_html, short, short_html};
 use crate::{ALLAN_FIGURE_SIZE, SWEEP_FIGURE_SIZE};
 use gyronoise::manifest::RunAnalysis;
-use gyronoise::model::{Coefficient, ModelFit, TERM_MEANINGS, TERM_NAMES};
+use gyronoise::model::{Coefficient, ModelFit, Term};
 use gyronoise::read::{Format as FileFormat, InputKind, ReadOptions};
 use gyronoise::sweep::CampaignFit;
 use gyronoise::theory::{Arw, Cavity, Losses};
@@ -605,7 +605,7 @@ fn run_article(h: &mut String, k: usize, a: &RunAnalysis) {
         &caption,
     );
     fit_tables(h, &a.fit, k + 1);
-    let warnings: Vec<String> = a.fit.warnings.iter().map(|w| esc(w)).collect();
+    let warnings: Vec<String> = a.fit.warnings.iter().map(|w| esc(&w.to_string())).collect();
     warning_list(h, &warnings);
     curve_details(h, &a.curve);
     h.push_str("</article>\n");
@@ -633,8 +633,8 @@ fn fit_tables(h: &mut String, f: &ModelFit, run: usize) {
         h,
         "<p class=\"tcap\">Coefficients of eq. 1 (rate in deg/h, τ in hours).</p>\n<div class=\"scroll\"><table class=\"fit\" id=\"fit-run-{run}\">\n<thead><tr><th>coefficient</th><th>term</th><th>value ± s.e.</th><th>unit</th><th>95 % interval</th><th>resolved</th></tr></thead>\n<tbody>"
     );
-    for j in 0..5 {
-        let c = f.coefficients[j];
+    for term in Term::ALL {
+        let c = f.coefficients[term.index()];
         let (cls, txt) = mark(&c);
         let (value, interval) = match c.value {
             Some(v) => (
@@ -653,10 +653,10 @@ fn fit_tables(h: &mut String, f: &ModelFit, run: usize) {
         let _ = writeln!(
             h,
             "<tr>{}{}{}{}{}<td class=\"text mark {cls}\">{txt}</td></tr>",
-            td_text(TERM_NAMES[j]),
-            td_text(esc(TERM_MEANINGS[j])),
+            td_text(term.coefficient_name()),
+            td_text(esc(term.meaning())),
             td_num(value),
-            td_text(unit_html(gyronoise::model::TERM_UNITS[j])),
+            td_text(unit_html(term.coefficient_unit())),
             td_num(interval),
         );
     }
@@ -854,7 +854,7 @@ fn inputs_section(h: &mut String, data: &ReportData) {
     let f = &o.fit;
     let terms: Vec<&str> = (0..5)
         .filter(|&j| f.terms.0[j])
-        .map(|j| TERM_NAMES[j])
+        .map(|j| Term::from_index(j).coefficient_name())
         .collect();
     let _ = writeln!(
         h,

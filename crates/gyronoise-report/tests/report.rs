@@ -1,7 +1,8 @@
 //! The report's HTML: skeleton snapshot, escaping, self-containment, failure handling.
 
+use gyronoise::fit::fit;
 use gyronoise::manifest::{analyze, AnalysisOptions, Manifest};
-use gyronoise::model::{fit, FitOptions, TermSet};
+use gyronoise::model::{FitOptions, TermSet};
 use gyronoise::sweep::SweepOptions;
 use gyronoise::{Estimator, TauGrid};
 use gyronoise_report::{render_html, CampaignOutcome, Provenance, ReportData};

@@ -72,7 +72,8 @@
 //! so 95.0 % and 94.0 % over the 200 sweeps of both.
 //!
 
-use gyronoise::model::{fit, FitOptions, ModelFit, Quantization, TermSet, Weighting};
+use gyronoise::fit::fit;
+use gyronoise::model::{FitOptions, FitWarning, ModelFit, Quantization, Term, TermSet, Weighting};
 use gyronoise::sim::{run_seed, GyroParams, OutputKind, Simulator, WhiteRate};
 use gyronoise::sweep::{fit_sweep, SweepOptions, SweepRun};
 use gyronoise::uncertainty::{Counting, UncertaintyMethod};
@@ -260,10 +261,12 @@ fn analyse(p: &GyroParams, cfg: &Config) -> RunResult {
             (c.value.unwrap_or(0.0), c.resolved)
         }),
         chi2_inflation: f.uncertainty.chi2_inflation,
-        bias_corrected: f
-            .warnings
-            .iter()
-            .any(|w| w.contains("bias-corrected") && w.contains("a1 by")),
+        bias_corrected: f.warnings.iter().any(|w| match w {
+            FitWarning::BiasCorrected { changes } => {
+                changes.iter().any(|(t, _)| *t == Term::AngleRandomWalk)
+            }
+            _ => false,
+        }),
     }
 }
 

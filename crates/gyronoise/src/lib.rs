@@ -16,13 +16,15 @@
 //!   a2 in deg^2, a0 in (deg/h)^2, a3 in (deg/h)^2/h, a4 in (deg/h)^2/h^2. The sweep
 //!   ([`sweep`]) and the paper quote a1 in 1e-8 deg^2/h.
 //!
-//! Data flow: bytes -> [`read`] -> [`Series`] -> [`variance`] ([`Curve`]) -> [`model`] ->
-//! [`sweep`]. No stage reaches back.
+//! Data flow: bytes -> [`read`] -> [`Series`] -> [`variance`] ([`Curve`]) -> [`model`]
+//! (least squares) -> [`fit`] (with the [`uncertainty`] bootstrap) -> [`sweep`]. No stage
+//! reaches back.
 #![deny(missing_docs)]
 
 pub mod confidence;
 pub mod covariance;
 pub mod error;
+pub mod fit;
 pub mod manifest;
 pub mod model;
 pub mod prec;

@@ -28,7 +28,8 @@
 //! other top-level tables (for example a simulator's `[truth]`) are ignored.
 
 use crate::error::{Error, Result};
-use crate::model::{fit, FitOptions, ModelFit};
+use crate::fit::fit;
+use crate::model::{FitOptions, ModelFit};
 use crate::read::{read_series, Column, Format, InputKind, ReadOptions};
 use crate::series::Series;
 use crate::sweep::SweepRun;

@@ -55,7 +55,7 @@
 //! `--bootstrap-max-work`).
 
 use crate::error::{Error, Result};
-use crate::model::ModelFit;
+use crate::model::{ModelFit, Term};
 use crate::series::Series;
 use crate::sim::{GyroParams, OutputKind, Simulator, WhiteRate};
 use crate::units::{SeriesUnit, S_PER_H};
@@ -64,138 +64,13 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
-use std::f64::consts::{LN_2, PI};
-use std::str::FromStr;
 
-/// Default number of bootstrap replicates: the relative error of a standard deviation
-/// from `B` replicates is about `1 / sqrt(2 B)`, 7 % at B = 100.
-pub const DEFAULT_REPLICATES: usize = 100;
-
-/// Fewest replicates the bootstrap is run with (13 % error on the standard error).
-pub const MIN_REPLICATES: usize = 30;
-
-/// Default work limit, in sample-operations `B * N * (n_points + 2)`: 2^31, i.e. 100
-/// replicates of a 2^20-sample record on an octave grid (measured: one replicate of
-/// 2^17 samples with 15 points takes about 6 ms in release mode, so the limit is about
-/// six seconds of one core; a 2^22-sample record gets 30 replicates, longer records
-/// fall back with a warning).
-pub const DEFAULT_MAX_WORK: u64 = 1 << 31;
-
-/// Default bootstrap seed.
-pub const DEFAULT_SEED: u64 = 0x6779_726f;
-
-/// How the standard errors of the fit are obtained.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum UncertaintyMethod {
-    /// Parametric bootstrap of the whole estimator (the default; calibrated).
-    #[default]
-    Bootstrap,
-    /// The least-squares covariance of the fit (fast): with GLS weighting it includes the
-    /// white-noise covariance of the Allan points; with the `uncertainty` weighting it
-    /// treats them as independent and understates the error of overlapping estimates.
-    Independent,
-}
-
-impl UncertaintyMethod {
-    /// The name on the command line and in JSON.
-    pub fn name(self) -> &'static str {
-        match self {
-            UncertaintyMethod::Bootstrap => "bootstrap",
-            UncertaintyMethod::Independent => "independent",
-        }
-    }
-}
-
-impl FromStr for UncertaintyMethod {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "bootstrap" => Ok(UncertaintyMethod::Bootstrap),
-            "independent" => Ok(UncertaintyMethod::Independent),
-            _ => Err(Error::invalid(
-                "--uncertainty",
-                s,
-                "methods are bootstrap and independent",
-            )),
-        }
-    }
-}
-
-/// The counting readout of a run read from counts: what the bootstrap needs to simulate
-/// the real quantization.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Counting {
-    /// Counts per radian of the input (the reader's scale factor), counts/rad.
-    pub counts_per_rad: f64,
-    /// The run's mean rate, deg/h (it sets the counting pattern, e.g. Earth rate).
-    pub mean_rate_deg_per_h: f64,
-}
-
-impl Counting {
-    /// The counting of `series` when it was read as `input` counts, else `None`.
-    pub fn of_input(input: crate::read::InputKind, series: &Series) -> Option<Counting> {
-        match input {
-            crate::read::InputKind::Counts {
-                scale_factor_per_rad,
-            } => Some(Counting::of_series(series, scale_factor_per_rad)),
-            _ => None,
-        }
-    }
-
-    /// The counting of `series`, read from counts at `counts_per_rad`.
-    pub fn of_series(series: &Series, counts_per_rad: f64) -> Counting {
-        Counting {
-            counts_per_rad,
-            mean_rate_deg_per_h: series.mean_rate(),
-        }
-    }
-}
-
-/// Options of the bootstrap.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BootstrapOptions {
-    /// Replicates `B`.
-    pub replicates: usize,
-    /// Seed of the replicates.
-    pub seed: u64,
-    /// Work limit `B * N * (n_points + 2)` (see the module docs).
-    pub max_work: u64,
-}
-
-impl Default for BootstrapOptions {
-    fn default() -> Self {
-        BootstrapOptions {
-            replicates: DEFAULT_REPLICATES,
-            seed: DEFAULT_SEED,
-            max_work: DEFAULT_MAX_WORK,
-        }
-    }
-}
-
-/// How the reported uncertainty was obtained.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct UncertaintyInfo {
-    /// The method actually used.
-    pub method: UncertaintyMethod,
-    /// Replicates run (0 without bootstrap).
-    pub replicates: usize,
-    /// Replicates whose fit failed and were left out.
-    pub failed_replicates: usize,
-    /// The bootstrap seed.
-    pub seed: u64,
-    /// Whether the replicates simulated the counting readout.
-    pub counting_simulated: bool,
-    /// Mean of the replicate values of a0..a4 (`None` for terms not fitted): its
-    /// difference from the fitted value estimates the bias of the estimator.
-    pub replicate_mean: [Option<f64>; 5],
-    /// Factor applied to the bootstrap covariance for lack of fit: 1, or the data's
-    /// reduced chi-squared over the replicates' mean one when the data's exceeds the
-    /// replicates' 95th percentile (the model then does not describe the data as well
-    /// as it describes records simulated from it).
-    pub chi2_inflation: f64,
-}
+// The options and the record of the standard errors belong to the fit's result; they
+// are defined in the model and shown here, where the bootstrap uses them.
+pub use crate::model::{
+    BootstrapOptions, Counting, UncertaintyInfo, UncertaintyMethod, DEFAULT_MAX_WORK,
+    DEFAULT_REPLICATES, DEFAULT_SEED, MIN_REPLICATES,
+};
 
 /// The work of one bootstrap of `fit` on `curve` with `b` replicates.
 pub fn work(curve: &Curve, fit: &ModelFit, b: usize) -> u64 {
@@ -243,11 +118,11 @@ pub fn replicate_params(
     };
     GyroParams {
         white: WhiteRate::Arw {
-            arw_deg_per_sqrt_h: c(1).sqrt(),
+            arw_deg_per_sqrt_h: Term::AngleRandomWalk.ieee_from_coefficient(c(1)),
         },
-        bias_instability_deg_per_h: (c(0) * PI / (2.0 * LN_2)).sqrt(),
-        rrw_deg_per_h_per_sqrt_h: (3.0 * c(3)).sqrt(),
-        ramp_deg_per_h2: (2.0 * c(4)).sqrt(),
+        bias_instability_deg_per_h: Term::BiasInstability.ieee_from_coefficient(c(0)),
+        rrw_deg_per_h_per_sqrt_h: Term::RateRandomWalk.ieee_from_coefficient(c(3)),
+        ramp_deg_per_h2: Term::RateRamp.ieee_from_coefficient(c(4)),
         bias_deg_per_h: bias,
         scale_factor_pulses_per_rad: scale,
         resolution: 1,
@@ -440,7 +315,8 @@ pub fn describe(info: &UncertaintyInfo) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{fit, FitOptions};
+    use crate::fit::fit;
+    use crate::model::{FitOptions, FitWarning, Term};
     use crate::sim::run_seed;
     use crate::{compute, Estimator, TauGrid};
 
@@ -531,7 +407,14 @@ mod tests {
             let f = run(&p, 30);
             assert!(!f.coefficients[1].resolved, "{:?}", f.coefficients[1]);
             assert!(
-                f.warnings.iter().any(|w| w.starts_with("a1 ")),
+                f.warnings.iter().any(|w| matches!(
+                    w,
+                    FitWarning::CountingA1Unresolved { .. }
+                        | FitWarning::Unresolved {
+                            term: Term::AngleRandomWalk,
+                            ..
+                        }
+                )),
                 "{:?}",
                 f.warnings
             );
@@ -557,7 +440,10 @@ mod tests {
         o.bootstrap.max_work = 1000;
         let f = fit(&c, &o).unwrap();
         assert_eq!(f.uncertainty.method, UncertaintyMethod::Independent);
-        assert!(f.warnings.iter().any(|w| w.contains("bootstrap skipped")));
+        assert!(f
+            .warnings
+            .iter()
+            .any(|w| matches!(w, FitWarning::BootstrapSkipped { .. })));
         // Deterministic: the same seed gives the same errors.
         o.bootstrap.max_work = DEFAULT_MAX_WORK;
         o.bootstrap.replicates = 30;

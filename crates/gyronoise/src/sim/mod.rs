@@ -250,10 +250,14 @@ pub struct ModelTruth {
 }
 
 impl ModelTruth {
+    /// The noise model of these coefficients.
+    pub fn noise_model(&self) -> crate::model::NoiseModel {
+        crate::model::NoiseModel::from_coefficients([self.a0, self.a1, self.a2, self.a3, self.a4])
+    }
+
     /// The model Allan variance (eq. 1) at `tau_s` seconds, (deg/h)^2.
     pub fn avar(&self, tau_s: f64) -> f64 {
-        let t = tau_s / S_PER_H;
-        self.a0 + self.a1 / t + self.a2 / (t * t) + self.a3 * t + self.a4 * t * t
+        self.noise_model().avar(tau_s)
     }
 }
 
@@ -358,12 +362,13 @@ impl GyroParams {
         let b = self.bias_instability_deg_per_h;
         let k = self.rrw_deg_per_h_per_sqrt_h;
         let r = self.ramp_deg_per_h2;
+        use crate::model::Term;
         ModelTruth {
-            a0: 2.0 * std::f64::consts::LN_2 / std::f64::consts::PI * b * b,
+            a0: Term::BiasInstability.coefficient_from_ieee(b),
             a1: self.white.a1_deg2_per_h(),
             a2: q * q / 4.0,
-            a3: k * k / 3.0,
-            a4: r * r / 2.0,
+            a3: Term::RateRandomWalk.coefficient_from_ieee(k),
+            a4: Term::RateRamp.coefficient_from_ieee(r),
         }
     }
 }

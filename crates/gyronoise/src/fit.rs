@@ -1,0 +1,166 @@
+//! The fit of the noise model with calibrated standard errors: the least-squares fit of
+//! [`crate::model`], then the parametric bootstrap of [`crate::uncertainty`] (which sits
+//! above the model: the model knows nothing of the bootstrap).
+
+use crate::error::Result;
+use crate::model::{
+    fit_least_squares, force_unresolved_a1, judge, noise_terms, FitOptions, FitWarning, ModelFit,
+    Term, UncertaintyMethod, MIN_REPLICATES,
+};
+use crate::uncertainty::{affordable_replicates, bootstrap};
+use crate::variance::Curve;
+
+/// Fits eq. 1 to `curve`, with the standard errors `opts.uncertainty` asks for (by
+/// default the parametric bootstrap).
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for an empty term set or a bad tau range,
+/// [`Error::TooFewSamples`] when the range holds fewer points than terms,
+/// [`Error::Numerical`] for a singular problem.
+///
+/// # Examples
+/// ```
+/// use gyronoise::fit::fit;
+/// use gyronoise::model::{FitOptions, TermSet};
+/// use gyronoise::{Curve, CurvePoint, Estimator, SeriesUnit};
+/// // An exact ARW-only curve: sigma^2 = a1 / tau_h with a1 = 2e-7 deg^2/h.
+/// let points = (0..10).map(|k| {
+///     let tau_s = 2f64.powi(k);
+///     let v = 2e-7 / (tau_s / 3600.0);
+///     CurvePoint { m: 1 << k, tau_s, variance: v, deviation: v.sqrt(), n_terms: 100_000,
+///                  edf: None, alpha: None, ci_low: None, ci_high: None }
+/// }).collect();
+/// let curve = Curve { estimator: Estimator::Oavar, tau0_s: 1.0, n_samples: 1 << 20,
+///                     unit: SeriesUnit::DegPerHour, points };
+/// let mut o = FitOptions::new();
+/// o.terms = "a1".parse().unwrap();
+/// // An exact curve has no scatter to bootstrap: take the least-squares errors.
+/// o.uncertainty = gyronoise::model::UncertaintyMethod::Independent;
+/// let f = fit(&curve, &o).unwrap();
+/// assert!((f.coefficients[1].value.unwrap() - 2e-7).abs() < 1e-15);
+/// ```
+pub fn fit(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
+    let mut f = fit_least_squares(curve, opts)?;
+    if opts.uncertainty == UncertaintyMethod::Bootstrap {
+        apply_bootstrap(curve, opts, &mut f);
+    }
+    Ok(f)
+}
+
+/// Replaces the least-squares errors of `f` by the bootstrap's (see
+/// [`crate::uncertainty`]), or says why not.
+fn apply_bootstrap(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
+    let Some(b) = affordable_replicates(curve, f, &opts.bootstrap) else {
+        f.warnings.push(FitWarning::BootstrapSkipped {
+            n_samples: curve.n_samples,
+            n_points: f.n_points,
+            min_replicates: MIN_REPLICATES,
+            max_work: opts.bootstrap.max_work,
+            weighting: f.weighting,
+        });
+        return;
+    };
+    let inner = FitOptions {
+        uncertainty: UncertaintyMethod::Independent,
+        ..opts.clone()
+    };
+    let refit = |c: &Curve| fit_least_squares(c, &inner);
+    let bs = match bootstrap(curve, f, opts.counting, b, opts.bootstrap.seed, &refit) {
+        Ok(bs) => bs,
+        Err(e) => {
+            f.warnings.push(FitWarning::BootstrapFailed {
+                error: e.to_string(),
+                weighting: f.weighting,
+            });
+            return;
+        }
+    };
+    let k = bs.info.chi2_inflation;
+    let mut covariance = bs.covariance;
+    for row in covariance.iter_mut() {
+        for v in row.iter_mut() {
+            *v *= k;
+        }
+    }
+    // Bootstrap bias correction (Efron & Tibshirani 1993, §10.6): with a counting
+    // readout the counting error is not the white `a2 / tau^2` of eq. 1, and the fit
+    // moves part of it into a1; replicates of the fitted model carry the same bias, so
+    // `2 v - mean(v*)` removes it to first order. Applied when the bias exceeds a
+    // quarter of the standard error (below that it is lost in the noise), and kept
+    // non-negative.
+    let mut corrected = Vec::new();
+    let values: Vec<(usize, Option<f64>)> = (0..5)
+        .filter(|&j| f.coefficients[j].value.is_some() && !f.coefficients[j].fixed)
+        .map(|j| {
+            let c = f.coefficients[j];
+            let v = c.value.unwrap_or(0.0);
+            let bias = bs.info.replicate_mean[j].unwrap_or(v) - v;
+            let se = covariance[j][j].max(0.0).sqrt();
+            let v = if !c.at_bound && bias.abs() > 0.25 * se && v - bias >= 0.0 {
+                corrected.push((Term::from_index(j), -bias));
+                v - bias
+            } else {
+                v
+            };
+            (j, (!c.at_bound).then_some(v))
+        })
+        .collect();
+    // A coefficient held at the bound was simulated as zero, so its replicates say
+    // little about how large it could be: keep the larger of the bootstrap error and
+    // its marginal least-squares error in the fit with every requested term.
+    let stderr: Vec<Option<f64>> = values
+        .iter()
+        .map(|&(j, v)| {
+            let boot = covariance[j][j].max(0.0).sqrt();
+            Some(match v {
+                Some(_) => boot,
+                None => boot.max(f.coefficients[j].stderr.unwrap_or(0.0)),
+            })
+        })
+        .collect();
+    let (mut coefficients, mut warnings) = judge(&values, &stderr);
+    for j in 0..5 {
+        if f.coefficients[j].fixed {
+            coefficients[j] = f.coefficients[j];
+        }
+    }
+    // The fit's other messages (range, weighting, counting model) stay; the
+    // coefficients' own are judged afresh above, and the poor-fit note gives way to the
+    // bootstrap's comparison of the scatter below.
+    let kept: Vec<FitWarning> = f
+        .warnings
+        .iter()
+        .filter(|w| !w.is_about_a_coefficient() && !matches!(w, FitWarning::PoorFit { .. }))
+        .cloned()
+        .collect();
+    warnings.splice(0..0, kept);
+    if k > 1.0 {
+        warnings.push(FitWarning::BootstrapInflated {
+            reduced_chi2: f.reduced_chi2,
+            factor: k,
+        });
+    }
+    if !corrected.is_empty() {
+        warnings.push(FitWarning::BiasCorrected { changes: corrected });
+    }
+    if bs.info.failed_replicates > 0 {
+        warnings.push(FitWarning::ReplicatesFailed {
+            failed: bs.info.failed_replicates,
+            total: bs.info.failed_replicates + bs.info.replicates,
+        });
+    }
+    if b < opts.bootstrap.replicates {
+        warnings.push(FitWarning::ReplicatesReduced {
+            replicates: b,
+            asked: opts.bootstrap.replicates,
+        });
+    }
+    f.coefficients = coefficients;
+    f.terms = noise_terms(&f.coefficients);
+    f.covariance = covariance;
+    f.uncertainty = bs.info;
+    f.warnings = warnings;
+    if let Some(m) = f.counting.filter(|m| !m.resolvable) {
+        force_unresolved_a1(f, &m);
+    }
+}

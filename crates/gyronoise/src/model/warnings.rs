@@ -1,0 +1,323 @@
+//! What a fit has to tell its reader: a typed [`FitWarning`] per case, shown through
+//! `Display`. Code decides on the variant, never on the text.
+
+use super::{Term, Weighting, RESOLVED_Z};
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Why a coefficient is not resolved.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Unresolved {
+    /// Held at the non-negativity bound.
+    AtBound,
+    /// Its 95 % interval includes zero.
+    IntervalIncludesZero {
+        /// The value.
+        value: f64,
+        /// Its standard error (may be NaN when unknown).
+        stderr: f64,
+    },
+    /// The model is rejected by the adequacy test: nothing is resolved.
+    ModelRejected,
+}
+
+/// Where the residuals of a rejected model sit.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ResidualRegion {
+    /// First tau of the run of largest standardized residuals, s.
+    pub tau_from_s: f64,
+    /// Last tau of it, s.
+    pub tau_to_s: f64,
+    /// Whether the data lie above the model there (else below).
+    pub data_above: bool,
+    /// The largest standardized (whitened) residual in it.
+    pub max_z: f64,
+}
+
+/// One warning of a fit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum FitWarning {
+    /// A coefficient the data do not resolve.
+    Unresolved {
+        /// The term.
+        term: Term,
+        /// Why.
+        why: Unresolved,
+    },
+    /// The weighted residuals are far above their expectation.
+    PoorFit {
+        /// The reduced chi-squared.
+        reduced_chi2: f64,
+    },
+    /// GLS was not used: too many points.
+    GlsTooManyPoints {
+        /// Points in the fit.
+        n: usize,
+        /// The limit.
+        limit: usize,
+    },
+    /// GLS was not used: the working covariance is not positive definite.
+    GlsNotPositiveDefinite,
+    /// The counting model: a freely fitted a2 is above the counting value.
+    ExcessAngleNoise {
+        /// The free a2, deg^2.
+        a2: f64,
+        /// Its standard error.
+        stderr: f64,
+        /// Standard errors above the counting value.
+        z: f64,
+        /// The counting value q^2/4, deg^2.
+        counting_a2: f64,
+        /// One count, deg.
+        count_deg: f64,
+        /// Decisive (a2 was fitted) or only suggestive (a2 held, a warning).
+        fitted: bool,
+    },
+    /// The counting model moved the start of the fit range.
+    CountingRangeStart {
+        /// The start, s.
+        tau_s: f64,
+        /// One count, deg.
+        count_deg: f64,
+        /// The randomization constant (counts^2).
+        randomized_count_var: f64,
+    },
+    /// a1 is not resolved because of a counting readout.
+    CountingA1Unresolved {
+        /// One count, deg.
+        count_deg: f64,
+        /// From when the counting error is white, s (`None`: no ARW above it).
+        white_from_tau_s: Option<f64>,
+    },
+    /// The bootstrap was over its work limit.
+    BootstrapSkipped {
+        /// Samples.
+        n_samples: usize,
+        /// Points.
+        n_points: usize,
+        /// Fewest replicates.
+        min_replicates: usize,
+        /// The work limit.
+        max_work: u64,
+        /// The weighting whose errors are reported instead.
+        weighting: Weighting,
+    },
+    /// The bootstrap failed.
+    BootstrapFailed {
+        /// The error.
+        error: String,
+        /// The weighting whose errors are reported instead.
+        weighting: Weighting,
+    },
+    /// The bootstrap errors were scaled for lack of fit.
+    BootstrapInflated {
+        /// The data's reduced chi-squared.
+        reduced_chi2: f64,
+        /// The factor on the covariance.
+        factor: f64,
+    },
+    /// Coefficients moved by the bootstrap bias correction.
+    BiasCorrected {
+        /// (term, change).
+        changes: Vec<(Term, f64)>,
+    },
+    /// Some replicate fits failed.
+    ReplicatesFailed {
+        /// Failed.
+        failed: usize,
+        /// Run.
+        total: usize,
+    },
+    /// Fewer replicates than asked for.
+    ReplicatesReduced {
+        /// Run.
+        replicates: usize,
+        /// Asked.
+        asked: usize,
+    },
+    /// The adequacy test rejects the model.
+    ModelRejected {
+        /// The statistic.
+        statistic: f64,
+        /// Its degrees of freedom.
+        dof: usize,
+        /// The p-value.
+        p_value: f64,
+        /// Where the residuals are largest.
+        region: Option<ResidualRegion>,
+    },
+}
+
+impl FitWarning {
+    /// Whether the warning is about one coefficient's resolution (re-judged after the
+    /// bootstrap).
+    pub fn is_about_a_coefficient(&self) -> bool {
+        matches!(self, FitWarning::Unresolved { .. })
+    }
+}
+
+/// What the least-squares errors of a fit with `w` stand for, when the bootstrap could
+/// not run.
+fn fallback_note(w: Weighting) -> &'static str {
+    match w {
+        Weighting::Gls => "the standard errors are the generalized least-squares ones (the white-noise covariance of the Allan points; not calibrated for a counting error that is not white or for the other noise terms)",
+        _ => "the standard errors treat the Allan points as independent and understate the error",
+    }
+}
+
+impl fmt::Display for FitWarning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            FitWarning::Unresolved { term, why } => {
+                write!(
+                    f,
+                    "{} ({}) is not resolved by the data: ",
+                    term.coefficient_name(),
+                    term.meaning()
+                )?;
+                match why {
+                    Unresolved::AtBound => write!(f, "held at the non-negativity bound (zero)"),
+                    Unresolved::IntervalIncludesZero { value, stderr } => write!(
+                        f,
+                        "its 95 % interval includes zero ({:.4e} ± {:.4e} {})",
+                        value,
+                        RESOLVED_Z * stderr,
+                        term.coefficient_unit()
+                    ),
+                    Unresolved::ModelRejected => write!(
+                        f,
+                        "the model is rejected by the adequacy test, so no coefficient is resolved"
+                    ),
+                }
+            }
+            FitWarning::PoorFit { reduced_chi2 } => write!(
+                f,
+                "the model does not describe the data within their uncertainties (reduced chi-squared {reduced_chi2:.1}); standard errors are scaled up accordingly"
+            ),
+            FitWarning::GlsTooManyPoints { n, limit } => write!(
+                f,
+                "generalized least squares skipped: {n} points is over its limit of {limit}; fitted with each point's uncertainty as weight"
+            ),
+            FitWarning::GlsNotPositiveDefinite => write!(
+                f,
+                "generalized least squares skipped: the working covariance of the Allan points is not positive definite; fitted with each point's uncertainty as weight"
+            ),
+            FitWarning::ExcessAngleNoise {
+                a2,
+                stderr,
+                z,
+                counting_a2,
+                count_deg,
+                fitted,
+            } => {
+                let what = format!(
+                    "a2 fitted freely is {a2:.3e} ± {stderr:.2e} deg^2, {z:.1} standard errors above the counting value q^2/4 = {counting_a2:.3e} deg^2 (one count {count_deg:.3e} deg)"
+                );
+                if *fitted {
+                    write!(f, "the data carry more white angle noise than the counting step explains ({what}): a2 is fitted, not held at the counting value")
+                } else {
+                    write!(f, "the data may carry more white angle noise than the counting step explains ({what}); a2 is held at the counting value — if the readout has other white angle noise, fit it with --quantization fit")
+                }
+            }
+            FitWarning::CountingRangeStart {
+                tau_s,
+                count_deg,
+                randomized_count_var,
+            } => write!(
+                f,
+                "fit range starts at {tau_s:.4} s: below it the white rate noise has not randomized the counting error (one count {count_deg:.3e} deg; it is white from {randomized_count_var} q^2/a1), so its Allan variance is not q^2/(4 tau^2)"
+            ),
+            FitWarning::CountingA1Unresolved {
+                count_deg,
+                white_from_tau_s,
+            } => match white_from_tau_s {
+                Some(t) => write!(
+                    f,
+                    "a1 (angle random walk N) is not resolved by the data: with a counting readout of one count = {count_deg:.3e} deg the counting error is white only from about {t:.0} s, and the record does not reach far enough beyond it; below that time the counts do not separate the angle random walk from the counting error"
+                ),
+                None => write!(
+                    f,
+                    "a1 (angle random walk N) is not resolved by the data: no angle random walk is seen above the counting error (one count = {count_deg:.3e} deg)"
+                ),
+            },
+            FitWarning::BootstrapSkipped {
+                n_samples,
+                n_points,
+                min_replicates,
+                max_work,
+                weighting,
+            } => write!(
+                f,
+                "bootstrap skipped: {n_samples} samples x {n_points} points x {min_replicates} replicates is over the work limit of {:.2e}; {}",
+                *max_work as f64,
+                fallback_note(*weighting)
+            ),
+            FitWarning::BootstrapFailed { error, weighting } => {
+                write!(f, "{error}; {}", fallback_note(*weighting))
+            }
+            FitWarning::BootstrapInflated {
+                reduced_chi2,
+                factor,
+            } => write!(
+                f,
+                "the data scatter about the model more than simulated records of the fitted model do (reduced chi-squared {:.2}, {:.0} % above the replicates'); standard errors are scaled up by {:.2}",
+                reduced_chi2,
+                100.0 * (factor - 1.0),
+                factor.sqrt()
+            ),
+            FitWarning::BiasCorrected { changes } => {
+                let list: Vec<String> = changes
+                    .iter()
+                    .map(|(t, d)| format!("{} by {:+.3e}", t.coefficient_name(), d))
+                    .collect();
+                write!(
+                    f,
+                    "bias-corrected by the bootstrap (the estimator's bias on records of the fitted model): {}",
+                    list.join(", ")
+                )
+            }
+            FitWarning::ReplicatesFailed { failed, total } => write!(
+                f,
+                "bootstrap: {failed} of {total} replicate fits failed and were left out"
+            ),
+            FitWarning::ReplicatesReduced { replicates, asked } => write!(
+                f,
+                "bootstrap reduced to {replicates} replicates (of {asked}) by the work limit; the standard errors are less precise"
+            ),
+            FitWarning::ModelRejected {
+                statistic,
+                dof,
+                p_value,
+                region,
+            } => {
+                write!(
+                    f,
+                    "the model is rejected: it does not describe the Allan points (chi-squared {statistic:.1} on {dof} degrees of freedom, p = {p_value:.2e}); no coefficient is marked resolved"
+                )?;
+                if let Some(r) = region {
+                    write!(
+                        f,
+                        "; the residuals are largest at tau {} .. {} s, where the data lie {} the model (up to {:.1} standard deviations)",
+                        sig3(r.tau_from_s),
+                        sig3(r.tau_to_s),
+                        if r.data_above { "above" } else { "below" },
+                        r.max_z
+                    )?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+/// `x` with three significant digits, without an exponent between 0.01 and 1e5.
+fn sig3(x: f64) -> String {
+    if !(0.01..1e5).contains(&x) {
+        return format!("{x:.2e}");
+    }
+    let decimals = (2 - x.log10().floor() as i32).max(0) as usize;
+    format!("{x:.decimals$}")
+}
