@@ -73,11 +73,15 @@
 //! assert!((total - 1071).abs() < 100);
 //! ```
 
+pub mod analytic;
 pub mod flicker;
+pub mod sensor;
 pub mod write;
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_sensor;
 
 use crate::error::{Error, Result};
 use crate::series::{PhaseBuilder, Series};
@@ -86,6 +90,7 @@ use flicker::Flicker;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
+pub use sensor::{MarkovComponent, SensorStages, SineComponent, Spikes};
 use std::str::FromStr;
 
 pub use write::{
@@ -459,6 +464,10 @@ mod stream {
     pub const WHITE: u64 = 1;
     pub const FLICKER: u64 = 2;
     pub const RRW: u64 = 3;
+    pub const SPIKES: u64 = 4;
+    pub const SINE_PHASE: u64 = 5;
+    /// Markov component j uses stream `MARKOV + j`.
+    pub const MARKOV: u64 = 16;
 }
 
 fn rng_for(seed: u64, stream: u64) -> ChaCha8Rng {
@@ -467,15 +476,70 @@ fn rng_for(seed: u64, stream: u64) -> ChaCha8Rng {
     r
 }
 
-/// The streaming gyro simulator: an iterator over the [`Sample`]s of one run.
+/// The physical rate before the output stages, at the internal interval `h` (the sample
+/// interval `tau0` when there is no decimation): each value is the mean over its
+/// interval.
 #[derive(Debug, Clone)]
-pub struct Simulator {
-    params: GyroParams,
-    counts_per_deg_per_h: f64,
+struct Physical {
+    bias: f64,
+    /// The ramp's rate change per internal sample, deg/h.
+    ramp_per_sample: f64,
+    /// Internal samples before the record's first (the output filters' warm-up).
+    warmup: i64,
+    /// Index of the next internal sample, from the first of the warm-up.
+    next: i64,
     white_sigma: f64,
     white_rng: Option<ChaCha8Rng>,
     flicker: Option<Box<Flicker>>,
     rrw: Option<Rrw>,
+    markov: Vec<sensor::Markov>,
+    sines: Vec<sensor::Sine>,
+}
+
+impl Physical {
+    /// Fills `out` with the next internal samples.
+    fn fill(&mut self, out: &mut [f64]) {
+        let first = self.next - self.warmup;
+        // Deterministic part: bias + ramp, averaged over each interval.
+        if self.ramp_per_sample != 0.0 {
+            for (j, o) in out.iter_mut().enumerate() {
+                let mid = (first + j as i64) as f64 + 0.5;
+                *o = self.bias + self.ramp_per_sample * mid;
+            }
+        } else {
+            out.fill(self.bias);
+        }
+        if let Some(rng) = self.white_rng.as_mut() {
+            let s = self.white_sigma;
+            for o in out.iter_mut() {
+                *o += s * rng.sample::<f64, _>(StandardNormal);
+            }
+        }
+        if let Some(f) = self.flicker.as_mut() {
+            f.add_to(out);
+        }
+        if let Some(r) = self.rrw.as_mut() {
+            r.add_to(out);
+        }
+        for m in &mut self.markov {
+            m.add_to(out);
+        }
+        for s in &self.sines {
+            s.add_to(first, out);
+        }
+        self.next += out.len() as i64;
+    }
+}
+
+/// The streaming gyro simulator: an iterator over the [`Sample`]s of one run.
+#[derive(Debug, Clone)]
+pub struct Simulator {
+    params: GyroParams,
+    stages: SensorStages,
+    counts_per_deg_per_h: f64,
+    physical: Physical,
+    /// The output stages, when there are any.
+    chain: Option<Box<sensor::Chain>>,
     /// Fraction of a count of the phase accumulator, in [0, 1).
     frac: f64,
     /// Index of the next sample to generate.
@@ -494,27 +558,84 @@ impl Simulator {
     /// # Errors
     /// As [`GyroParams::validate`].
     pub fn new(params: &GyroParams) -> Result<Simulator> {
+        Simulator::with_stages(params, &SensorStages::none())
+    }
+
+    /// A simulator for `params` with the sensor-like components and output stages of
+    /// `stages` (see [`sensor`]); with [`SensorStages::none`] it is [`Simulator::new`].
+    /// `params.tau0_s` is the output interval; with decimation `D` the physical rate is
+    /// simulated at `tau0 / D`.
+    ///
+    /// # Errors
+    /// As [`GyroParams::validate`] and [`SensorStages::validate`], and naming `--samples`
+    /// when `D` times the samples (plus the warm-up) overflows.
+    pub fn with_stages(params: &GyroParams, stages: &SensorStages) -> Result<Simulator> {
         params.validate()?;
-        let white_sigma = params.white_sigma_deg_per_h();
+        stages.validate(params.tau0_s)?;
+        let d = stages.decimation();
+        let h = if d == 1 {
+            params.tau0_s
+        } else {
+            params.tau0_s / d as f64
+        };
+        let warmup = stages.warmup_samples(params.tau0_s);
+        let n_internal = params
+            .n_samples
+            .checked_mul(d as u64)
+            .and_then(|n| n.checked_add(warmup))
+            .filter(|&n| n <= i64::MAX as u64)
+            .ok_or_else(|| {
+                Error::invalid(
+                    "--samples",
+                    params.n_samples,
+                    "too many samples for this decimation",
+                )
+            })?;
+        let white_sigma = params.white.arw_deg_per_sqrt_h() / (h / S_PER_H).sqrt();
         let b = params.bias_instability_deg_per_h;
         let k = params.rrw_deg_per_h_per_sqrt_h;
         let frac = rng_for(params.seed, stream::PHASE).random::<f64>();
-        Ok(Simulator {
-            counts_per_deg_per_h: params.counts_per_deg_per_h(),
+        let mut phase_rng = rng_for(params.seed, stream::SINE_PHASE);
+        let physical = Physical {
+            bias: params.bias_deg_per_h,
+            ramp_per_sample: params.ramp_deg_per_h2 * h / S_PER_H,
+            warmup: warmup as i64,
+            next: 0,
             white_sigma,
             white_rng: (white_sigma > 0.0).then(|| rng_for(params.seed, stream::WHITE)),
             flicker: (b > 0.0).then(|| {
                 Box::new(Flicker::new(
                     b,
-                    params.n_samples,
+                    n_internal,
                     rng_for(params.seed, stream::FLICKER),
                 ))
             }),
             rrw: (k > 0.0).then(|| Rrw {
                 rate: 0.0,
-                step: k * (params.tau0_s / S_PER_H).sqrt(),
+                step: k * (h / S_PER_H).sqrt(),
                 rng: rng_for(params.seed, stream::RRW),
             }),
+            markov: stages
+                .markov
+                .iter()
+                .enumerate()
+                .map(|(j, c)| {
+                    sensor::Markov::new(c, h, rng_for(params.seed, stream::MARKOV + j as u64))
+                })
+                .collect(),
+            sines: stages
+                .sines
+                .iter()
+                .map(|c| sensor::Sine::new(c, h, &mut phase_rng))
+                .collect(),
+        };
+        let chain = stages
+            .has_output_stages()
+            .then(|| Box::new(sensor::Chain::new(stages, params.tau0_s, params.seed)));
+        Ok(Simulator {
+            counts_per_deg_per_h: params.counts_per_deg_per_h(),
+            physical,
+            chain,
             frac,
             next_index: 0,
             counts: vec![0; BLOCK].into_boxed_slice(),
@@ -522,7 +643,13 @@ impl Simulator {
             len: 0,
             pos: 0,
             params: params.clone(),
+            stages: stages.clone(),
         })
+    }
+
+    /// The sensor-like components and output stages of the run.
+    pub fn stages(&self) -> &SensorStages {
+        &self.stages
     }
 
     /// The parameters of the run.
@@ -542,15 +669,22 @@ impl Simulator {
 
     /// Number of flicker poles in use (0 without bias instability).
     pub fn flicker_poles(&self) -> usize {
-        self.flicker.as_ref().map_or(0, |f| f.n_poles())
+        self.physical.flicker.as_ref().map_or(0, |f| f.n_poles())
     }
 
-    /// Bytes of state the simulator holds (the struct, its flicker state and its two
-    /// block buffers): a constant, whatever the number of samples.
+    /// Bytes of state the simulator holds (the struct, its flicker state, its two
+    /// block buffers and the output stages' buffers): a constant, whatever the number
+    /// of samples.
     pub fn state_bytes(&self) -> usize {
         std::mem::size_of::<Self>()
             + std::mem::size_of::<Flicker>()
             + BLOCK * (std::mem::size_of::<i64>() + std::mem::size_of::<f64>())
+            + self
+                .chain
+                .as_ref()
+                .map_or(0, |c| std::mem::size_of::<sensor::Chain>() + c.heap_bytes())
+            + self.physical.markov.len() * std::mem::size_of::<sensor::Markov>()
+            + self.physical.sines.len() * std::mem::size_of::<sensor::Sine>()
     }
 
     /// Generates the next block into the buffers; false at the end of the run.
@@ -560,30 +694,13 @@ impl Simulator {
             return false;
         }
         let n = (BLOCK as u64).min(left) as usize;
-        let first = self.next_index;
         let ideal = &mut self.ideal[..n];
-        let p = &self.params;
-        // Deterministic part: bias + ramp, averaged over each interval.
-        if p.ramp_deg_per_h2 != 0.0 {
-            let r_per_sample = p.ramp_deg_per_h2 * p.tau0_s / S_PER_H;
-            for (j, o) in ideal.iter_mut().enumerate() {
-                let mid = (first + j as u64) as f64 + 0.5;
-                *o = p.bias_deg_per_h + r_per_sample * mid;
+        match self.chain.as_mut() {
+            None => self.physical.fill(ideal),
+            Some(chain) => {
+                let physical = &mut self.physical;
+                chain.fill(ideal, &mut |buf| physical.fill(buf));
             }
-        } else {
-            ideal.fill(p.bias_deg_per_h);
-        }
-        if let Some(rng) = self.white_rng.as_mut() {
-            let s = self.white_sigma;
-            for o in ideal.iter_mut() {
-                *o += s * rng.sample::<f64, _>(StandardNormal);
-            }
-        }
-        if let Some(f) = self.flicker.as_mut() {
-            f.add_to(ideal);
-        }
-        if let Some(r) = self.rrw.as_mut() {
-            r.add_to(ideal);
         }
         // Counting: floor(theta_{k+1}) - floor(theta_k) with theta = int + frac.
         let c = self.counts_per_deg_per_h;

@@ -17,7 +17,7 @@ use crate::variance::oavar;
 /// Standard deviations allowed between the seed-averaged estimate and the theory. The
 /// seeds are fixed, so the tests are deterministic; 4 sigma leaves room for the
 /// approximation of the edf formulas over some 15 taus per test.
-const Z_BOUND: f64 = 4.0;
+pub(super) const Z_BOUND: f64 = 4.0;
 
 /// Flicker: allowance for the generator's exact expected Allan variance departing from
 /// the plateau — under 1.5 % at tau0 and 2 tau0, under 0.6 % from 4 tau0
@@ -26,7 +26,7 @@ const Z_BOUND: f64 = 4.0;
 const FLICKER_SYSTEMATIC_REL: f64 = 0.02;
 
 /// SP 1065 simple edf approximations for OAVAR, `n` rate samples, factor `m`.
-fn edf_white_fm(n: usize, m: usize) -> f64 {
+pub(super) fn edf_white_fm(n: usize, m: usize) -> f64 {
     let (n, m) = (n as f64, m as f64);
     (3.0 * (n - 1.0) / (2.0 * m) - 2.0 * (n - 2.0) / n) * 4.0 * m * m / (4.0 * m * m + 5.0)
 }
@@ -38,12 +38,12 @@ fn edf_flicker_fm(n: usize, m: usize) -> f64 {
         5.0 * n * n / (4.0 * m * (n + 3.0 * m))
     }
 }
-fn edf_rw_fm(n: usize, m: usize) -> f64 {
+pub(super) fn edf_rw_fm(n: usize, m: usize) -> f64 {
     let (n, m) = (n as f64, m as f64);
     (n - 2.0) / m * ((n - 1.0).powi(2) - 3.0 * m * (n - 1.0) + 4.0 * m * m) / (n - 3.0).powi(2)
 }
 
-fn octaves(max_m: usize) -> impl Iterator<Item = usize> {
+pub(super) fn octaves(max_m: usize) -> impl Iterator<Item = usize> {
     std::iter::successors(Some(1usize), |m| Some(m * 2)).take_while(move |&m| m <= max_m)
 }
 
@@ -66,7 +66,7 @@ fn mean_oavar(params: &GyroParams, kind: OutputKind, seeds: &[u64], ms: &[usize]
 /// Checks `est[i]` against `theory(tau_s)` with `edf(n, m)` per seed; returns the ratios.
 #[track_caller]
 #[allow(clippy::too_many_arguments)]
-fn check_curve(
+pub(super) fn check_curve(
     what: &str,
     params: &GyroParams,
     ms: &[usize],
@@ -93,7 +93,7 @@ fn check_curve(
     ratios
 }
 
-fn base(n: u64) -> GyroParams {
+pub(super) fn base(n: u64) -> GyroParams {
     GyroParams {
         n_samples: n,
         ..GyroParams::default()
