@@ -4,8 +4,8 @@ use crate::progress::Bar;
 use anyhow::Result;
 use clap::{Args, Subcommand};
 use gyronoise::sim::{
-    write_run_with_progress, write_sweep, GyroParams, OutputKind, SampleFormat, SimRun,
-    SweepConfig, WhiteRate,
+    write_sensor_run_with_progress, write_sweep, GyroParams, MarkovComponent, OutputKind,
+    SampleFormat, SensorStages, SimRun, SineComponent, Spikes, SweepConfig, WhiteRate,
 };
 use gyronoise::Error;
 use std::path::PathBuf;
@@ -52,9 +52,110 @@ pub struct NoiseArgs {
     /// File format: text, f64, f32, i32, i64.
     #[arg(long, default_value = "text")]
     pub format: String,
-    /// What to write: counts, rate (deg/h, of the counts) or ideal-rate (deg/h, before counting).
+    /// What to write: counts, rate (deg/h, of the counts) or ideal-rate (deg/h, before
+    /// counting: the sensor's output rate when sensor stages are given).
     #[arg(long, default_value = "counts")]
     pub output: String,
+    /// Sensor-like components and output stages.
+    #[command(flatten)]
+    pub sensor: SensorArgs,
+}
+
+/// Sensor-like components and output stages, applied in the order of a real sensor:
+/// physical rate (with --markov, --sine) at tau0/D -> --bandwidth low-pass ->
+/// --moving-average and --decimation -> --lsb rounding -> --spikes.
+#[derive(Debug, Args, Clone)]
+#[command(next_help_heading = "Sensor stages")]
+pub struct SensorArgs {
+    /// A first-order Gauss-Markov rate component QC:TC: amplitude q_c in deg/h/sqrt(h)
+    /// and correlation time T_c in s (IEEE 952 Annex C); repeat for several.
+    #[arg(long, value_name = "QC:TC")]
+    pub markov: Vec<String>,
+    /// A sinusoidal rate component A:F[:PHASE]: amplitude in deg/h (peak), frequency in
+    /// Hz, phase in degrees at the record's start (drawn from the seed when omitted);
+    /// repeat for several.
+    #[arg(long, value_name = "A:F[:PHASE]")]
+    pub sine: Vec<String>,
+    /// Output low-pass: the -3 dB bandwidth f_c in Hz of a first-order filter
+    /// (T_c = 1/(2 pi f_c)), run as the one-pole IIR of a MEMS part at the internal rate.
+    #[arg(long, value_name = "HZ")]
+    pub bandwidth: Option<f64>,
+    /// Moving average over N internal samples before the decimation (default: the
+    /// decimation factor).
+    #[arg(long, value_name = "N")]
+    pub moving_average: Option<u32>,
+    /// Decimation factor D: the physical rate and the low-pass run at D/tau0 internally,
+    /// every D-th moving-average output is a sample.
+    #[arg(long, value_name = "D", default_value_t = 1)]
+    pub decimation: u32,
+    /// Output rate quantization: round each rate sample to a multiple of this LSB, deg/h
+    /// (0.05 deg/s = 180 deg/h).
+    #[arg(long, value_name = "DEG_PER_H", allow_negative_numbers = true)]
+    pub lsb: Option<f64>,
+    /// Outliers S:P: with probability P per sample, add +S or -S deg/h (equally likely)
+    /// to that one sample, after the LSB rounding.
+    #[arg(long, value_name = "S:P")]
+    pub spikes: Option<String>,
+}
+
+/// Splits `v` at `:` into numbers, `min..=max` of them, naming `flag` on error.
+fn fields(flag: &str, v: &str, min: usize, max: usize, form: &str) -> Result<Vec<f64>> {
+    let parts: Vec<&str> = v.split(':').collect();
+    let bad = || Error::invalid(flag, v, &format!("expected {form}"));
+    if parts.len() < min || parts.len() > max {
+        return Err(bad().into());
+    }
+    parts
+        .iter()
+        .map(|p| p.trim().parse::<f64>().map_err(|_| bad().into()))
+        .collect()
+}
+
+impl SensorArgs {
+    fn stages(&self) -> Result<SensorStages> {
+        let markov = self
+            .markov
+            .iter()
+            .map(|v| {
+                let f = fields("--markov", v, 2, 2, "QC:TC (deg/h/sqrt(h) : s)")?;
+                Ok(MarkovComponent {
+                    qc_deg_per_h_per_sqrt_h: f[0],
+                    tc_s: f[1],
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let sines = self
+            .sine
+            .iter()
+            .map(|v| {
+                let f = fields("--sine", v, 2, 3, "A:F[:PHASE] (deg/h : Hz : degrees)")?;
+                Ok(SineComponent {
+                    amplitude_deg_per_h: f[0],
+                    frequency_hz: f[1],
+                    phase_deg: f.get(2).copied(),
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let spikes = match &self.spikes {
+            None => None,
+            Some(v) => {
+                let f = fields("--spikes", v, 2, 2, "S:P (deg/h : probability per sample)")?;
+                Some(Spikes {
+                    size_deg_per_h: f[0],
+                    probability: f[1],
+                })
+            }
+        };
+        Ok(SensorStages {
+            markov,
+            sines,
+            lowpass_bandwidth_hz: self.bandwidth,
+            moving_average_taps: self.moving_average,
+            decimation: self.decimation,
+            lsb_deg_per_h: self.lsb,
+            spikes,
+        })
+    }
 }
 
 impl NoiseArgs {
@@ -165,10 +266,17 @@ pub fn run(cmd: SimulateCommand, quiet: bool) -> Result<()> {
             let (format, output) = formats(&a.noise)?;
             let params = a.noise.params(white);
             params.validate()?;
+            let stages = a.noise.sensor.stages()?;
+            stages.validate(params.tau0_s)?;
             let bar = Bar::new(params.n_samples, "simulating", quiet);
-            let s = write_run_with_progress(&a.out, &params, output, format, &mut |done| {
-                bar.set(done)
-            })?;
+            let s = write_sensor_run_with_progress(
+                &a.out,
+                &params,
+                &stages,
+                output,
+                format,
+                &mut |done| bar.set(done),
+            )?;
             bar.finish();
             eprintln!(
                 "wrote {} samples ({} bytes) to {}; read it back with --input {} {}--tau0 {}",
@@ -200,6 +308,7 @@ pub fn run(cmd: SimulateCommand, quiet: bool) -> Result<()> {
                 runs: SimRun::campaign(&a.campaign, &a.intensities, &a.currents)?,
                 format,
                 output,
+                stages: a.noise.sensor.stages()?,
             };
             let s = write_sweep(&a.out, &cfg)?;
             eprintln!(

@@ -551,6 +551,70 @@ fn simulate_run_reads_back() {
     );
 }
 
+#[test]
+fn simulate_run_sensor_stages() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("mems.txt");
+    let args = [
+        "--arw",
+        "0.3",
+        "--tau0",
+        "0.01",
+        "--samples",
+        "20000",
+        "--bandwidth",
+        "25",
+        "--decimation",
+        "4",
+        "--lsb",
+        "15",
+        "--markov",
+        "100:2",
+        "--sine",
+        "20:0.5:30",
+        "--sine",
+        "5:3",
+        "--spikes",
+        "1800:1e-3",
+        "--output",
+        "ideal-rate",
+    ];
+    let run = |p: &Path| {
+        gyronoise()
+            .args(["simulate", "run", "--out"])
+            .arg(p)
+            .args(args)
+            .assert()
+            .success();
+        std::fs::read_to_string(p).unwrap()
+    };
+    let text = run(&out);
+    let again = run(&d.path().join("again.txt"));
+    assert_eq!(text, again, "same seed, same output");
+    let v: Vec<f64> = text.lines().map(|l| l.parse().unwrap()).collect();
+    assert_eq!(v.len(), 20000);
+    // On the LSB grid except the spikes (1800 = 120 LSB, so all of them).
+    assert!(v
+        .iter()
+        .all(|x| ((x / 15.0).round() * 15.0 - x).abs() < 1e-9));
+    for (flag, value) in [
+        ("--markov", "1"),
+        ("--markov", "1:-2"),
+        ("--sine", "1:x"),
+        ("--bandwidth", "0"),
+        ("--lsb", "-1"),
+        ("--decimation", "0"),
+        ("--moving-average", "0"),
+        ("--spikes", "10:2"),
+    ] {
+        bad(
+            &["simulate", "run", "--out", "x", "--arw", "1", flag, value],
+            d.path(),
+            &[flag, value],
+        );
+    }
+}
+
 fn refdata(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../gyronoise/tests/data")

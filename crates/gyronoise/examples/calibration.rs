@@ -73,7 +73,10 @@
 //!
 
 use gyronoise::model::{fit, FitOptions, ModelFit, Quantization, TermSet, Weighting};
-use gyronoise::sim::{run_seed, GyroParams, OutputKind, Simulator, WhiteRate};
+use gyronoise::sim::{
+    run_seed, GyroParams, MarkovComponent, OutputKind, SensorStages, Simulator, SineComponent,
+    WhiteRate,
+};
 use gyronoise::sweep::{fit_sweep, SweepOptions, SweepRun};
 use gyronoise::uncertainty::{Counting, UncertaintyMethod};
 use gyronoise::units::A1_PAPER_UNIT_DEG2_PER_H;
@@ -135,6 +138,14 @@ fn regimes(samples: Option<u64>) -> Vec<Regime> {
             base: GyroParams {
                 bias_instability_deg_per_h: 0.001,
                 rrw_deg_per_h_per_sqrt_h: 0.001,
+                ..base.clone()
+            },
+        },
+        Regime {
+            name: "f",
+            what: "regime a at 2^24 samples (194 days)",
+            base: GyroParams {
+                n_samples: samples.unwrap_or(1 << 24),
                 ..base.clone()
             },
         },
@@ -371,7 +382,7 @@ fn main() {
         dump: false,
     };
     let mut samples: Option<u64> = None;
-    let mut names: Vec<String> = ["a", "b1", "b4", "b16", "c", "short"]
+    let mut names: Vec<String> = ["a", "b1", "b4", "b16", "c", "short", "d", "e"]
         .map(String::from)
         .to_vec();
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -500,6 +511,296 @@ fn main() {
             crb.sqrt(),
             truth,
             truth / A1_PAPER_UNIT_DEG2_PER_H
+        );
+    }
+    sensor_study(&names, samples, runs, seed, &cfg);
+}
+
+// ---- Sensor-like regimes (issue 11): filters, output steps, correlated and periodic noise.
+
+/// A sensor-like regime: eq. 1 parameters, the sensor stages, what the record holds and
+/// the true coefficients the fit should report (a1 the white level seen at tau well
+/// above the filters, a0 the flicker floor).
+#[derive(Clone)]
+struct SensorRegime {
+    name: &'static str,
+    what: &'static str,
+    base: GyroParams,
+    stages: SensorStages,
+    output: OutputKind,
+    true_a1: f64,
+    true_a0: f64,
+}
+
+/// `(2 ln 2 / pi) B^2`.
+fn a0_of_b(b: f64) -> f64 {
+    2.0 * std::f64::consts::LN_2 / std::f64::consts::PI * b * b
+}
+
+/// The MEMS-like part of regime d: N = 0.3 deg/sqrt(h), B = 5 deg/h, K = 10
+/// deg/h/sqrt(h) at 100 Hz, 1e6 samples (2.8 h).
+fn mems_params(samples: Option<u64>) -> GyroParams {
+    GyroParams {
+        white: WhiteRate::Arw {
+            arw_deg_per_sqrt_h: 0.3,
+        },
+        bias_instability_deg_per_h: 5.0,
+        rrw_deg_per_h_per_sqrt_h: 10.0,
+        tau0_s: 0.01,
+        n_samples: samples.unwrap_or(1_000_000),
+        ..GyroParams::default()
+    }
+}
+
+/// A MEMS part's output chain for `p`: internal rate 4 / tau0, first-order low-pass at a
+/// quarter of the output rate, a boxcar of the 4 internal samples per output sample,
+/// and an LSB of 0.15 of the output's per-sample white noise.
+fn mems_stages(p: &GyroParams) -> SensorStages {
+    let bandwidth = 0.25 / p.tau0_s;
+    let decimation = 4;
+    let chain = gyronoise::sim::analytic::WhiteChain {
+        arw_deg_per_sqrt_h: p.white.arw_deg_per_sqrt_h(),
+        tau0_s: p.tau0_s,
+        lowpass_tc_s: Some(1.0 / (2.0 * std::f64::consts::PI * bandwidth)),
+        taps: decimation,
+        decimation,
+    };
+    SensorStages {
+        lowpass_bandwidth_hz: Some(bandwidth),
+        decimation,
+        lsb_deg_per_h: Some(0.15 * chain.autocov(0).sqrt()),
+        ..SensorStages::none()
+    }
+}
+
+/// A Markov bump near 100 s and a 10-minute sinusoid (a temperature control cycle), each
+/// peaking at about the level of regime c's curve there.
+fn bump_and_sine() -> SensorStages {
+    SensorStages {
+        markov: vec![MarkovComponent {
+            qc_deg_per_h_per_sqrt_h: 0.046,
+            tc_s: 100.0,
+        }],
+        sines: vec![SineComponent {
+            amplitude_deg_per_h: 0.003,
+            frequency_hz: 1.0 / 600.0,
+            phase_deg: None,
+        }],
+        ..SensorStages::none()
+    }
+}
+
+fn sensor_regimes(samples: Option<u64>) -> Vec<SensorRegime> {
+    let d = mems_params(samples);
+    let d_stages = mems_stages(&d);
+    // The rounding adds white noise of q^2 / 12 per sample: part of the white level.
+    let q = d_stages.lsb_deg_per_h.unwrap_or(0.0);
+    let d_a1 = d.white.a1_deg2_per_h() + q * q / 12.0 * d.tau0_s / 3600.0;
+    let c = regimes(samples)
+        .into_iter()
+        .find(|r| r.name == "c")
+        .expect("regime c")
+        .base;
+    vec![
+        SensorRegime {
+            name: "d",
+            what: "MEMS-like: 100 Hz, 25 Hz low-pass, decimation 4, LSB 0.15 sigma",
+            true_a1: d_a1,
+            true_a0: a0_of_b(d.bias_instability_deg_per_h),
+            base: d,
+            stages: d_stages,
+            output: OutputKind::IdealRate,
+        },
+        SensorRegime {
+            name: "e",
+            what: "regime c + Markov bump (T_c 100 s) + 10 min sinusoid",
+            true_a1: c.white.a1_deg2_per_h(),
+            true_a0: a0_of_b(c.bias_instability_deg_per_h),
+            base: c,
+            stages: bump_and_sine(),
+            output: OutputKind::Counts,
+        },
+    ]
+}
+
+struct SensorResult {
+    a1: (f64, f64, bool),
+    a0: (f64, f64, bool),
+    a3: (f64, bool),
+    reduced_chi2: f64,
+    dof: usize,
+    tau_min_s: f64,
+    seconds: f64,
+}
+
+fn analyse_sensor(r: &SensorRegime, seed: u64, cfg: &Config) -> SensorResult {
+    let t0 = Instant::now();
+    let p = GyroParams {
+        seed,
+        ..r.base.clone()
+    };
+    let s = Simulator::with_stages(&p, &r.stages)
+        .expect("valid parameters")
+        .into_series(r.output)
+        .expect("series");
+    let c = compute(&s, Estimator::Oavar, &TauGrid::Octave).expect("curve");
+    let mut o = FitOptions::new();
+    if let Some(w) = cfg.weighting {
+        o.weighting = w;
+    }
+    if let Some(t) = cfg.terms {
+        o.terms = t;
+    }
+    if r.output == OutputKind::Counts {
+        o.counting = Some(Counting::of_series(&s, p.counts_per_rad()));
+    }
+    o.bootstrap.replicates = cfg.replicates;
+    o.bootstrap.seed = seed ^ 0x5eed;
+    if cfg.replicates == 0 {
+        o.uncertainty = UncertaintyMethod::Independent;
+    }
+    let f = fit(&c, &o).expect("fit");
+    let coef = |j: usize| {
+        let k = f.coefficients[j];
+        (
+            k.value.unwrap_or(0.0),
+            k.stderr.unwrap_or(f64::INFINITY),
+            k.resolved,
+        )
+    };
+    let free = f
+        .coefficients
+        .iter()
+        .filter(|k| !k.fixed && k.value.is_some())
+        .count();
+    SensorResult {
+        a1: coef(1),
+        a0: coef(0),
+        a3: (coef(3).0, coef(3).2),
+        reduced_chi2: f.reduced_chi2,
+        dof: f.n_points.saturating_sub(free),
+        tau_min_s: f.tau_range_s.0,
+        seconds: t0.elapsed().as_secs_f64(),
+    }
+}
+
+/// Inside the 95 % interval: `value ± 1.96 se`, or `[0, inf)` for an unresolved term.
+fn inside95(v: (f64, f64, bool), truth: f64) -> bool {
+    !v.2 || (v.0 - truth).abs() <= Z95 * v.1
+}
+
+/// The sensor-like regimes' table: per coefficient (a1 as N, a0 as B) the coverage of
+/// the 95 % interval (unresolved terms count as `[0, inf)`), the share resolved, the
+/// share resolved with the truth outside the interval (`wrong%`, the failure that
+/// matters), the mean estimate over the truth; var/CRB of a1 (the bound `2 a1^2 / N` of
+/// white noise alone: a common scale here, not a bound); the share of fits whose GLS
+/// chi-squared exceeds the 95 % point of chi-squared with `n_points - free` degrees of
+/// freedom (the current fit reports it and resolves terms regardless).
+fn sensor_study(names: &[String], samples: Option<u64>, runs: usize, seed: u64, cfg: &Config) {
+    let chosen: Vec<SensorRegime> = sensor_regimes(samples)
+        .into_iter()
+        .filter(|r| names.iter().any(|n| n == r.name))
+        .collect();
+    if chosen.is_empty() {
+        return;
+    }
+    println!();
+    println!(
+        "{:<6} {:>8} {:>6} {:>6} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>7} {:>6} {:>8} {:>8} {:>8}",
+        "regime",
+        "N",
+        "Ncov%",
+        "Nres%",
+        "Nwrong%",
+        "N/tru",
+        "se/sd",
+        "Bcov%",
+        "Bres%",
+        "Bwrong%",
+        "B/tru",
+        "Kres%",
+        "var/CRB",
+        "chi2rej%",
+        "tau_min"
+    );
+    for r in chosen {
+        let t0 = Instant::now();
+        let rs: Vec<SensorResult> = (0..runs)
+            .into_par_iter()
+            .map(|k| {
+                analyse_sensor(
+                    &r,
+                    run_seed(seed.wrapping_add(77) ^ r.name.as_bytes()[0] as u64, k),
+                    cfg,
+                )
+            })
+            .collect();
+        let n = rs.len();
+        let chi2_rejected = rs
+            .iter()
+            .filter(|x| {
+                x.dof > 0
+                    && statrs::distribution::ContinuousCDF::cdf(
+                        &statrs::distribution::ChiSquared::new(x.dof as f64).expect("dof"),
+                        x.reduced_chi2 * x.dof as f64,
+                    ) > 0.95
+            })
+            .count();
+        let count = |f: &dyn Fn(&SensorResult) -> bool| rs.iter().filter(|x| f(x)).count();
+        let (ta1, ta0) = (r.true_a1, r.true_a0);
+        let a1s: Vec<f64> = rs.iter().map(|x| x.a1.0).collect();
+        let m = mean(&a1s);
+        let v = var(&a1s, m);
+        let se_med = median(rs.iter().map(|x| x.a1.1).collect());
+        let crb = 2.0 * ta1 * ta1 / r.base.n_samples as f64;
+        let n_ratio = mean(
+            &rs.iter()
+                .map(|x| x.a1.0.max(0.0).sqrt())
+                .collect::<Vec<_>>(),
+        ) / ta1.sqrt();
+        let b_ratio = mean(
+            &rs.iter()
+                .map(|x| x.a0.0.max(0.0).sqrt())
+                .collect::<Vec<_>>(),
+        ) / ta0.sqrt();
+        println!(
+            "{:<6} {:>8} {:>6.1} {:>6.1} {:>7.1} {:>7.3} {:>6.2} {:>6.1} {:>6.1} {:>7.1} {:>7.3} {:>6.1} {:>8.2} {:>8.1} {:>8.3}",
+            r.name,
+            r.base.n_samples,
+            pct(count(&|x| inside95(x.a1, ta1)), n),
+            pct(count(&|x| x.a1.2), n),
+            pct(count(&|x| x.a1.2 && !inside95(x.a1, ta1)), n),
+            n_ratio,
+            se_med / v.sqrt(),
+            pct(count(&|x| inside95(x.a0, ta0)), n),
+            pct(count(&|x| x.a0.2), n),
+            pct(count(&|x| x.a0.2 && !inside95(x.a0, ta0)), n),
+            b_ratio,
+            pct(count(&|x| x.a3.1), n),
+            v / crb,
+            pct(chi2_rejected, n),
+            median(rs.iter().map(|x| x.tau_min_s).collect()),
+        );
+        if cfg.dump {
+            for x in &rs {
+                let b = |a0: f64| (a0.max(0.0) / a0_of_b(1.0)).sqrt();
+                eprintln!(
+                    "    N {:.4} (a1 {:.4e} ± {:.2e} res {}) B {:.3} (a0 {:.4e} ± {:.2e} res {}) K {:.3} res {} chi2/dof {:.2} dof {} tau_min {} ({:.1} s)",
+                    x.a1.0.max(0.0).sqrt(), x.a1.0, x.a1.1, x.a1.2,
+                    b(x.a0.0), x.a0.0, x.a0.1, x.a0.2,
+                    (3.0 * x.a3.0.max(0.0)).sqrt(), x.a3.1,
+                    x.reduced_chi2, x.dof, x.tau_min_s, x.seconds
+                );
+            }
+        }
+        eprintln!(
+            "  [{} ({}): {:.1} s; true N {:.4} deg/sqrt(h), B {:.4} deg/h; stages {:?}]",
+            r.name,
+            r.what,
+            t0.elapsed().as_secs_f64(),
+            ta1.sqrt(),
+            (ta0 / a0_of_b(1.0)).sqrt(),
+            r.stages
         );
     }
 }

@@ -95,7 +95,8 @@ use std::str::FromStr;
 
 pub use write::{
     run_seed, write_run, write_run_with_progress, write_samples, write_samples_with_progress,
-    write_sweep, RunSummary, SampleFormat, SimRun, SweepConfig, SweepSummary,
+    write_sensor_run_with_progress, write_sweep, RunSummary, SampleFormat, SimRun, SweepConfig,
+    SweepSummary,
 };
 
 /// The scale factor of the paper's four-mode gyro, pulses per radian (SPEC §2).

@@ -94,7 +94,7 @@ pub struct Spikes {
 
 /// The sensor-like components and output stages of a run (see the [module
 /// docs](self)). The default has none: the run is the plain eq. 1 simulation.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SensorStages {
     /// Gauss–Markov rate components (`--markov`, repeatable).
     pub markov: Vec<MarkovComponent>,
@@ -121,18 +121,30 @@ pub const MAX_TC_OVER_H: f64 = 1e7;
 /// Warm-up of the low-pass, in time constants.
 const LOWPASS_WARMUP_TC: f64 = 30.0;
 
-impl SensorStages {
-    /// No component and no stage.
-    pub fn none() -> SensorStages {
+impl Default for SensorStages {
+    /// No component and no stage (decimation 1).
+    fn default() -> Self {
         SensorStages {
+            markov: Vec::new(),
+            sines: Vec::new(),
+            lowpass_bandwidth_hz: None,
+            moving_average_taps: None,
             decimation: 1,
-            ..SensorStages::default()
+            lsb_deg_per_h: None,
+            spikes: None,
         }
     }
+}
 
-    /// The decimation factor, 1 when unset.
+impl SensorStages {
+    /// No component and no stage: [`SensorStages::default`].
+    pub fn none() -> SensorStages {
+        SensorStages::default()
+    }
+
+    /// The decimation factor.
     pub fn decimation(&self) -> u32 {
-        self.decimation.max(1)
+        self.decimation
     }
 
     /// The moving average's taps (the decimation factor when unset).

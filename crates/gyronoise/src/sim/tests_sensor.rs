@@ -479,11 +479,13 @@ fn bad_stage_values_name_their_flag() {
         ..SensorStages::none()
     };
     assert_eq!(flag(st), "--moving-average");
-    let st = SensorStages {
-        decimation: MAX_TAPS_PLUS_ONE,
-        ..SensorStages::none()
-    };
-    assert_eq!(flag(st), "--decimation");
+    for d in [0, MAX_TAPS_PLUS_ONE] {
+        let st = SensorStages {
+            decimation: d,
+            ..SensorStages::none()
+        };
+        assert_eq!(flag(st), "--decimation");
+    }
     for q in [0.0, -0.1, f64::INFINITY] {
         let st = SensorStages {
             lsb_deg_per_h: Some(q),

@@ -17,7 +17,7 @@
 //! seed, true a1). A reader ignores the `truth` key; `[defaults]` and `[[run]]` hold
 //! only the reader's keys.
 
-use super::{GyroParams, OutputKind, Simulator, WhiteRate};
+use super::{GyroParams, OutputKind, SensorStages, Simulator, WhiteRate};
 use crate::error::{Error, Result};
 use std::fmt::Write as _;
 use std::fs::File;
@@ -303,7 +303,30 @@ pub fn write_run_with_progress(
     format: SampleFormat,
     progress: &mut dyn FnMut(u64),
 ) -> Result<RunSummary> {
-    let (staged, summary) = stage_run(path, params, output, format, progress)?;
+    write_sensor_run_with_progress(
+        path,
+        params,
+        &SensorStages::none(),
+        output,
+        format,
+        progress,
+    )
+}
+
+/// As [`write_run_with_progress`], with the sensor-like components and output stages of
+/// `stages` (see [`super::sensor`]).
+///
+/// # Errors
+/// As [`write_run`] and [`SensorStages::validate`].
+pub fn write_sensor_run_with_progress(
+    path: &Path,
+    params: &GyroParams,
+    stages: &SensorStages,
+    output: OutputKind,
+    format: SampleFormat,
+    progress: &mut dyn FnMut(u64),
+) -> Result<RunSummary> {
+    let (staged, summary) = stage_run(path, params, stages, output, format, progress)?;
     staged.commit()?;
     Ok(summary)
 }
@@ -312,12 +335,13 @@ pub fn write_run_with_progress(
 fn stage_run(
     path: &Path,
     params: &GyroParams,
+    stages: &SensorStages,
     output: OutputKind,
     format: SampleFormat,
     progress: &mut dyn FnMut(u64),
 ) -> Result<(Staged, RunSummary)> {
     check_combination(output, format)?;
-    let mut sim = Simulator::new(params)?;
+    let mut sim = Simulator::with_stages(params, stages)?;
     let (staged, (n_samples, bytes, total_counts)) = stage(path, |w| {
         write_samples_with_progress(w, &mut sim, output, format, path, progress)
     })?;
@@ -401,6 +425,8 @@ pub struct SweepConfig {
     pub format: SampleFormat,
     /// What the runs hold.
     pub output: OutputKind,
+    /// The sensor-like components and output stages of every run.
+    pub stages: SensorStages,
 }
 
 /// The seed of run `j` (0-based) of a sweep with seed `seed` (SplitMix64 of the pair, so
@@ -493,6 +519,7 @@ impl SweepConfig {
             }
             self.run_params(j).validate()?;
         }
+        self.stages.validate(self.base.tau0_s)?;
         check_combination(self.output, self.format)
     }
 }
@@ -635,6 +662,9 @@ pub fn manifest_text(cfg: &SweepConfig, names: &[String]) -> String {
     );
     let _ = writeln!(m, "a3_deg2_per_h3 = {}   # K^2 / 3", toml_f64(t.a3));
     let _ = writeln!(m, "a4_deg2_per_h4 = {}   # R^2 / 2", toml_f64(t.a4));
+    if !cfg.stages.is_empty() {
+        stages_truth(&mut m, &cfg.stages);
+    }
     for (j, name) in names.iter().enumerate() {
         let p = cfg.run_params(j);
         m.push_str("\n[[truth.run]]\n");
@@ -657,6 +687,63 @@ pub fn manifest_text(cfg: &SweepConfig, names: &[String]) -> String {
         );
     }
     m
+}
+
+/// The sensor stages' lines of `[truth]` (written only when there are any, so that a
+/// plain sweep's manifest is unchanged).
+fn stages_truth(m: &mut String, st: &SensorStages) {
+    let list = |v: Vec<f64>| {
+        let items: Vec<String> = v.into_iter().map(toml_f64).collect();
+        format!("[{}]", items.join(", "))
+    };
+    m.push_str("# Sensor stages: physical rate -> low-pass -> moving average and decimation -> LSB -> spikes.\n");
+    if !st.markov.is_empty() {
+        let _ = writeln!(
+            m,
+            "markov_qc_deg_per_h_per_sqrt_h = {}",
+            list(
+                st.markov
+                    .iter()
+                    .map(|c| c.qc_deg_per_h_per_sqrt_h)
+                    .collect()
+            )
+        );
+        let _ = writeln!(
+            m,
+            "markov_tc_s = {}",
+            list(st.markov.iter().map(|c| c.tc_s).collect())
+        );
+    }
+    if !st.sines.is_empty() {
+        let _ = writeln!(
+            m,
+            "sine_amplitude_deg_per_h = {}",
+            list(st.sines.iter().map(|c| c.amplitude_deg_per_h).collect())
+        );
+        let _ = writeln!(
+            m,
+            "sine_frequency_hz = {}",
+            list(st.sines.iter().map(|c| c.frequency_hz).collect())
+        );
+        let phases: Vec<String> = st
+            .sines
+            .iter()
+            .map(|c| c.phase_deg.map_or(toml_str("random"), toml_f64))
+            .collect();
+        let _ = writeln!(m, "sine_phase_deg = [{}]", phases.join(", "));
+    }
+    if let Some(f) = st.lowpass_bandwidth_hz {
+        let _ = writeln!(m, "lowpass_bandwidth_hz = {}", toml_f64(f));
+    }
+    let _ = writeln!(m, "moving_average_taps = {}", st.taps());
+    let _ = writeln!(m, "decimation = {}", st.decimation());
+    if let Some(q) = st.lsb_deg_per_h {
+        let _ = writeln!(m, "lsb_deg_per_h = {}", toml_f64(q));
+    }
+    if let Some(sp) = st.spikes {
+        let _ = writeln!(m, "spike_size_deg_per_h = {}", toml_f64(sp.size_deg_per_h));
+        let _ = writeln!(m, "spike_probability = {}", toml_f64(sp.probability));
+    }
 }
 
 /// Simulates a sweep into `dir` (created if missing): one file per run and
@@ -683,6 +770,7 @@ pub fn write_sweep(dir: &Path, cfg: &SweepConfig) -> Result<SweepSummary> {
             let (st, summary) = stage_run(
                 &dir.join(name),
                 &cfg.run_params(j),
+                &cfg.stages,
                 cfg.output,
                 cfg.format,
                 &mut |_| {},
@@ -902,6 +990,7 @@ mod tests {
             runs,
             format: SampleFormat::Text,
             output: OutputKind::Counts,
+            stages: SensorStages::none(),
         };
         let s = write_sweep(&out, &cfg).unwrap();
         let text = std::fs::read_to_string(&s.manifest).unwrap();
@@ -971,6 +1060,7 @@ mod tests {
             runs: SimRun::campaign("exp1", &[0.22, 0.36, 0.44], &[0.35, 0.5, 0.6]).unwrap(),
             format: SampleFormat::I32,
             output: OutputKind::Counts,
+            stages: SensorStages::none(),
         };
         let s = write_sweep(dir.path(), &cfg).unwrap();
         let m: Manifest = toml::from_str(&std::fs::read_to_string(&s.manifest).unwrap()).unwrap();
@@ -1033,6 +1123,7 @@ mod tests {
             runs: SimRun::campaign("e", &[0.2, 0.3], &[0.5, 0.6]).unwrap(),
             format: SampleFormat::I32,
             output: OutputKind::Counts,
+            stages: SensorStages::none(),
         };
         write_sweep(dir.path(), &cfg).unwrap();
         let before = files(dir.path());
@@ -1066,6 +1157,7 @@ mod tests {
             runs: SimRun::campaign("a", &[0.2], &[0.35]).unwrap(),
             format: SampleFormat::I32,
             output: OutputKind::Counts,
+            stages: SensorStages::none(),
         };
         let e = write_sweep(&dir.path().join("x"), &cfg).unwrap_err();
         assert!(matches!(e, Error::InvalidParameter { ref name, .. } if name == "--b1"));
