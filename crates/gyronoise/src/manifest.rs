@@ -15,6 +15,11 @@
 //! intensity = 0.2189
 //! file = "runs/exp1_0p35.txt"   # relative to the manifest
 //!
+//! [campaign.exp1]         # optional, per campaign: what the results store keeps
+//! gyro = "RLG-0042"       # the gyro's serial
+//! date = "2010-06-14"     # the campaign's date, YYYY-MM-DD
+//! note = "after mirror cleaning"
+//!
 //! [cavity]                # optional: parameters for the quantum-limit comparison
 //! modes = 4
 //! scale_factor = 1.38e5
@@ -24,7 +29,7 @@
 //! frequency_hz = 4.74e14  # or wavelength_nm
 //! ```
 //!
-//! Keys of `[defaults]`, `[[run]]` and `[cavity]` are checked (a misspelt key is an error);
+//! Keys of `[defaults]`, `[[run]]`, `[campaign.NAME]` and `[cavity]` are checked (a misspelt key is an error);
 //! other top-level tables (for example a simulator's `[truth]`) are ignored.
 
 use crate::error::{Error, Result};
@@ -79,12 +84,92 @@ struct CavityKeys {
 }
 
 #[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CampaignKeys {
+    gyro: Option<String>,
+    date: Option<String>,
+    note: Option<String>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
 struct ManifestKeys {
     #[serde(default)]
     defaults: ReadKeys,
     #[serde(default)]
     run: Vec<RunKeys>,
     cavity: Option<CavityKeys>,
+    #[serde(default)]
+    campaign: std::collections::BTreeMap<String, CampaignKeys>,
+}
+
+/// A calendar date, `YYYY-MM-DD` (proleptic Gregorian, years 1000 to 9999): the date of
+/// a campaign. Ordered by time; displayed as written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct CalendarDate {
+    /// Year.
+    pub year: u16,
+    /// Month, 1 to 12.
+    pub month: u8,
+    /// Day of the month, 1 to its length.
+    pub day: u8,
+}
+
+impl std::str::FromStr for CalendarDate {
+    type Err = String;
+    /// Parses `YYYY-MM-DD`; the error says what is wrong (the caller names the key or flag).
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        let b = s.as_bytes();
+        let digits = |r: std::ops::Range<usize>| b[r].iter().all(u8::is_ascii_digit);
+        if b.len() != 10
+            || b[4] != b'-'
+            || b[7] != b'-'
+            || !digits(0..4)
+            || !digits(5..7)
+            || !digits(8..10)
+        {
+            return Err("a date is written YYYY-MM-DD, for example 2010-06-14".into());
+        }
+        let year: u16 = s[0..4].parse().map_err(|_| "bad year".to_string())?;
+        let month: u8 = s[5..7].parse().map_err(|_| "bad month".to_string())?;
+        let day: u8 = s[8..10].parse().map_err(|_| "bad day".to_string())?;
+        if year < 1000 {
+            return Err("the year must have four digits from 1000".into());
+        }
+        if !(1..=12).contains(&month) {
+            return Err(format!("month {month} does not exist"));
+        }
+        let leap = (year % 4 == 0 && year % 100 != 0) || year % 400 == 0;
+        let len = match month {
+            2 if leap => 29,
+            2 => 28,
+            4 | 6 | 9 | 11 => 30,
+            _ => 31,
+        };
+        if day == 0 || day > len {
+            return Err(format!("{year}-{month:02} has no day {day}"));
+        }
+        Ok(CalendarDate { year, month, day })
+    }
+}
+
+impl std::fmt::Display for CalendarDate {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:04}-{:02}-{:02}", self.year, self.month, self.day)
+    }
+}
+
+/// What a manifest says about one campaign beyond its runs (`[campaign.NAME]`): the
+/// gyro, the date and a note, each optional (the results store asks for gyro and date).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CampaignInfo {
+    /// Campaign name, as in the runs.
+    pub name: String,
+    /// The gyro's serial.
+    pub gyro: Option<String>,
+    /// The campaign's date.
+    pub date: Option<CalendarDate>,
+    /// A free-text note (operator, conditions).
+    pub note: Option<String>,
 }
 
 /// One run of a manifest, resolved.
@@ -113,6 +198,15 @@ pub struct Manifest {
     pub runs: Vec<ManifestRun>,
     /// Cavity parameters, when given.
     pub cavity: Option<Cavity>,
+    /// The `[campaign.NAME]` tables, by name (each names a campaign of the runs).
+    pub campaigns: Vec<CampaignInfo>,
+}
+
+impl Manifest {
+    /// The `[campaign.NAME]` table of campaign `name`, when the manifest has one.
+    pub fn campaign_info(&self, name: &str) -> Option<&CampaignInfo> {
+        self.campaigns.iter().find(|c| c.name == name)
+    }
 }
 
 impl Manifest {
@@ -244,10 +338,41 @@ impl Manifest {
                 })
             })
             .transpose()?;
+        let mut campaigns = Vec::with_capacity(keys.campaign.len());
+        for (name, c) in keys.campaign {
+            if !runs.iter().any(|r| r.campaign == name) {
+                return Err(err(format!(
+                    "[campaign.{name}]: no [[run]] has campaign = {name:?}"
+                )));
+            }
+            let text_key = |key: &str, v: Option<String>| -> Result<Option<String>> {
+                match v {
+                    Some(t) if t.trim().is_empty() => {
+                        Err(err(format!("[campaign.{name}]: {key} is empty")))
+                    }
+                    v => Ok(v.map(|t| t.trim().to_string())),
+                }
+            };
+            let date = c
+                .date
+                .map(|d| {
+                    d.parse::<CalendarDate>().map_err(|reason| {
+                        err(format!("[campaign.{name}]: invalid date = {d:?}: {reason}"))
+                    })
+                })
+                .transpose()?;
+            campaigns.push(CampaignInfo {
+                gyro: text_key("gyro", c.gyro)?,
+                note: text_key("note", c.note)?,
+                date,
+                name,
+            });
+        }
         Ok(Manifest {
             path: path.to_path_buf(),
             runs,
             cavity,
+            campaigns,
         })
     }
 }
@@ -388,6 +513,43 @@ anything = 1
             InputKind::Rate(crate::units::RateUnit::DegPerSecond)
         );
         assert!(m.runs[0].file.ends_with("runs/a.txt"));
+        assert!(m.campaigns.is_empty());
+    }
+
+    #[test]
+    fn campaign_tables() {
+        let text = format!(
+            "{GOOD}[campaign.e1]\ngyro = \"RLG-7\"\ndate = \"2012-02-29\"\nnote = \"new mirrors\"\n"
+        );
+        let (_d, p) = setup(&text, &["runs/a.txt", "runs/b.txt"]);
+        let m = Manifest::load(&p).unwrap();
+        let c = m.campaign_info("e1").unwrap();
+        assert_eq!(c.gyro.as_deref(), Some("RLG-7"));
+        assert_eq!(c.date.unwrap().to_string(), "2012-02-29");
+        assert_eq!(c.note.as_deref(), Some("new mirrors"));
+        assert!(m.campaign_info("e2").is_none());
+    }
+
+    #[test]
+    fn calendar_dates() {
+        for good in ["2008-04-01", "2000-02-29", "1999-12-31"] {
+            assert_eq!(good.parse::<CalendarDate>().unwrap().to_string(), good);
+        }
+        for bad in [
+            "2008-04",
+            "2008-4-01",
+            "1900-02-29",
+            "2008-13-01",
+            "2008-00-10",
+            "20080401",
+            "0999-01-01",
+            "2008-04-31",
+        ] {
+            assert!(bad.parse::<CalendarDate>().is_err(), "{bad}");
+        }
+        let a: CalendarDate = "2008-04-01".parse().unwrap();
+        let b: CalendarDate = "2010-02-01".parse().unwrap();
+        assert!(a < b);
     }
 
     #[test]
@@ -417,6 +579,27 @@ anything = 1
         );
         let e = Manifest::load(&p).unwrap_err().to_string();
         assert!(e.contains("run 2") && e.contains("intensity"), "{e}");
+        let (_d, p) = setup(
+            &format!("{GOOD}[campaign.e2]\ngyro = \"G1\"\n"),
+            &["runs/a.txt", "runs/b.txt"],
+        );
+        let e = Manifest::load(&p).unwrap_err().to_string();
+        assert!(
+            e.contains("[campaign.e2]") && e.contains("no [[run]]"),
+            "{e}"
+        );
+        let (_d, p) = setup(
+            &format!("{GOOD}[campaign.e1]\ndate = \"2010-02-30\"\n"),
+            &["runs/a.txt", "runs/b.txt"],
+        );
+        let e = Manifest::load(&p).unwrap_err().to_string();
+        assert!(e.contains("2010-02-30") && e.contains("no day 30"), "{e}");
+        let (_d, p) = setup(
+            &format!("{GOOD}[campaign.e1]\nserial = \"G1\"\n"),
+            &["runs/a.txt", "runs/b.txt"],
+        );
+        let e = Manifest::load(&p).unwrap_err().to_string();
+        assert!(e.contains("serial"), "{e}");
         let (_d, p) = setup("[[run]\n", &[]);
         let e = Manifest::load(&p).unwrap_err().to_string();
         assert!(e.contains("line 1"), "{e}");
