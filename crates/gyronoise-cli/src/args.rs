@@ -41,6 +41,8 @@ pub enum Command {
     Plot(crate::args_plot::PlotCommand),
     /// One self-contained HTML report of a manifest sweep.
     Report(crate::args_plot::ReportArgs),
+    /// The results store: every campaign of every gyro in one SQLite file, and trends.
+    Store(crate::store_cmd::StoreArgs),
 }
 
 /// How to read a run.

@@ -6,6 +6,7 @@ mod plot_cmd;
 mod progress;
 mod render;
 mod simulate;
+mod store_cmd;
 
 use anyhow::{Context, Result};
 use args::{Cli, Command, OutputArgs, TheoryCommand};
@@ -33,6 +34,9 @@ fn main() -> ExitCode {
 /// 2 for bad input (the user can fix it), 1 for anything else.
 fn exit_code(e: &anyhow::Error) -> u8 {
     if let Some(code) = plot_cmd::exit_code(e) {
+        return code;
+    }
+    if let Some(code) = store_cmd::exit_code(e) {
         return code;
     }
     match e.downcast_ref::<gyronoise::Error>() {
@@ -181,6 +185,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Simulate(cmd) => simulate::run(cmd, false),
         Command::Plot(p) => plot_cmd::run_plot(p),
         Command::Report(r) => plot_cmd::run_report(r),
+        Command::Store(s) => store_cmd::run(s),
         Command::Theory(TheoryCommand::Quantum(q)) => {
             let losses = match (q.loss, q.q_factor) {
                 (Some(l), _) => Losses::Loss(l),

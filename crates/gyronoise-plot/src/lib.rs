@@ -59,6 +59,7 @@ mod geom;
 mod legend;
 mod style;
 mod sweep;
+mod trend;
 
 use std::path::{Path, PathBuf};
 
@@ -67,6 +68,7 @@ use plotters::prelude::*;
 
 pub use allan::{AllanFigure, CurveData, ModelOverlay, PlotPoint};
 pub use sweep::{CampaignData, SweepFigure};
+pub use trend::{TrendDatum, TrendFigure};
 
 /// Default figure size in pixels (width, height): sized for print, as the issue asks.
 pub const DEFAULT_SIZE: (u32, u32) = (1200, 800);
@@ -254,6 +256,23 @@ pub fn render_sweep(
     size: (u32, u32),
 ) -> Result<Vec<u8>, PlotError> {
     let prepared = sweep::Prepared::new(fig)?;
+    render(&prepared, format, size)
+}
+
+/// Render a gyro's trend across campaigns: b0 and b1 against the campaign date, with
+/// one-standard-error bars.
+///
+/// # Errors
+///
+/// [`PlotError::InvalidSize`], [`PlotError::NoData`] (no campaigns),
+/// [`PlotError::InvalidValue`] (a year, value or standard error not finite), and the rare
+/// [`PlotError::Backend`] / [`PlotError::PngEncode`] / [`PlotError::Font`].
+pub fn render_trend(
+    fig: &TrendFigure,
+    format: Format,
+    size: (u32, u32),
+) -> Result<Vec<u8>, PlotError> {
+    let prepared = trend::Prepared::new(fig)?;
     render(&prepared, format, size)
 }
 

@@ -5,6 +5,7 @@
 //! * [`allan_figure`]: one run's curve, optionally with its fitted model.
 //! * [`allan_sweep_figure`]: several runs' curves overlaid (a sweep), no model.
 //! * [`sweep_figure`]: a1 against 1/P per campaign with the fitted line.
+//! * [`trend_figure`]: a gyro's b0 and b1 across campaigns (the results store).
 //!
 //! Points a log axis cannot show (a zero deviation, for example) are dropped and counted
 //! in [`Prepared::notes`], never silently; confidence bounds are shown when the curve
@@ -15,7 +16,10 @@ use gyronoise::manifest::RunAnalysis;
 use gyronoise::model::ModelFit;
 use gyronoise::sweep::CampaignFit;
 use gyronoise::{Curve, SeriesUnit};
-use gyronoise_plot::{AllanFigure, CampaignData, CurveData, ModelOverlay, PlotPoint, SweepFigure};
+use gyronoise_plot::{
+    AllanFigure, CampaignData, CurveData, ModelOverlay, PlotPoint, SweepFigure, TrendDatum,
+    TrendFigure,
+};
 
 /// A figure ready to render, with what the conversion had to say about it.
 #[derive(Debug, Clone, PartialEq)]
@@ -176,4 +180,49 @@ pub fn sweep_figure(fits: &[CampaignFit], title: Option<String>) -> Prepared<Swe
         figure: SweepFigure { title, campaigns },
         notes: Vec::new(),
     }
+}
+
+/// The date `YYYY-MM-DD` as a fractional year (the middle of its day), for the trend
+/// figure's time axis; `None` for a malformed date.
+pub fn fractional_year(date: &str) -> Option<f64> {
+    let d: gyronoise::manifest::CalendarDate = date.parse().ok()?;
+    let leap = (d.year % 4 == 0 && d.year % 100 != 0) || d.year % 400 == 0;
+    let lens = [
+        31,
+        if leap { 29 } else { 28 },
+        31,
+        30,
+        31,
+        30,
+        31,
+        31,
+        30,
+        31,
+        30,
+        31,
+    ];
+    let before: u32 = lens[..usize::from(d.month - 1)].iter().sum();
+    let days = if leap { 366.0 } else { 365.0 };
+    Some(f64::from(d.year) + (f64::from(before + u32::from(d.day)) - 0.5) / days)
+}
+
+/// A gyro's trend from the results store: b0 and b1 with their standard errors against
+/// the campaign date.
+///
+/// # Examples
+/// ```
+/// assert_eq!(gyronoise_report::figures::fractional_year("2010-01-01"), Some(2010.0 + 0.5 / 365.0));
+/// ```
+pub fn trend_figure(trend: &gyronoise_store::Trend, title: Option<String>) -> TrendFigure {
+    let campaigns = trend
+        .campaigns
+        .iter()
+        .map(|c| TrendDatum {
+            campaign: c.campaign.clone(),
+            year: fractional_year(&c.date).unwrap_or(f64::NAN),
+            b0: c.b0.map(|v| (v, c.b0_stderr)),
+            b1: c.b1.map(|v| (v, c.b1_stderr)),
+        })
+        .collect();
+    TrendFigure { title, campaigns }
 }

@@ -1,0 +1,701 @@
+//! `gyronoise store …`: the results store (arguments, then library calls, then output).
+
+use crate::args::{FitFlags, OutputArgs, TauArgs};
+use crate::{emit, style};
+use anyhow::{Context, Result};
+use clap::{Args, Subcommand};
+use gyronoise::manifest::{analyze, sweep_runs, AnalysisOptions, Manifest};
+use gyronoise::sweep::{fit_sweep, read_sweep_csv, SweepOptions};
+use gyronoise_store::{
+    CheckReport, DateFlag, FileState, Import, MetaFlags, OpenMode, Store, Trend,
+};
+use render_store::{cell, csv_row};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// The environment variable naming the store file (overridden by `--store`).
+pub const STORE_ENV: &str = "GYRONOISE_STORE";
+
+/// `gyronoise store`.
+#[derive(Debug, Args)]
+pub struct StoreArgs {
+    /// The store file. Default: $GYRONOISE_STORE, else $XDG_DATA_HOME/gyronoise/store.sqlite
+    /// (~/.local/share/gyronoise/store.sqlite): one file per user wherever you run.
+    #[arg(long, global = true, value_name = "FILE")]
+    pub store: Option<PathBuf>,
+    /// The store command.
+    #[command(subcommand)]
+    pub command: StoreCommand,
+}
+
+/// The store commands.
+#[derive(Debug, Subcommand)]
+pub enum StoreCommand {
+    /// Analyse a manifest (or read a sweep table) and store its campaigns, in one
+    /// transaction. The same inputs with the same options again change nothing.
+    Add(Box<AddArgs>),
+    /// The stored campaigns: gyro, campaign, date, b0, b1, runs.
+    List(ListArgs),
+    /// One campaign with every analysis stored: options, inputs, sweep, runs and terms.
+    Show(ShowArgs),
+    /// A gyro's b0, b1 and N per campaign, in date order.
+    Trend(TrendArgs),
+    /// Everything stored (JSON: every analysis, run, term and curve point; CSV: one row per run).
+    Export(ExportArgs),
+    /// Integrity check of the database and re-hash of every input file still present
+    /// (exit 1 when the database is unsound or a file changed).
+    Check(CheckArgs),
+}
+
+/// `gyronoise store add`.
+#[derive(Debug, Args)]
+pub struct AddArgs {
+    /// A TOML manifest (by extension .toml) or a sweep CSV table (campaign,current_ma,intensity,a1[,a1_stderr]).
+    pub input: PathBuf,
+    /// The gyro's serial, for campaigns whose input does not name it (a table never does).
+    #[arg(long, value_name = "SERIAL")]
+    pub gyro: Option<String>,
+    /// The campaign date, YYYY-MM-DD, for campaigns whose input lacks it; or
+    /// CAMPAIGN=YYYY-MM-DD for one campaign (repeatable).
+    #[arg(long, value_name = "DATE")]
+    pub date: Vec<String>,
+    /// A note kept with new campaigns that have none (operator, conditions).
+    #[arg(long)]
+    pub note: Option<String>,
+    /// Weight each run by 1/stderr(a1)^2 in the sweep fit.
+    #[arg(long)]
+    pub weight_by_a1: bool,
+    /// The tau grid (manifests).
+    #[command(flatten)]
+    pub tau: TauArgs,
+    /// The per-run fit (manifests).
+    #[command(flatten)]
+    pub fit: FitFlags,
+    /// Print what was stored as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `gyronoise store list`.
+#[derive(Debug, Args)]
+pub struct ListArgs {
+    /// Only this gyro's campaigns.
+    #[arg(long, value_name = "SERIAL")]
+    pub gyro: Option<String>,
+    /// Output.
+    #[command(flatten)]
+    pub out: OutputArgs,
+}
+
+/// `gyronoise store show`.
+#[derive(Debug, Args)]
+pub struct ShowArgs {
+    /// The campaign's name.
+    pub campaign: String,
+    /// The gyro, when several gyros have a campaign of that name.
+    #[arg(long, value_name = "SERIAL")]
+    pub gyro: Option<String>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Write to this file instead of standard output (atomically).
+    #[arg(long, short = 'o')]
+    pub output: Option<PathBuf>,
+}
+
+/// `gyronoise store trend`.
+#[derive(Debug, Args)]
+pub struct TrendArgs {
+    /// The gyro's serial.
+    #[arg(long, value_name = "SERIAL")]
+    pub gyro: String,
+    /// Output.
+    #[command(flatten)]
+    pub out: OutputArgs,
+    /// The figure: b0 and b1 against the campaign date, with 1-sigma error bars.
+    #[command(flatten)]
+    pub plot: crate::args_plot::PlotFlags,
+}
+
+/// `gyronoise store export`.
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// JSON: everything, nested by campaign.
+    #[arg(long, conflicts_with = "csv", required_unless_present = "csv")]
+    pub json: bool,
+    /// CSV: one row per stored run.
+    #[arg(long)]
+    pub csv: bool,
+    /// Write to this file instead of standard output (atomically).
+    #[arg(long, short = 'o')]
+    pub output: Option<PathBuf>,
+}
+
+/// `gyronoise store check`.
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A store error the user can fix exits with 2; a failure of SQLite with 1. A failed
+/// `store check` exits with 1.
+pub fn exit_code(e: &anyhow::Error) -> Option<u8> {
+    for cause in e.chain() {
+        if let Some(s) = cause.downcast_ref::<gyronoise_store::Error>() {
+            return Some(if s.is_user_error() { 2 } else { 1 });
+        }
+        if cause.downcast_ref::<CheckFailed>().is_some() {
+            return Some(1);
+        }
+    }
+    None
+}
+
+/// `store check` found the database unsound or an input file changed.
+#[derive(Debug, thiserror::Error)]
+#[error("store check failed: {0}")]
+pub struct CheckFailed(String);
+
+/// The store file: `--store`, else `$GYRONOISE_STORE`, else the per-user data folder.
+fn store_path(flag: Option<PathBuf>) -> Result<PathBuf> {
+    if let Some(p) = flag {
+        return Ok(p);
+    }
+    if let Some(p) = std::env::var_os(STORE_ENV).filter(|v| !v.is_empty()) {
+        return Ok(PathBuf::from(p));
+    }
+    let data = std::env::var_os("XDG_DATA_HOME")
+        .filter(|v| !v.is_empty())
+        .map(PathBuf::from)
+        .or_else(|| {
+            std::env::var_os("HOME")
+                .filter(|v| !v.is_empty())
+                .map(|h| PathBuf::from(h).join(".local/share"))
+        });
+    match data {
+        Some(d) => Ok(d.join("gyronoise").join("store.sqlite")),
+        None => Err(gyronoise_store::Error::Invalid {
+            name: "--store".into(),
+            value: String::new(),
+            reason: format!(
+                "neither HOME nor XDG_DATA_HOME is set: give --store FILE or {STORE_ENV}"
+            ),
+        }
+        .into()),
+    }
+}
+
+fn open(path: &std::path::Path, mode: OpenMode) -> Result<Store> {
+    if mode == OpenMode::Create {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("creating the store's folder {}", dir.display()))?;
+        }
+    }
+    Ok(Store::open(path, mode)?)
+}
+
+/// `gyronoise store …`.
+pub fn run(a: StoreArgs) -> Result<()> {
+    let path = store_path(a.store)?;
+    match a.command {
+        StoreCommand::Add(x) => add(&path, *x),
+        StoreCommand::List(x) => {
+            let store = open(&path, OpenMode::Existing)?;
+            let rows = store.list(x.gyro.as_deref())?;
+            let text = match style(&x.out) {
+                crate::render::Style::Json => json_text(&rows)?,
+                crate::render::Style::Csv => {
+                    let mut s = String::from(
+                        "gyro,campaign,date,b0,b0_stderr,b1,b1_stderr,n_runs,n_analyses,analysis_id,source_kind,note\n",
+                    );
+                    for r in &rows {
+                        s += &csv_row(&[
+                            r.gyro.clone(),
+                            r.campaign.clone(),
+                            r.date.clone(),
+                            cell(r.b0),
+                            cell(r.b0_stderr),
+                            cell(r.b1),
+                            cell(r.b1_stderr),
+                            r.n_runs.to_string(),
+                            r.n_analyses.to_string(),
+                            r.analysis_id.to_string(),
+                            r.source_kind.clone(),
+                            r.note.clone().unwrap_or_default(),
+                        ]);
+                    }
+                    s
+                }
+                crate::render::Style::Table => render_store::list_table(&rows),
+            };
+            emit(&x.out, &text)
+        }
+        StoreCommand::Show(x) => {
+            let store = open(&path, OpenMode::Existing)?;
+            let d = store.show(&x.campaign, x.gyro.as_deref())?;
+            let text = if x.json {
+                json_text(&d)?
+            } else {
+                render_store::show_text(&d)
+            };
+            emit(
+                &OutputArgs {
+                    json: x.json,
+                    csv: false,
+                    output: x.output,
+                },
+                &text,
+            )
+        }
+        StoreCommand::Trend(x) => {
+            let plot = x.plot.target()?;
+            let store = open(&path, OpenMode::Existing)?;
+            let t = store.trend(&x.gyro)?;
+            if let Some(target) = &plot {
+                let fig = gyronoise_report::figures::trend_figure(&t, None);
+                let bytes = gyronoise_plot::render_trend(&fig, target.format, target.size)
+                    .with_context(|| format!("drawing {}", target.path.display()))?;
+                crate::write_atomic(&target.path, &bytes)?;
+            }
+            let text = match style(&x.out) {
+                crate::render::Style::Json => json_text(&t)?,
+                crate::render::Style::Csv => render_store::trend_csv(&t),
+                crate::render::Style::Table => render_store::trend_table(&t),
+            };
+            emit(&x.out, &text)
+        }
+        StoreCommand::Export(x) => {
+            let store = open(&path, OpenMode::Existing)?;
+            let all = store.export()?;
+            let text = if x.json {
+                json_text(&serde_json::json!({
+                    "schema_version": store.schema_version()?,
+                    "tool_version": gyronoise_store::record::TOOL_VERSION,
+                    "campaigns": all,
+                }))?
+            } else {
+                render_store::export_csv(&all)
+            };
+            emit(
+                &OutputArgs {
+                    json: x.json,
+                    csv: x.csv,
+                    output: x.output,
+                },
+                &text,
+            )
+        }
+        StoreCommand::Check(x) => {
+            let store = open(&path, OpenMode::Existing)?;
+            let r = store.check()?;
+            let text = if x.json {
+                json_text(&r)?
+            } else {
+                render_store::check_text(&r, &path)
+            };
+            emit(&OutputArgs::default(), &text)?;
+            check_verdict(&r)
+        }
+    }
+}
+
+fn check_verdict(r: &CheckReport) -> Result<()> {
+    let changed = r
+        .files
+        .iter()
+        .filter(|f| f.state == FileState::Changed)
+        .count();
+    if !r.database_ok() {
+        return Err(CheckFailed("the database is not sound (see above)".into()).into());
+    }
+    if changed > 0 {
+        return Err(CheckFailed(format!(
+            "{changed} input file(s) changed since they were stored"
+        ))
+        .into());
+    }
+    Ok(())
+}
+
+fn json_text<T: serde::Serialize>(v: &T) -> Result<String> {
+    let mut s = serde_json::to_string_pretty(v)?;
+    s.push('\n');
+    Ok(s)
+}
+
+fn add(path: &std::path::Path, x: AddArgs) -> Result<()> {
+    let flags = MetaFlags {
+        gyro: x.gyro.clone(),
+        dates: x
+            .date
+            .iter()
+            .map(|d| d.parse::<DateFlag>())
+            .collect::<gyronoise_store::Result<_>>()?,
+        note: x.note.clone(),
+    };
+    let sopts = SweepOptions {
+        weight_by_a1_uncertainty: x.weight_by_a1,
+    };
+    // The store is opened (and a foreign or damaged file refused) before the analysis,
+    // so a wrong --store costs nothing; the write is one transaction at the end.
+    let mut store = open(path, OpenMode::Create)?;
+    let import = if x.input.extension().is_some_and(|e| e == "toml") {
+        let manifest = Manifest::load(&x.input)?;
+        let aopts = AnalysisOptions {
+            estimator: x.fit.estimator()?,
+            grid: x.tau.grid()?,
+            fit: x.fit.options()?,
+        };
+        let analyses = analyze(&manifest, &aopts)?;
+        let fits = fit_sweep(&sweep_runs(&analyses), sopts)?;
+        Import::from_manifest(&manifest, &analyses, &fits, &aopts, sopts, &flags)?
+    } else {
+        let runs = read_sweep_csv(&x.input)?;
+        let fits = fit_sweep(&runs, sopts)?;
+        Import::from_table(&x.input, &runs, &fits, sopts, &flags)?
+    };
+    let outcome = store.add(&import)?;
+    let text = if x.json {
+        json_text(&serde_json::json!({
+            "store": store.path(),
+            "added": outcome.added.iter().map(|(g, c, id)| serde_json::json!({"gyro": g, "campaign": c, "analysis_id": id})).collect::<Vec<_>>(),
+            "unchanged": outcome.unchanged.iter().map(|(g, c, id)| serde_json::json!({"gyro": g, "campaign": c, "analysis_id": id})).collect::<Vec<_>>(),
+        }))?
+    } else {
+        let mut s = String::new();
+        for (g, c, id) in &outcome.added {
+            let _ = writeln!(s, "stored: gyro {g}, campaign {c} (analysis {id})");
+        }
+        for (g, c, id) in &outcome.unchanged {
+            let _ = writeln!(
+                s,
+                "already stored, nothing changed: gyro {g}, campaign {c} (analysis {id})"
+            );
+        }
+        let _ = writeln!(s, "store: {}", store.path().display());
+        s
+    };
+    emit(&OutputArgs::default(), &text)
+}
+
+/// Text and CSV renderings of the store's results.
+mod render_store {
+    use super::*;
+    use gyronoise_store::{CampaignDetail, CampaignSummary};
+
+    /// A number for a table or CSV cell: empty when absent.
+    pub fn cell(x: Option<f64>) -> String {
+        x.map_or_else(String::new, |v| format!("{v}"))
+    }
+
+    fn fixed(x: Option<f64>, digits: usize) -> String {
+        x.map_or_else(|| "-".into(), |v| format!("{v:.digits$}"))
+    }
+
+    /// One CSV line; cells with a comma, quote or newline are quoted.
+    pub fn csv_row(cells: &[String]) -> String {
+        let mut s = cells
+            .iter()
+            .map(|c| {
+                if c.contains([',', '"', '\n']) {
+                    format!("\"{}\"", c.replace('"', "\"\""))
+                } else {
+                    c.clone()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join(",");
+        s.push('\n');
+        s
+    }
+
+    fn table(head: &[&str], rows: &[Vec<String>]) -> String {
+        let mut w: Vec<usize> = head.iter().map(|h| h.chars().count()).collect();
+        for r in rows {
+            for (j, c) in r.iter().enumerate() {
+                w[j] = w[j].max(c.chars().count());
+            }
+        }
+        let line = |cells: Vec<String>| {
+            let mut s = cells
+                .iter()
+                .enumerate()
+                .map(|(j, c)| format!("{c:<width$}", width = w[j]))
+                .collect::<Vec<_>>()
+                .join("  ");
+            s.truncate(s.trim_end().len());
+            s.push('\n');
+            s
+        };
+        let mut s = line(head.iter().map(|h| h.to_string()).collect());
+        for r in rows {
+            s += &line(r.clone());
+        }
+        s
+    }
+
+    pub fn list_table(rows: &[CampaignSummary]) -> String {
+        if rows.is_empty() {
+            return "no campaigns stored\n".into();
+        }
+        let body: Vec<Vec<String>> = rows
+            .iter()
+            .map(|r| {
+                vec![
+                    r.gyro.clone(),
+                    r.campaign.clone(),
+                    r.date.clone(),
+                    pm(r.b0, r.b0_stderr),
+                    pm(r.b1, r.b1_stderr),
+                    r.n_runs.to_string(),
+                    r.n_analyses.to_string(),
+                    r.source_kind.clone(),
+                ]
+            })
+            .collect();
+        table(
+            &[
+                "gyro",
+                "campaign",
+                "date",
+                "b0 (1e-8 deg^2/h)",
+                "b1 (1e-8 deg^2/h V)",
+                "N",
+                "analyses",
+                "from",
+            ],
+            &body,
+        )
+    }
+
+    fn pm(v: Option<f64>, se: Option<f64>) -> String {
+        match (v, se) {
+            (Some(v), Some(s)) => format!("{v:.4} ± {s:.4}"),
+            (Some(v), None) => format!("{v:.4}"),
+            _ => "-".into(),
+        }
+    }
+
+    pub fn trend_table(t: &Trend) -> String {
+        let mut s = format!(
+            "gyro {}: b0 and b1 per campaign (latest analysis), by date\n",
+            t.gyro
+        );
+        let body: Vec<Vec<String>> = t
+            .campaigns
+            .iter()
+            .map(|c| {
+                vec![
+                    c.date.clone(),
+                    c.campaign.clone(),
+                    pm(c.b0, c.b0_stderr),
+                    pm(c.b1, c.b1_stderr),
+                    c.n_runs.to_string(),
+                    fixed(c.error, 4),
+                    fixed(c.r_squared, 4),
+                ]
+            })
+            .collect();
+        s += &table(
+            &[
+                "date",
+                "campaign",
+                "b0 (1e-8 deg^2/h)",
+                "b1 (1e-8 deg^2/h V)",
+                "N",
+                "Error",
+                "R^2",
+            ],
+            &body,
+        );
+        s
+    }
+
+    pub fn trend_csv(t: &Trend) -> String {
+        let mut s = String::from(
+            "gyro,campaign,date,b0,b0_stderr,b1,b1_stderr,n_runs,b0_ci95_low,b0_ci95_high,b1_ci95_low,b1_ci95_high,error,r_squared,analysis_id\n",
+        );
+        for c in &t.campaigns {
+            s += &csv_row(&[
+                t.gyro.clone(),
+                c.campaign.clone(),
+                c.date.clone(),
+                cell(c.b0),
+                cell(c.b0_stderr),
+                cell(c.b1),
+                cell(c.b1_stderr),
+                c.n_runs.to_string(),
+                cell(c.b0_ci95[0]),
+                cell(c.b0_ci95[1]),
+                cell(c.b1_ci95[0]),
+                cell(c.b1_ci95[1]),
+                cell(c.error),
+                cell(c.r_squared),
+                c.analysis_id.to_string(),
+            ]);
+        }
+        s
+    }
+
+    pub fn show_text(d: &CampaignDetail) -> String {
+        let mut s = format!("gyro {}, campaign {}, {}\n", d.gyro, d.campaign, d.date);
+        if let Some(n) = &d.note {
+            let _ = writeln!(s, "note: {n}");
+        }
+        for a in &d.analyses {
+            let f = |k: &str| a.sweep.get(k).and_then(serde_json::Value::as_f64);
+            let _ = writeln!(
+                s,
+                "\nanalysis {} ({}, gyronoise {}), from the {} {} (sha256 {})",
+                a.id,
+                a.added_at,
+                a.tool_version,
+                a.source_kind,
+                a.source.path.display(),
+                a.source.sha256
+            );
+            let _ = writeln!(s, "options: {}", a.options);
+            let _ = writeln!(
+                s,
+                "b0 = {}, b1 = {}, Error = {}, R^2 = {}",
+                pm(f("b0"), f("b0_stderr")),
+                pm(f("b1"), f("b1_stderr")),
+                fixed(f("error"), 4),
+                fixed(f("r_squared"), 4)
+            );
+            let body: Vec<Vec<String>> = a
+                .runs
+                .iter()
+                .map(|r| {
+                    let unresolved: Vec<&str> = r
+                        .terms
+                        .iter()
+                        .filter(|t| {
+                            t.kind == "coefficient"
+                                && t.value.is_some()
+                                && t.resolved == Some(false)
+                                && t.fixed != Some(true)
+                        })
+                        .map(|t| t.name.as_str())
+                        .collect();
+                    vec![
+                        format!("{}", r.current_ma),
+                        format!("{}", r.intensity),
+                        pm(r.a1, r.a1_stderr),
+                        fixed(r.quantum_share, 3),
+                        r.file
+                            .as_ref()
+                            .map_or("-".into(), |f| f.path.display().to_string()),
+                        if r.terms.is_empty() {
+                            "-".into()
+                        } else if unresolved.is_empty() {
+                            "all resolved".into()
+                        } else {
+                            format!("unresolved: {}", unresolved.join(" "))
+                        },
+                    ]
+                })
+                .collect();
+            s += &table(
+                &[
+                    "I (mA)",
+                    "P (V)",
+                    "a1 (1e-8 deg^2/h)",
+                    "quantum share",
+                    "file",
+                    "fit terms",
+                ],
+                &body,
+            );
+            if let Some(w) = a.sweep.get("warnings").and_then(|w| w.as_array()) {
+                for w in w.iter().filter_map(|w| w.as_str()) {
+                    let _ = writeln!(s, "warning: {w}");
+                }
+            }
+        }
+        s
+    }
+
+    pub fn export_csv(all: &[CampaignDetail]) -> String {
+        let mut s = String::from(
+            "gyro,campaign,date,analysis_id,added_at,tool_version,source_kind,b0,b0_stderr,b1,b1_stderr,error,r_squared,ordinal,current_ma,intensity,a1,a1_stderr,a1_fit,b1_over_p,quantum_share,file,file_sha256\n",
+        );
+        for c in all {
+            for a in &c.analyses {
+                let f = |k: &str| a.sweep.get(k).and_then(serde_json::Value::as_f64);
+                for r in &a.runs {
+                    s += &csv_row(&[
+                        c.gyro.clone(),
+                        c.campaign.clone(),
+                        c.date.clone(),
+                        a.id.to_string(),
+                        a.added_at.clone(),
+                        a.tool_version.clone(),
+                        a.source_kind.clone(),
+                        cell(f("b0")),
+                        cell(f("b0_stderr")),
+                        cell(f("b1")),
+                        cell(f("b1_stderr")),
+                        cell(f("error")),
+                        cell(f("r_squared")),
+                        r.ordinal.to_string(),
+                        format!("{}", r.current_ma),
+                        format!("{}", r.intensity),
+                        cell(r.a1),
+                        cell(r.a1_stderr),
+                        cell(r.a1_fit),
+                        cell(r.b1_over_p),
+                        cell(r.quantum_share),
+                        r.file
+                            .as_ref()
+                            .map_or(String::new(), |f| f.path.display().to_string()),
+                        r.file.as_ref().map_or(String::new(), |f| f.sha256.clone()),
+                    ]);
+                }
+            }
+        }
+        s
+    }
+
+    pub fn check_text(r: &CheckReport, path: &std::path::Path) -> String {
+        let mut s = format!(
+            "store {} (schema version {})\n",
+            path.display(),
+            r.schema_version
+        );
+        let _ = writeln!(s, "integrity check: {}", r.integrity.join("; "));
+        let _ = writeln!(s, "foreign key violations: {}", r.foreign_key_violations);
+        if r.incomplete.is_empty() {
+            let _ = writeln!(s, "every analysis and run complete");
+        }
+        for i in &r.incomplete {
+            let _ = writeln!(s, "incomplete: {i}");
+        }
+        let count = |st: FileState| r.files.iter().filter(|f| f.state == st).count();
+        let _ = writeln!(
+            s,
+            "input files: {} unchanged, {} changed, {} missing",
+            count(FileState::Ok),
+            count(FileState::Changed),
+            count(FileState::Missing)
+        );
+        for f in r.files.iter().filter(|f| f.state != FileState::Ok) {
+            let what = if f.state == FileState::Changed {
+                "changed"
+            } else {
+                "missing"
+            };
+            let ids: Vec<String> = f.analyses.iter().map(|i| i.to_string()).collect();
+            let _ = writeln!(
+                s,
+                "{what}: {} (analysis {})",
+                f.path.display(),
+                ids.join(", ")
+            );
+        }
+        s
+    }
+}
