@@ -200,6 +200,12 @@ pub struct ReportArgs {
     /// The per-run fit.
     #[command(flatten)]
     pub fit: FitFlags,
+    /// Add a section with this gyro's trend across the campaigns of the results store.
+    #[arg(long, value_name = "SERIAL")]
+    pub gyro: Option<String>,
+    /// The results store for --gyro (default: as for `gyronoise store`).
+    #[arg(long, value_name = "FILE", requires = "gyro")]
+    pub store: Option<std::path::PathBuf>,
 }
 
 #[cfg(test)]

@@ -167,6 +167,12 @@ pub fn run_report(a: ReportArgs) -> Result<()> {
     let sopts = SweepOptions {
         weight_by_a1_uncertainty: a.weight_by_a1,
     };
+    // The store is read first: a wrong --store or --gyro costs no analysis.
+    let trend = a
+        .gyro
+        .as_deref()
+        .map(|g| crate::store_cmd::trend_of(a.store.clone(), g))
+        .transpose()?;
     let (manifest, opts, analyses) = analyse_manifest(&a.manifest, &a.tau, &a.fit)?;
     let provenance = Provenance {
         version: env!("CARGO_PKG_VERSION").to_string(),
@@ -177,6 +183,7 @@ pub fn run_report(a: ReportArgs) -> Result<()> {
     if let Some(t) = a.title {
         data.title = t;
     }
+    data.trend = trend;
     let html = render_html(&data)?;
     match &a.output {
         Some(p) => write_atomic(p, &html),

@@ -302,6 +302,12 @@ pub fn run(a: StoreArgs) -> Result<()> {
     }
 }
 
+/// A gyro's trend from the store at `flag` (or the default store), for the report.
+pub fn trend_of(flag: Option<PathBuf>, gyro: &str) -> Result<Trend> {
+    let path = store_path(flag)?;
+    Ok(open(&path, OpenMode::Existing)?.trend(gyro)?)
+}
+
 fn check_verdict(r: &CheckReport) -> Result<()> {
     let changed = r
         .files
@@ -339,9 +345,12 @@ fn add(path: &std::path::Path, x: AddArgs) -> Result<()> {
     let sopts = SweepOptions {
         weight_by_a1_uncertainty: x.weight_by_a1,
     };
-    // The store is opened (and a foreign or damaged file refused) before the analysis,
-    // so a wrong --store costs nothing; the write is one transaction at the end.
-    let mut store = open(path, OpenMode::Create)?;
+    // An existing file is checked (a foreign or damaged one refused) before the
+    // analysis, so a wrong --store costs nothing; a new store is created only once the
+    // import is complete, so a refused import leaves no empty store behind.
+    if path.exists() {
+        drop(open(path, OpenMode::Existing)?);
+    }
     let import = if x.input.extension().is_some_and(|e| e == "toml") {
         let manifest = Manifest::load(&x.input)?;
         let aopts = AnalysisOptions {
@@ -357,6 +366,7 @@ fn add(path: &std::path::Path, x: AddArgs) -> Result<()> {
         let fits = fit_sweep(&runs, sopts)?;
         Import::from_table(&x.input, &runs, &fits, sopts, &flags)?
     };
+    let mut store = open(path, OpenMode::Create)?;
     let outcome = store.add(&import)?;
     let text = if x.json {
         json_text(&serde_json::json!({

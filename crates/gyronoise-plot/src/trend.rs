@@ -139,7 +139,9 @@ impl Prepared<'_> {
             .y_label_area_size(scale.px(96.0))
             .build_cartesian_2d(x0..x1, y0..y1)
             .plot()?;
-        let xfmt = |v: &f64| format!("{v:.1}");
+        // Whole years on a long axis, tenths on a short one.
+        let digits = if x1 - x0 > 4.0 { 0 } else { 1 };
+        let xfmt = |v: &f64| format!("{v:.digits$}");
         let yfmt = |v: &f64| compact(*v, 4);
         let mut mesh = chart.configure_mesh();
         mesh.x_label_formatter(&xfmt)

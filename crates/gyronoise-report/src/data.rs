@@ -78,6 +78,10 @@ pub struct ReportData {
     pub quantum_limit: Option<Result<Arw, String>>,
     /// Version, command line, time.
     pub provenance: Provenance,
+    /// A gyro's trend across campaigns from the results store, shown as the last
+    /// section when set (`report --store FILE --gyro SERIAL`); [`ReportData::collect`]
+    /// leaves it `None`.
+    pub trend: Option<gyronoise_store::Trend>,
 }
 
 impl ReportData {
@@ -158,6 +162,7 @@ impl ReportData {
             sweep_options,
             quantum_limit,
             provenance,
+            trend: None,
         })
     }
 

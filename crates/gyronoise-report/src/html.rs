@@ -101,6 +101,10 @@ pub fn render_html(data: &ReportData) -> Result<Vec<u8>, Error> {
     overlay_section(&mut h, data);
     details_section(&mut h, data);
     inputs_section(&mut h, data);
+    if let Some(t) = &data.trend {
+        let n = if data.manifest.cavity.is_some() { 7 } else { 6 };
+        trend_section(&mut h, t, n);
+    }
     let _ = write!(
         h,
         "<footer>Made by gyronoise {}. Units: a1, b0, b1/P in 1e-8 deg²/h; b1 in 1e-8 deg²/h·V; ARW N in deg/√h; \
@@ -888,4 +892,47 @@ fn inputs_section(h: &mut String, data: &ReportData) {
         let _ = write!(h, "<dt>generated</dt><dd>{}</dd>", esc(t));
     }
     h.push_str("</dl>\n</section>\n");
+}
+
+/// The gyro's campaigns from the results store: b0 and b1 with standard errors by date,
+/// and the trend figure.
+fn trend_section(h: &mut String, t: &gyronoise_store::Trend, n: usize) {
+    let _ = writeln!(
+        h,
+        "<section id=\"trend\">\n<h2>{n}. Trend of gyro {} across campaigns</h2>",
+        esc(&t.gyro)
+    );
+    h.push_str("<p>Every campaign of this gyro in the results store (its latest analysis), by date: b0, the non-quantum ARW, compares across campaigns; b1 compares only where the detection gain is unchanged. ± is one standard error.</p>\n");
+    if t.campaigns.is_empty() {
+        h.push_str("<p class=\"error\">The store has no campaign of this gyro.</p>\n</section>\n");
+        return;
+    }
+    h.push_str("<div class=\"scroll\"><table>\n<thead><tr><th>date</th><th>campaign</th><th>b0 (1e-8 deg²/h)</th><th>b1 (1e-8 deg²/h·V)</th><th>N</th><th>Error</th><th>R²</th></tr></thead>\n<tbody>\n");
+    let or_dash = |v: Option<f64>| v.map_or_else(|| "–".to_string(), |v| num(v, 4));
+    for c in &t.campaigns {
+        let _ = writeln!(
+            h,
+            "<tr>{}{}{}{}{}{}{}</tr>",
+            td_text(esc(&c.date)),
+            td_text(esc(&c.campaign)),
+            td_num(c.b0.map_or_else(|| "–".into(), |v| pm(v, c.b0_stderr, 4))),
+            td_num(c.b1.map_or_else(|| "–".into(), |v| pm(v, c.b1_stderr, 4))),
+            td_num(c.n_runs.to_string()),
+            td_num(or_dash(c.error)),
+            td_num(or_dash(c.r_squared)),
+        );
+    }
+    h.push_str("</tbody></table></div>\n");
+    let fig = crate::figures::trend_figure(t, None);
+    figure_html(
+        h,
+        "trend-figure",
+        gyronoise_plot::render_trend(&fig, gyronoise_plot::Format::Svg, crate::SWEEP_FIGURE_SIZE),
+        &[],
+        &format!(
+            "b0 and b1 of gyro {} against the campaign date, with one-standard-error bars.",
+            esc(&t.gyro)
+        ),
+    );
+    h.push_str("</section>\n");
 }
