@@ -50,7 +50,7 @@ pub enum StoreCommand {
 /// `gyronoise store add`.
 #[derive(Debug, Args)]
 pub struct AddArgs {
-    /// A TOML manifest (by extension .toml) or a sweep CSV table (campaign,current_ma,intensity,a1[,a1_stderr]).
+    /// A TOML manifest (by extension .toml) or a sweep CSV table (campaign,current_ma,intensity,a1 and optionally a1_stderr).
     pub input: PathBuf,
     /// The gyro's serial, for campaigns whose input does not name it (a table never does).
     #[arg(long, value_name = "SERIAL")]

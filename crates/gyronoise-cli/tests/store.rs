@@ -374,6 +374,17 @@ fn importers_killed_at_random_points_leave_a_consistent_store() {
     let t0 = std::time::Instant::now();
     assert!(add_cmd(&db, &base).status().unwrap().success());
     let full = t0.elapsed();
+    // The same table without the store: the kills after this long hit the store's part
+    // (opening, the transaction, the commit).
+    let t0 = std::time::Instant::now();
+    let swept = std::process::Command::new(bin())
+        .arg("sweep")
+        .arg(&base)
+        .stdout(std::process::Stdio::null())
+        .status()
+        .unwrap();
+    assert!(swept.success());
+    let analysis = t0.elapsed().min(full);
     let mut rng = 0x2545_F491_4F6C_DD1Du64;
     let mut next = move || {
         rng ^= rng << 13;
@@ -387,8 +398,14 @@ fn importers_killed_at_random_points_leave_a_consistent_store() {
         let table = d.path().join(format!("t{attempts}.csv"));
         big_table(&table, &format!("t{attempts}"), CAMPAIGNS);
         let mut child = add_cmd(&db, &table).spawn().unwrap();
-        // Anywhere from the start to a little past the time a whole import took.
-        let delay = full.mul_f64((next() % 1000) as f64 / 1000.0 * 1.1);
+        // Every other kill anywhere from the start to a little past the time a whole
+        // import took; the others in the store's part of it.
+        let u = (next() % 1000) as f64 / 1000.0;
+        let delay = if attempts % 2 == 0 {
+            full.mul_f64(u * 1.1)
+        } else {
+            analysis + (full - analysis).mul_f64(u)
+        };
         std::thread::sleep(delay);
         if child.try_wait().unwrap().is_none() {
             child.kill().unwrap(); // SIGKILL
@@ -409,7 +426,9 @@ fn importers_killed_at_random_points_leave_a_consistent_store() {
         );
     }
     let stored = by_prefix.len() - 1;
-    eprintln!("{kills} kills in {attempts} imports; {stored} imports complete, the others absent");
+    eprintln!(
+        "{kills} kills in {attempts} imports (whole import {full:?}, analysis alone {analysis:?}); {stored} imports complete, the others absent"
+    );
     // The store still takes imports, and a killed import can simply be run again.
     let table = d.path().join("t1.csv");
     assert!(add_cmd(&db, &table).status().unwrap().success());
