@@ -584,6 +584,33 @@ impl Sink {
     }
 }
 
+/// Builds a run from samples already in memory (a NumPy array handed over by the Python
+/// bindings, for example), exactly as [`read_series`] builds it from one column of a file:
+/// the same conversion of counts, rates and angles, the same gap rule (NaN is a missing
+/// sample when `opts.allow_gaps`; infinity never is). `opts.format` and `opts.column` are
+/// not used.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `data` and the 0-based index of the first value
+/// that is not allowed, [`Error::Empty`] for no samples, [`Error::TooFewSamples`] for
+/// a single angle sample, and the checks of [`ReadOptions::validate`].
+pub fn series_from_samples(samples: &[f64], opts: &ReadOptions) -> Result<Series> {
+    opts.validate()?;
+    let mut sink = Sink::new(opts);
+    sink.reserve(samples.len());
+    for (i, &v) in samples.iter().enumerate() {
+        if sink.push(v).is_err() {
+            let why = if opts.allow_gaps {
+                "infinity is not allowed (NaN marks a missing sample)"
+            } else {
+                "NaN and infinity are not allowed here"
+            };
+            return Err(Error::invalid("data", format!("[{i}] = {v}"), why));
+        }
+    }
+    sink.finish(Path::new("<array>"))
+}
+
 /// Parses one numeric cell: a decimal float, or `nan` in any case (the fast-float2
 /// parser, which implements the Eisel–Lemire algorithm with correct rounding).
 #[inline]

@@ -315,14 +315,12 @@ pub struct Curve {
 /// direct sums (the `all` grid: 33 000 factors at N = 1e5), else `None`.
 fn many_of(
     estimator: Estimator,
-    series: &Series,
+    x: &[f64],
+    tau0: f64,
     ms: &[usize],
 ) -> Option<Vec<Option<(f64, usize)>>> {
-    if series.missing_prefix().is_some() {
-        return None;
-    }
-    let (x, tau0) = (series.phase(), series.tau0_s());
     let len = x.len();
+    let n_samples = len.saturating_sub(1);
     let direct = |span: usize| -> f64 {
         ms.iter()
             .filter(|&&m| m >= 1 && span * m <= len)
@@ -330,9 +328,7 @@ fn many_of(
             .sum()
     };
     match estimator {
-        Estimator::Mdev | Estimator::Tdev
-            if allm::many_is_faster(series.n_samples(), direct(3)) =>
-        {
+        Estimator::Mdev | Estimator::Tdev if allm::many_is_faster(n_samples, direct(3)) => {
             let r = mvar_many(x, tau0, ms);
             Some(if estimator == Estimator::Tdev {
                 r.into_iter()
@@ -348,11 +344,47 @@ fn many_of(
                 r
             })
         }
-        Estimator::Ohdev if allm::many_is_faster(series.n_samples(), direct(3)) => {
+        Estimator::Ohdev if allm::many_is_faster(n_samples, direct(3)) => {
             Some(ohvar_many(x, tau0, ms))
         }
         _ => None,
     }
+}
+
+/// The estimates at the averaging factors `ms` on angle points `x` without gaps, in the
+/// order of `ms`: (variance, number of terms) per factor, `None` where the data do not
+/// reach it. This is [`compute`]'s evaluation (the all-factors-at-once forms on dense
+/// grids, the taus in parallel otherwise) for callers that hold a borrowed phase array
+/// and choose their own factors, such as the Python bindings; it does not check `ms`
+/// against [`Estimator::valid_m`].
+pub fn evaluate_many(
+    estimator: Estimator,
+    x: &[f64],
+    tau0_s: f64,
+    ms: &[usize],
+) -> Vec<Option<(f64, usize)>> {
+    use rayon::prelude::*;
+    let n = x.len().saturating_sub(1);
+    if estimator == Estimator::Oavar {
+        // Dense grids (`all`): every factor at once in O(N log^2 N) ([`oavar_many`]);
+        // sparse ones (octave, per-decade) in one cache-blocked pass ([`oavar_fused`]).
+        return if oavar_many_is_faster(n, ms) {
+            oavar_many(x, tau0_s, ms)
+        } else {
+            oavar_fused(x, tau0_s, ms)
+        };
+    }
+    if let Some(r) = many_of(estimator, x, tau0_s, ms) {
+        return r;
+    }
+    // The largest, most costly factors first so the threads stay busy.
+    let mut r: Vec<Option<(f64, usize)>> = ms
+        .par_iter()
+        .rev()
+        .map(|&m| estimator.evaluate(x, tau0_s, m))
+        .collect();
+    r.reverse();
+    r
 }
 
 /// Computes `estimator` on `series` over `grid`.
@@ -408,24 +440,15 @@ pub fn compute(series: &Series, estimator: Estimator, grid: &TauGrid) -> Result<
     // Taus in parallel (rayon; the largest, most costly factors first so the threads
     // stay busy), results in grid order whatever the number of threads.
     use rayon::prelude::*;
-    let evaluated: Vec<(usize, Option<(f64, usize)>)> =
-        if estimator == Estimator::Oavar && series.missing_prefix().is_none() {
-            // Dense grids (`all`): every factor at once in O(N log^2 N) ([`oavar_many`]);
-            // sparse ones (octave, per-decade) in one cache-blocked pass ([`oavar_fused`]).
-            let r = if oavar_many_is_faster(n, &ms) {
-                oavar_many(series.phase(), tau0, &ms)
-            } else {
-                oavar_fused(series.phase(), tau0, &ms)
-            };
-            ms.iter().copied().zip(r).rev().collect()
-        } else if let Some(r) = many_of(estimator, series, &ms) {
-            ms.iter().copied().zip(r).rev().collect()
-        } else {
-            ms.par_iter()
-                .rev()
-                .map(|&m| estimator.evaluate_series(series, m).map(|r| (m, r)))
-                .collect::<Result<Vec<_>>>()?
-        };
+    let evaluated: Vec<(usize, Option<(f64, usize)>)> = if series.missing_prefix().is_none() {
+        let r = evaluate_many(estimator, series.phase(), tau0, &ms);
+        ms.iter().copied().zip(r).rev().collect()
+    } else {
+        ms.par_iter()
+            .rev()
+            .map(|&m| estimator.evaluate_series(series, m).map(|r| (m, r)))
+            .collect::<Result<Vec<_>>>()?
+    };
     let mut points = Vec::with_capacity(evaluated.len());
     for (m, r) in evaluated.into_iter().rev() {
         if let Some((v, terms)) = r {
@@ -465,7 +488,7 @@ mod tests {
             let c = compute(&s, e, &TauGrid::All).unwrap();
             assert!(c.points.len() > 900, "{e:?}");
             assert!(
-                many_of(e, &s, &[1, 2, 3]).is_none(),
+                many_of(e, s.phase(), 0.1, &[1, 2, 3]).is_none(),
                 "a sparse grid is direct"
             );
             for p in &c.points {
