@@ -4,7 +4,7 @@
 //!
 //! Every function here is a thin call into the library: arguments are parsed by the
 //! library's own `FromStr` implementations (so a bad value gives the CLI's message), the
-//! computation runs with the GIL released and inside [`guarded`], which turns a library
+//! computation runs with the GIL released and inside `guarded`, which turns a library
 //! error into `ValueError` / `OSError` and a panic into `RuntimeError`. Arrays come in as
 //! read-only NumPy views (no copy for contiguous `float64`) and go out as new arrays.
 

@@ -153,3 +153,31 @@ def test_series_object():
     np.testing.assert_allclose(s.rate(), [1, 2, 3, 4])
     np.testing.assert_allclose(s.phase(), [0, 0.5, 1.5, 3.0, 5.0])
     assert "Series(" in repr(s)
+
+
+def test_the_gil_is_released_during_computation():
+    # A computation of about a second in a thread: the main thread keeps running Python
+    # meanwhile only if the extension released the GIL (a held GIL blocks it for the
+    # whole call, leaving a handful of iterations at most).
+    import threading
+    import time
+
+    x = np.cumsum(np.random.default_rng(4).standard_normal(12000))
+    out = {}
+
+    def work():
+        t0 = time.perf_counter()
+        out["r"] = gyronoise.totdev(x, taus="all")
+        out["s"] = time.perf_counter() - t0
+
+    t = threading.Thread(target=work)
+    t.start()
+    ticks = 0
+    while t.is_alive():
+        time.sleep(0.001)
+        ticks += 1
+    t.join()
+    assert len(out["r"][0]) > 5000
+    if out["s"] < 0.2:
+        pytest.skip(f"the computation took only {out['s']:.3f} s: too short to tell")
+    assert ticks >= 20, f"{ticks} main-thread iterations during a {out['s']:.2f} s call"
