@@ -20,18 +20,89 @@ use std::path::Path;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    gyronoise::output::install_signal_cleanup();
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("gyronoise: error: {e:#}");
+            eprintln!("gyronoise: error: {}", message(&e));
             ExitCode::from(exit_code(&e))
         }
     }
 }
 
+/// The error and its causes, each said once: a cause whose text the message already
+/// holds (an OS error a library error quotes) is not repeated.
+fn message(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain() {
+        let c = cause.to_string();
+        if text.contains(&c) {
+            continue;
+        }
+        if !text.is_empty() {
+            text.push_str(": ");
+        }
+        text.push_str(&c);
+    }
+    text
+}
+
+/// Marks a figure that failed after the results were written: the results are safe,
+/// so the run ends with 1 (a failure, not bad input) whatever the figure's error.
+#[derive(Debug)]
+pub struct FigureAfterResults;
+
+impl std::fmt::Display for FigureAfterResults {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("the results were written, but the figure was not")
+    }
+}
+
+/// Writes the results, then the figure; a figure's failure is reported after the
+/// results are safe (see [`FigureAfterResults`]).
+fn results_then_figure(results: Result<()>, figure: impl FnOnce() -> Result<()>) -> Result<()> {
+    results?;
+    figure().map_err(|e| e.context(FigureAfterResults))
+}
+
+/// Checks every output path before the computation starts.
+fn check_outputs(
+    out: &OutputArgs,
+    plot: Option<&args_plot::PlotTarget>,
+    inputs: &[&Path],
+) -> Result<()> {
+    if let Some(o) = &out.output {
+        gyronoise::output::check_output("--output", o, inputs)?;
+    }
+    if let Some(t) = plot {
+        gyronoise::output::check_output("--plot", &t.path, inputs)?;
+        if let Some(o) = &out.output {
+            if same_file(o, &t.path) {
+                return Err(gyronoise::Error::invalid(
+                    "--plot",
+                    t.path.display(),
+                    "the figure and --output are the same file",
+                )
+                .into());
+            }
+        }
+    }
+    Ok(())
+}
+
+/// True when two output paths name the same file (the same text or, when both exist,
+/// the same file through links).
+fn same_file(a: &Path, b: &Path) -> bool {
+    a == b
+        || matches!((std::fs::canonicalize(a), std::fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y)
+}
+
 /// 2 for bad input (the user can fix it), 1 for anything else.
 fn exit_code(e: &anyhow::Error) -> u8 {
+    if e.downcast_ref::<FigureAfterResults>().is_some() {
+        return 1;
+    }
     if let Some(code) = plot_cmd::exit_code(e) {
         return code;
     }
@@ -52,8 +123,8 @@ fn style(o: &OutputArgs) -> Style {
     }
 }
 
-/// Writes to standard output, or to a file through a temporary file and a rename so that
-/// an existing file is never left half-written.
+/// Writes to standard output, or to a file through [`gyronoise::output`] (an existing
+/// file is never left half-written, a device or a link's target is written in place).
 fn emit(o: &OutputArgs, text: &str) -> Result<()> {
     match &o.output {
         None => {
@@ -66,22 +137,8 @@ fn emit(o: &OutputArgs, text: &str) -> Result<()> {
     }
 }
 
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path.file_name().context("output path has no file name")?;
-    let tmp = dir.join(format!(
-        ".{}.{}.tmp",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| {
-        let _ = std::fs::remove_file(&tmp);
-        format!("renaming {} to {}", tmp.display(), path.display())
-    })
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    Ok(gyronoise::output::write_file(path, bytes)?)
 }
 
 fn run(cli: Cli) -> Result<()> {
@@ -116,6 +173,7 @@ fn run(cli: Cli) -> Result<()> {
                 )
                 .into());
             }
+            check_outputs(&a.out, plot.as_ref(), &[&a.read.file])?;
             let gaps_ok = estimator == E::Oavar;
             let series = read_run(&a.read, gaps_ok, a.out.json)?;
             let mut curve = gyronoise::compute(&series, estimator, &grid)?;
@@ -131,14 +189,17 @@ fn run(cli: Cli) -> Result<()> {
                 gyronoise::variance::apply_bias_correction(&mut curve);
             }
             let src = a.read.file.display().to_string();
-            plot_cmd::plot_allan(plot.as_ref(), &curve, None, &src)?;
-            emit(&a.out, &render::allan(&curve, &src, style(&a.out)))
+            results_then_figure(
+                emit(&a.out, &render::allan(&curve, &src, style(&a.out))),
+                || plot_cmd::plot_allan(plot.as_ref(), &curve, None, &src),
+            )
         }
         Command::Fit(a) => {
             let plot = a.plot.target()?;
             let estimator = a.fit.estimator()?;
             let grid = a.tau.grid()?;
             let ropts = a.read.options(false)?;
+            check_outputs(&a.out, plot.as_ref(), &[&a.read.file])?;
             let series = read_run(&a.read, false, a.out.json)?;
             let opts = a.fit.options_for(&ropts, &series)?;
             let mut curve = gyronoise::compute(&series, estimator, &grid)?;
@@ -149,8 +210,10 @@ fn run(cli: Cli) -> Result<()> {
             )?;
             let f = gyronoise::model::fit(&curve, &opts)?;
             let src = a.read.file.display().to_string();
-            plot_cmd::plot_allan(plot.as_ref(), &curve, Some(&f), &src)?;
-            emit(&a.out, &render::fit(&f, &curve, &src, style(&a.out)))
+            results_then_figure(
+                emit(&a.out, &render::fit(&f, &curve, &src, style(&a.out))),
+                || plot_cmd::plot_allan(plot.as_ref(), &curve, Some(&f), &src),
+            )
         }
         Command::Sweep(a) => {
             let plot = a.plot.target()?;
@@ -158,8 +221,11 @@ fn run(cli: Cli) -> Result<()> {
                 weight_by_a1_uncertainty: a.weight_by_a1,
             };
             let is_manifest = a.input.extension().is_some_and(|e| e == "toml");
+            check_outputs(&a.out, plot.as_ref(), &[&a.input])?;
             if is_manifest {
                 let manifest = Manifest::load(&a.input)?;
+                let files: Vec<&Path> = manifest.runs.iter().map(|r| r.file.as_path()).collect();
+                check_outputs(&a.out, plot.as_ref(), &files)?;
                 let aopts = AnalysisOptions {
                     estimator: a.fit.estimator()?,
                     grid: a.tau.grid()?,
@@ -169,13 +235,17 @@ fn run(cli: Cli) -> Result<()> {
                 let runs = sweep_runs(&analyses);
                 let fits = fit_sweep(&runs, sopts)?;
                 let details: Vec<render::RunDetail> = order_details(&fits, &analyses);
-                plot_cmd::plot_sweep(plot.as_ref(), &fits)?;
-                emit(&a.out, &render::sweep(&fits, Some(&details), style(&a.out)))
+                results_then_figure(
+                    emit(&a.out, &render::sweep(&fits, Some(&details), style(&a.out))),
+                    || plot_cmd::plot_sweep(plot.as_ref(), &fits),
+                )
             } else {
                 let runs = read_sweep_csv(&a.input)?;
                 let fits = fit_sweep(&runs, sopts)?;
-                plot_cmd::plot_sweep(plot.as_ref(), &fits)?;
-                emit(&a.out, &render::sweep(&fits, None, style(&a.out)))
+                results_then_figure(
+                    emit(&a.out, &render::sweep(&fits, None, style(&a.out))),
+                    || plot_cmd::plot_sweep(plot.as_ref(), &fits),
+                )
             }
         }
         Command::Simulate(cmd) => simulate::run(cmd, false),

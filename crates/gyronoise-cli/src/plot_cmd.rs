@@ -88,8 +88,15 @@ fn analyse_manifest(
     path: &Path,
     tau: &crate::args::TauArgs,
     fit: &crate::args::FitFlags,
+    output: Option<&Path>,
 ) -> Result<(Manifest, AnalysisOptions, Vec<RunAnalysis>)> {
     let manifest = Manifest::load(path)?;
+    if let Some(out) = output {
+        // The run files are inputs too: none of them may be the output.
+        let mut inputs: Vec<&Path> = manifest.runs.iter().map(|r| r.file.as_path()).collect();
+        inputs.push(path);
+        gyronoise::output::check_output("--output", out, &inputs)?;
+    }
     let opts = AnalysisOptions {
         estimator: fit.estimator()?,
         grid: tau.grid()?,
@@ -104,6 +111,7 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
     match cmd {
         PlotCommand::Allan(a) => {
             let t = a.fig.target()?;
+            gyronoise::output::check_output("--output", &t.path, &[&a.read.file])?;
             let estimator = if a.fit {
                 a.fit_flags.estimator()?
             } else {
@@ -123,7 +131,8 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
         }
         PlotCommand::AllanSweep(a) => {
             let t = a.fig.target()?;
-            let (_, _, analyses) = analyse_manifest(&a.manifest, &a.tau, &a.fit)?;
+            gyronoise::output::check_output("--output", &t.path, &[&a.manifest])?;
+            let (_, _, analyses) = analyse_manifest(&a.manifest, &a.tau, &a.fit, Some(&t.path))?;
             let runs: Vec<&RunAnalysis> = analyses
                 .iter()
                 .filter(|r| a.campaign.as_ref().is_none_or(|c| &r.run.campaign == c))
@@ -145,11 +154,12 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
         }
         PlotCommand::Sweep(a) => {
             let t = a.fig.target()?;
+            gyronoise::output::check_output("--output", &t.path, &[&a.input])?;
             let sopts = SweepOptions {
                 weight_by_a1_uncertainty: a.weight_by_a1,
             };
             let runs = if is_manifest(&a.input) {
-                let (_, _, analyses) = analyse_manifest(&a.input, &a.tau, &a.fit)?;
+                let (_, _, analyses) = analyse_manifest(&a.input, &a.tau, &a.fit, Some(&t.path))?;
                 sweep_runs(&analyses)
             } else {
                 read_sweep_csv(&a.input)?
@@ -167,7 +177,11 @@ pub fn run_report(a: ReportArgs) -> Result<()> {
     let sopts = SweepOptions {
         weight_by_a1_uncertainty: a.weight_by_a1,
     };
-    let (manifest, opts, analyses) = analyse_manifest(&a.manifest, &a.tau, &a.fit)?;
+    if let Some(p) = &a.output {
+        gyronoise::output::check_output("--output", p, &[&a.manifest])?;
+    }
+    let (manifest, opts, analyses) =
+        analyse_manifest(&a.manifest, &a.tau, &a.fit, a.output.as_deref())?;
     let provenance = Provenance {
         version: env!("CARGO_PKG_VERSION").to_string(),
         command_line: Some(command_line()),

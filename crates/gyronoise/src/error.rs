@@ -42,6 +42,14 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// An output file that is one of the inputs (same file, also through links).
+    #[error("{}: the output is the input {} (refusing to overwrite it)", output.display(), input.display())]
+    OutputIsInput {
+        /// The output as given.
+        output: PathBuf,
+        /// The input it would replace.
+        input: PathBuf,
+    },
     /// A cell that should hold a number does not.
     #[error("{at}: not a number: {cell:?}")]
     NotANumber {

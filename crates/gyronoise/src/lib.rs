@@ -25,6 +25,7 @@ pub mod covariance;
 pub mod error;
 pub mod manifest;
 pub mod model;
+pub mod output;
 pub mod prec;
 pub mod read;
 pub mod series;

@@ -19,8 +19,8 @@
 
 use super::{GyroParams, OutputKind, Simulator, WhiteRate};
 use crate::error::{Error, Result};
+use crate::output::SafeFile;
 use std::fmt::Write as _;
-use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
@@ -189,77 +189,51 @@ pub fn write_samples_with_progress<W: Write>(
     Ok((n, bytes, total))
 }
 
-/// A finished temporary file waiting to be renamed over its target.
+/// A finished output waiting to be put in place (see [`crate::output::SafeFile`]).
 struct Staged {
-    tmp: PathBuf,
-    target: PathBuf,
+    file: SafeFile,
 }
 
 impl Staged {
     /// Renames the temporary file over the target.
     fn commit(self) -> Result<()> {
-        std::fs::rename(&self.tmp, &self.target).map_err(|source| Error::Io {
-            path: self.target.clone(),
-            source,
-        })
+        self.file.commit()
     }
 
     /// Removes the temporary file.
     fn discard(self) {
-        let _ = std::fs::remove_file(&self.tmp);
+        drop(self.file);
     }
 }
 
-/// Writes through `f` to a temporary file beside `path` (`.NAME.tmpPID`), flushed to
-/// disk; on error the temporary file is removed and `path` is untouched.
-fn stage<T>(path: &Path, f: impl FnOnce(&mut BufWriter<File>) -> Result<T>) -> Result<(Staged, T)> {
-    let io = |p: &Path, source| Error::Io {
-        path: p.to_path_buf(),
+/// Writes through `f` to a [`SafeFile`] for `path` (a temporary file beside it, or the
+/// device itself); on error the temporary file is removed and `path` is untouched.
+fn stage<T>(
+    path: &Path,
+    f: impl FnOnce(&mut BufWriter<SafeFile>) -> Result<T>,
+) -> Result<(Staged, T)> {
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
         source,
     };
-    let file_name = path.file_name().ok_or_else(|| {
-        Error::invalid(
-            "--out",
-            path.display(),
-            "the output must be a file name, not a directory",
-        )
-    })?;
-    if path.is_dir() {
-        return Err(Error::invalid(
-            "--out",
-            path.display(),
-            "the output must be a file name, not a directory",
-        ));
-    }
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
+    crate::output::check_output("--out", path, &[])?;
+    let file = SafeFile::create(path)?;
+    let mut w = BufWriter::with_capacity(1 << 20, file);
+    let v = f(&mut w)?;
+    let file = w.into_inner().map_err(|e| io(e.into_error()))?;
+    Ok((Staged { file }, v))
+}
+
+/// Refuses a simulation whose output cannot fit on its file system (binary formats
+/// exactly; text at its smallest, two bytes a sample), before anything is written.
+fn check_space(path: &Path, n_files: u64, n_samples: u64, format: SampleFormat) -> Result<()> {
+    let per = format.width().unwrap_or(2) as u64;
+    let need = n_samples.saturating_mul(per).saturating_mul(n_files);
+    let folder = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
     };
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(file_name);
-    tmp_name.push(format!(".tmp{}", std::process::id()));
-    let tmp = dir.join(tmp_name);
-    let result = (|| {
-        let file = File::create(&tmp).map_err(|e| io(&tmp, e))?;
-        let mut w = BufWriter::with_capacity(1 << 20, file);
-        let v = f(&mut w)?;
-        let file = w.into_inner().map_err(|e| io(&tmp, e.into_error()))?;
-        file.sync_all().map_err(|e| io(&tmp, e))?;
-        Ok(v)
-    })();
-    match result {
-        Ok(v) => Ok((
-            Staged {
-                tmp,
-                target: path.to_path_buf(),
-            },
-            v,
-        )),
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(e)
-        }
-    }
+    crate::output::check_free_space("--samples", folder, need)
 }
 
 /// Simulates `params` and writes the run to `path` as `output` in `format`.
@@ -318,6 +292,7 @@ fn stage_run(
 ) -> Result<(Staged, RunSummary)> {
     check_combination(output, format)?;
     let mut sim = Simulator::new(params)?;
+    check_space(path, 1, params.n_samples, format)?;
     let (staged, (n_samples, bytes, total_counts)) = stage(path, |w| {
         write_samples_with_progress(w, &mut sim, output, format, path, progress)
     })?;
@@ -675,6 +650,13 @@ pub fn write_sweep(dir: &Path, cfg: &SweepConfig) -> Result<SweepSummary> {
     })?;
     let names = cfg.file_names();
     let manifest = dir.join("manifest.toml");
+    // Every run is staged before any is renamed: all must fit at once.
+    check_space(
+        &manifest,
+        names.len() as u64,
+        cfg.base.n_samples,
+        cfg.format,
+    )?;
     let text = manifest_text(cfg, &names);
     let mut staged = Vec::with_capacity(names.len() + 1);
     let mut runs = Vec::with_capacity(names.len());
