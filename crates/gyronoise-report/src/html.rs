@@ -772,6 +772,8 @@ fn rate_unit_text(u: RateUnit) -> &'static str {
         RateUnit::DegPerSecond => "deg/s",
         RateUnit::RadPerSecond => "rad/s",
         RateUnit::ArcsecPerSecond => "arcsec/s",
+        RateUnit::MilliradPerSecond => "mrad/s",
+        RateUnit::Rpm => "rpm",
         RateUnit::None => "none",
     }
 }

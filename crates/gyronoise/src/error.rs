@@ -148,6 +148,17 @@ pub enum Error {
         /// How many rate samples are missing.
         n_missing: usize,
     },
+    /// Timestamps that cannot be a sampling clock (repeated, backwards, or a gap where
+    /// gaps are not accepted), naming the sample as the source counts it.
+    #[error("{source_name}: {at}: {reason}")]
+    BadTimestamps {
+        /// The file or bag.
+        source_name: String,
+        /// The sample: "line 12" for text, "message 5" for a bag.
+        at: String,
+        /// What is wrong, with the times.
+        reason: String,
+    },
 }
 
 /// Shorthand for results of this library.

@@ -32,6 +32,7 @@ pub mod sim;
 pub mod sweep;
 pub mod tau;
 pub mod theory;
+pub mod timebase;
 pub mod uncertainty;
 pub mod units;
 pub mod variance;

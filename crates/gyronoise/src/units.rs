@@ -38,6 +38,12 @@ pub enum RateUnit {
     /// Arcseconds per second.
     #[serde(rename = "arcsec/s")]
     ArcsecPerSecond,
+    /// Milliradians per second.
+    #[serde(rename = "mrad/s")]
+    MilliradPerSecond,
+    /// Revolutions per minute.
+    #[serde(rename = "rpm")]
+    Rpm,
     /// Unitless: results are in the input's own unit (clock data, Stable32 tables).
     #[serde(rename = "none")]
     None,
@@ -51,6 +57,8 @@ impl RateUnit {
             RateUnit::DegPerSecond => S_PER_H,
             RateUnit::RadPerSecond => DEG_PER_RAD * S_PER_H,
             RateUnit::ArcsecPerSecond => S_PER_H / ARCSEC_PER_DEG,
+            RateUnit::MilliradPerSecond => 1e-3 * DEG_PER_RAD * S_PER_H,
+            RateUnit::Rpm => 360.0 * 60.0,
             RateUnit::None => 1.0,
         }
     }
@@ -60,16 +68,19 @@ impl FromStr for RateUnit {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
         Ok(match s {
-            "deg/h" | "deg/hr" => RateUnit::DegPerHour,
-            "deg/s" => RateUnit::DegPerSecond,
-            "rad/s" => RateUnit::RadPerSecond,
+            "deg/h" | "deg/hr" | "deg/hour" | "dph" | "°/h" => RateUnit::DegPerHour,
+            "deg/s" | "deg/sec" | "dps" | "°/s" => RateUnit::DegPerSecond,
+            "rad/s" | "rad/sec" => RateUnit::RadPerSecond,
+            "mrad/s" | "mrad/sec" => RateUnit::MilliradPerSecond,
             "arcsec/s" => RateUnit::ArcsecPerSecond,
+            "rpm" | "rev/min" => RateUnit::Rpm,
             "none" => RateUnit::None,
             _ => {
                 return Err(Error::invalid(
                     "--unit",
                     s,
-                    "rate units are deg/h, deg/s, rad/s, arcsec/s or none",
+                    "rate units are deg/h (deg/hr, dph), deg/s (dps, deg/sec), rad/s, mrad/s, \
+                     arcsec/s, rpm or none",
                 ))
             }
         })
@@ -142,5 +153,160 @@ impl SeriesUnit {
             SeriesUnit::DegPerHour => "deg/h",
             SeriesUnit::None => "1",
         }
+    }
+}
+
+/// Standard gravity g_n, m/s^2 (exact, CGPM 1901): the `g` of accelerometer data sheets.
+pub const STANDARD_GRAVITY_M_PER_S2: f64 = 9.806_65;
+
+/// Which kind of inertial sensor a column holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Sensor {
+    /// A gyroscope (angular rate).
+    Gyro,
+    /// An accelerometer (specific force).
+    Accel,
+}
+
+impl Sensor {
+    /// The name on the command line and in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Sensor::Gyro => "gyro",
+            Sensor::Accel => "accel",
+        }
+    }
+}
+
+impl FromStr for Sensor {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "gyro" | "gyroscope" => Ok(Sensor::Gyro),
+            "accel" | "accelerometer" => Ok(Sensor::Accel),
+            _ => Err(Error::invalid("--sensor", s, "sensors are gyro and accel")),
+        }
+    }
+}
+
+/// The unit of an accelerometer sample (`--accel-unit`, `--unit` with `--sensor accel`).
+///
+/// An accelerometer series is held in m/s^2 (SI); these are the units users log in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum AccelUnit {
+    /// Metres per second squared.
+    #[serde(rename = "m/s^2")]
+    MPerS2,
+    /// Standard gravity, [`STANDARD_GRAVITY_M_PER_S2`].
+    #[serde(rename = "g")]
+    G,
+    /// Milli-g.
+    #[serde(rename = "mg")]
+    MilliG,
+    /// Micro-g.
+    #[serde(rename = "ug")]
+    MicroG,
+}
+
+impl AccelUnit {
+    /// Factor that converts a value in this unit to m/s^2.
+    pub fn to_m_per_s2(self) -> f64 {
+        match self {
+            AccelUnit::MPerS2 => 1.0,
+            AccelUnit::G => STANDARD_GRAVITY_M_PER_S2,
+            AccelUnit::MilliG => 1e-3 * STANDARD_GRAVITY_M_PER_S2,
+            AccelUnit::MicroG => 1e-6 * STANDARD_GRAVITY_M_PER_S2,
+        }
+    }
+
+    /// The unit's label for output.
+    pub fn label(self) -> &'static str {
+        match self {
+            AccelUnit::MPerS2 => "m/s^2",
+            AccelUnit::G => "g",
+            AccelUnit::MilliG => "mg",
+            AccelUnit::MicroG => "ug",
+        }
+    }
+}
+
+impl FromStr for AccelUnit {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        Ok(match s {
+            "m/s^2" | "m/s2" | "m/s/s" | "m/s²" | "mps2" => AccelUnit::MPerS2,
+            "g" | "gee" => AccelUnit::G,
+            "mg" | "milli-g" => AccelUnit::MilliG,
+            "ug" | "µg" | "μg" | "micro-g" => AccelUnit::MicroG,
+            _ => {
+                return Err(Error::invalid(
+                    "--accel-unit",
+                    s,
+                    "accelerometer units are m/s^2, g, mg or ug",
+                ))
+            }
+        })
+    }
+}
+
+/// A unit of either sensor, as given on the command line: the sensor is inferred from
+/// the unit (`g` can only be an accelerometer, `deg/s` only a gyro).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SensorUnit {
+    /// A gyro rate unit.
+    Gyro(RateUnit),
+    /// An accelerometer unit.
+    Accel(AccelUnit),
+}
+
+impl SensorUnit {
+    /// The sensor the unit belongs to.
+    pub fn sensor(self) -> Sensor {
+        match self {
+            SensorUnit::Gyro(_) => Sensor::Gyro,
+            SensorUnit::Accel(_) => Sensor::Accel,
+        }
+    }
+}
+
+impl FromStr for SensorUnit {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        if let Ok(u) = s.parse::<RateUnit>() {
+            return Ok(SensorUnit::Gyro(u));
+        }
+        if let Ok(u) = s.parse::<AccelUnit>() {
+            return Ok(SensorUnit::Accel(u));
+        }
+        Err(Error::invalid(
+            "--output-unit",
+            s,
+            "units are deg/h, deg/s, rad/s, mrad/s, rpm (gyro) or m/s^2, g, mg, ug (accel)",
+        ))
+    }
+}
+
+#[cfg(test)]
+mod sensor_tests {
+    use super::*;
+
+    #[test]
+    fn gyro_aliases_and_accel_units_parse_to_their_factors() {
+        for (s, f) in [
+            ("dps", 3600.0),
+            ("deg/sec", 3600.0),
+            ("rpm", 21600.0),
+            ("mrad/s", 0.18 / PI * 3600.0),
+            ("rad/s", 180.0 / PI * 3600.0),
+        ] {
+            let u: RateUnit = s.parse().unwrap();
+            assert!((u.to_deg_per_h() / f - 1.0).abs() < 1e-14, "{s}");
+        }
+        assert_eq!("mg".parse::<AccelUnit>().unwrap().to_m_per_s2(), 9.80665e-3);
+        assert_eq!("ug".parse::<AccelUnit>().unwrap(), AccelUnit::MicroG);
+        assert_eq!("g".parse::<SensorUnit>().unwrap().sensor(), Sensor::Accel);
+        assert_eq!("dps".parse::<SensorUnit>().unwrap().sensor(), Sensor::Gyro);
+        assert!("furlong".parse::<SensorUnit>().is_err());
     }
 }
