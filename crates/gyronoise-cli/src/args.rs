@@ -41,6 +41,9 @@ pub enum Command {
     Plot(crate::args_plot::PlotCommand),
     /// One self-contained HTML report of a manifest sweep.
     Report(crate::args_plot::ReportArgs),
+    /// Every axis of an IMU log (ROS 1/ROS 2 bag, or CSV with a time column): Allan
+    /// deviation and fit per axis, navigation-filter terms, Kalibr imu.yaml.
+    Imu(crate::imu_cmd::ImuArgs),
 }
 
 /// How to read a run.

@@ -2,6 +2,7 @@
 
 mod args;
 mod args_plot;
+mod imu_cmd;
 mod plot_cmd;
 mod progress;
 mod render;
@@ -33,6 +34,9 @@ fn main() -> ExitCode {
 /// 2 for bad input (the user can fix it), 1 for anything else.
 fn exit_code(e: &anyhow::Error) -> u8 {
     if let Some(code) = plot_cmd::exit_code(e) {
+        return code;
+    }
+    if let Some(code) = imu_cmd::exit_code(e) {
         return code;
     }
     match e.downcast_ref::<gyronoise::Error>() {
@@ -97,6 +101,7 @@ fn run(cli: Cli) -> Result<()> {
             .context("setting up the thread pool")?;
     }
     match cli.command {
+        Command::Imu(a) => imu_cmd::run(&a),
         Command::Allan(a) => {
             let plot = a.plot.target()?;
             let estimator: gyronoise::Estimator = a.estimator.parse()?;

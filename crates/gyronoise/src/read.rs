@@ -785,6 +785,104 @@ pub fn decode(fmt: Format, b: &[u8]) -> f64 {
     }
 }
 
+/// Several columns of a text table, read in one pass: one `Vec<f64>` per column asked
+/// for, and the 1-based line number of every row (for errors that name a line, such as
+/// the timestamp checks of [`crate::timebase`]).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Table {
+    /// The values, one vector per column asked for, in that order.
+    pub columns: Vec<Vec<f64>>,
+    /// The line of each row.
+    pub lines: Vec<u64>,
+}
+
+/// Reads `columns` (1-based indices or header names) of the text table at `path` in one
+/// pass: the layout rules of [`read_series`] (delimiter from the first data line, an
+/// optional header, `#` comments). Every cell must be a finite number.
+///
+/// # Errors
+/// [`Error::Io`], [`Error::Empty`], [`Error::NotANumber`] / [`Error::NonFinite`] /
+/// [`Error::MissingColumn`] naming line and column, [`Error::UnknownColumnName`].
+pub fn read_table(path: &Path, columns: &[Column]) -> Result<Table> {
+    if columns.is_empty() {
+        return Err(Error::invalid("--columns", "", "name at least one column"));
+    }
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let text = std::fs::read(path).map_err(io)?;
+    let mut parser = TextParser::new(path, columns);
+    let mut out = Table {
+        columns: vec![Vec::new(); columns.len()],
+        lines: Vec::new(),
+    };
+    let mut row: Vec<&[u8]> = Vec::new();
+    for raw in text.split(|&b| b == b'\n') {
+        parser.line_no += 1;
+        let Some(line) = content(raw) else {
+            continue;
+        };
+        if parser.layout.is_none() && parser.first_line(line)? {
+            continue;
+        }
+        let (delim, idx) = parser.layout.as_ref().expect("layout set");
+        row.clear();
+        row.extend(cells(line, *delim));
+        for (k, &i) in idx.iter().enumerate() {
+            let Some(cell) = row.get(i) else {
+                return Err(parser.missing(line, *delim, k));
+            };
+            let v = parse_cell(cell).ok_or_else(|| Error::NotANumber {
+                at: parser.at(i + 1),
+                cell: lossy(cell),
+            })?;
+            if !v.is_finite() {
+                return Err(Error::NonFinite {
+                    at: parser.at(i + 1),
+                    cell: lossy(cell),
+                });
+            }
+            out.columns[k].push(v);
+        }
+        out.lines.push(parser.line_no);
+    }
+    if out.lines.is_empty() {
+        return Err(Error::Empty {
+            file: path.to_path_buf(),
+        });
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod table_tests {
+    use super::*;
+
+    #[test]
+    fn several_named_columns_in_one_pass_with_their_lines() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("imu.csv");
+        std::fs::write(&p, "t,gx,gy\n# note\n0.0,1,2\n0.01,3,4\n\n0.02,5,6\n").unwrap();
+        let cols: Vec<Column> = ["t", "gy", "2"]
+            .iter()
+            .map(|c| c.parse().unwrap())
+            .collect();
+        let t = read_table(&p, &cols).unwrap();
+        assert_eq!(t.columns[0], vec![0.0, 0.01, 0.02]);
+        assert_eq!(t.columns[1], vec![2.0, 4.0, 6.0]);
+        assert_eq!(t.columns[2], vec![1.0, 3.0, 5.0]);
+        assert_eq!(t.lines, vec![3, 4, 6]);
+        std::fs::write(&p, "t,gx\n0,1\n1,x\n").unwrap();
+        let e = read_table(&p, &["gz".parse().unwrap()]).unwrap_err();
+        assert!(matches!(e, Error::UnknownColumnName { .. }), "{e}");
+        let e = read_table(&p, &["gx".parse().unwrap()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(":3: column 2"), "{e}");
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -239,10 +239,15 @@ mod tests {
         assert_eq!(tb.gaps.len(), 1);
         assert_eq!(tb.gaps[0].index, 50);
         assert_eq!(tb.gaps[0].missing, 3);
-        let s = tb.series(&vec![1.0; t.len()], 2.0, SeriesUnit::None).unwrap();
+        let s = tb
+            .series(&vec![1.0; t.len()], 2.0, SeriesUnit::None)
+            .unwrap();
         assert_eq!(s.n_samples(), 100);
         assert_eq!(s.n_missing(), 3);
-        let e = tb.refuse_gaps("mdev", "f.csv", &line).unwrap_err().to_string();
+        let e = tb
+            .refuse_gaps("mdev", "f.csv", &line)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("f.csv: line 52"), "{e}");
         assert!(e.contains("after time 0.490000 s"), "{e}");
     }
@@ -251,11 +256,21 @@ mod tests {
     fn backwards_and_repeated_times_are_refused_with_their_lines() {
         let mut t: Vec<f64> = (0..10).map(|k| k as f64).collect();
         t[6] = 4.5;
-        let e = TimeBase::from_times(&t, "f.csv", &line).unwrap_err().to_string();
-        assert!(e.contains("f.csv: line 8: time 4.5 s goes back in time from line 7"), "{e}");
+        let e = TimeBase::from_times(&t, "f.csv", &line)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("f.csv: line 8: time 4.5 s goes back in time from line 7"),
+            "{e}"
+        );
         t[6] = 5.0;
-        let e = TimeBase::from_times(&t, "f.csv", &line).unwrap_err().to_string();
-        assert!(e.contains("line 8: time 5 s repeats the time of line 7"), "{e}");
+        let e = TimeBase::from_times(&t, "f.csv", &line)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("line 8: time 5 s repeats the time of line 7"),
+            "{e}"
+        );
         t[6] = f64::NAN;
         assert!(TimeBase::from_times(&t, "f.csv", &line).is_err());
     }
