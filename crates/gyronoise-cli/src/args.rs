@@ -43,6 +43,9 @@ pub enum Command {
     Report(crate::args_plot::ReportArgs),
     /// The results store: every campaign of every gyro in one SQLite file, and trends.
     Store(crate::store_cmd::StoreArgs),
+    /// Every axis of an IMU log (ROS 1/ROS 2 bag, or CSV with a time column): Allan
+    /// deviation and fit per axis, navigation-filter terms, Kalibr imu.yaml.
+    Imu(crate::imu_cmd::ImuArgs),
 }
 
 /// How to read a run.

@@ -2,6 +2,7 @@
 
 mod args;
 mod args_plot;
+mod imu_cmd;
 mod plot_cmd;
 mod progress;
 mod render;
@@ -110,6 +111,9 @@ fn exit_code(e: &anyhow::Error) -> u8 {
     if let Some(code) = store_cmd::exit_code(e) {
         return code;
     }
+    if let Some(code) = imu_cmd::exit_code(e) {
+        return code;
+    }
     match e.downcast_ref::<gyronoise::Error>() {
         Some(gyronoise::Error::Numerical(_)) => 1,
         Some(_) => 2,
@@ -158,6 +162,7 @@ fn run(cli: Cli) -> Result<()> {
             .context("setting up the thread pool")?;
     }
     match cli.command {
+        Command::Imu(a) => imu_cmd::run(&a),
         Command::Allan(a) => {
             let plot = a.plot.target()?;
             let estimator: gyronoise::Estimator = a.estimator.parse()?;
