@@ -13,7 +13,8 @@
 //!   sigma^2(tau) = K^2 tau / 3;
 //! - bias instability B = sqrt(a0 pi / (2 ln 2)), rad/s or m/s^2.
 
-use gyronoise::model::{fit, FitOptions, ModelFit, NoiseTerm};
+use gyronoise::fit::fit;
+use gyronoise::model::{FitOptions, ModelFit, NoiseTerm};
 use gyronoise::timebase::TimeBase;
 use gyronoise::units::{Sensor, DEG_PER_RAD, S_PER_H};
 use gyronoise::{Curve, Estimator, SeriesUnit, TauGrid};

@@ -392,7 +392,7 @@ fn fit<'py>(
         opts.counting = Counting::of_input(input, s);
         let mut curve = gyronoise::compute(s, estimator, &grid)?;
         annotate(&mut curve, s, DEFAULT_CONFIDENCE)?;
-        let f = gyronoise::model::fit(&curve, &opts)?;
+        let f = gyronoise::fit::fit(&curve, &opts)?;
         let json = serde_json::to_string(&json!({
             "fit": f,
             "a1_1e8_deg2_per_h": f.a1_paper_units(),

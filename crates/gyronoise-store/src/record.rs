@@ -3,7 +3,7 @@
 
 use crate::error::{Error, Result};
 use gyronoise::manifest::{AnalysisOptions, CalendarDate, CampaignInfo, Manifest, RunAnalysis};
-use gyronoise::model::ModelFit;
+use gyronoise::model::{ModelFit, Term};
 use gyronoise::read::{InputKind, ReadOptions};
 use gyronoise::sweep::{CampaignFit, RunFit, SweepOptions, SweepRun};
 use gyronoise::{Curve, TauGrid};
@@ -322,7 +322,7 @@ pub fn analysis_options_json(a: &AnalysisOptions, s: SweepOptions) -> Value {
         "fit": {
             "weighting": f.weighting.name(),
             "nonneg": f.nonneg,
-            "terms": gyronoise::model::TERM_NAMES.iter().zip(f.terms.0).filter(|(_, on)| *on).map(|(n, _)| *n).collect::<Vec<_>>(),
+            "terms": Term::ALL.iter().zip(f.terms.0).filter(|(_, on)| *on).map(|(t, _)| t.coefficient_name()).collect::<Vec<_>>(),
             "tau_min_s": f.tau_min_s,
             "tau_max_s": f.tau_max_s,
             "uncertainty": f.uncertainty.name(),
@@ -524,23 +524,22 @@ pub struct TermRow {
 /// later fit adds (every member of `terms` that has a `value`) are stored without a
 /// change here: the coefficients `a0..a4`, then each noise term.
 pub fn term_rows(fit_json: &Value) -> Vec<TermRow> {
-    use gyronoise::model::{TERM_NAMES, TERM_UNITS};
     let mut rows = Vec::new();
     let f = |v: &Value, k: &str| v.get(k).and_then(Value::as_f64);
     let b = |v: &Value, k: &str| v.get(k).and_then(Value::as_bool);
     if let Some(cs) = fit_json.get("coefficients").and_then(Value::as_array) {
         for (j, c) in cs.iter().enumerate() {
             rows.push(TermRow {
-                name: TERM_NAMES
+                name: Term::ALL
                     .get(j)
-                    .map_or_else(|| format!("c{j}"), |s| s.to_string()),
+                    .map_or_else(|| format!("c{j}"), |t| t.coefficient_name().to_string()),
                 kind: "coefficient".into(),
                 value: f(c, "value"),
                 stderr: f(c, "stderr"),
                 resolved: b(c, "resolved"),
                 at_bound: b(c, "at_bound"),
                 fixed: b(c, "fixed"),
-                unit: TERM_UNITS.get(j).map(|s| s.to_string()),
+                unit: Term::ALL.get(j).map(|t| t.coefficient_unit().to_string()),
             });
         }
     }
