@@ -385,7 +385,12 @@ fn check_report(exe: &Path, html: &Path, expected_figures: usize, shot_name: &st
         );
         assert!(w >= 400.0 && h >= 250.0, "{id} is only {w} x {h} px");
         let (pw, ph, px) = decode_png(&screenshot(&mut b, &s, x, y, w, h));
-        assert_eq!((pw, ph), (w.round() as u32, h.round() as u32), "{id}");
+        // A layout box has fractional CSS pixels (e.g. 580.5 px high); the captured
+        // PNG has whole device pixels, rounded either way by the compositor.
+        assert!(
+            (f64::from(pw) - w).abs() <= 1.0 && (f64::from(ph) - h).abs() <= 1.0,
+            "{id}: captured {pw} x {ph} px of a {w} x {h} px box"
+        );
         let (ink_fraction, coloured) = ink(&px);
         assert!(
             ink_fraction >= MIN_INK_FRACTION && coloured >= MIN_COLOURED_PIXELS,
