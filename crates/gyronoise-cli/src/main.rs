@@ -366,11 +366,7 @@ fn annotate(
     series: &gyronoise::Series,
     confidence: f64,
 ) -> Result<()> {
-    if let Ok(kind) = curve
-        .estimator
-        .name()
-        .parse::<gyronoise::confidence::EdfKind>()
-    {
+    if let Some(kind) = curve.estimator.edf_kind() {
         gyronoise::confidence::annotate(curve, series, kind, confidence)?;
     }
     Ok(())

@@ -8,7 +8,7 @@
 //! error into `ValueError` / `OSError` and a panic into `RuntimeError`. Arrays come in as
 //! read-only NumPy views (no copy for contiguous `float64`) and go out as new arrays.
 
-use gyronoise::confidence::{check_confidence, EdfKind, DEFAULT_CONFIDENCE};
+use gyronoise::confidence::{check_confidence, DEFAULT_CONFIDENCE};
 use gyronoise::manifest::{analyze, sweep_runs, AnalysisOptions, Manifest};
 use gyronoise::model::{FitOptions, TermSet, Weighting};
 use gyronoise::read::{Column, Format, InputKind, ReadOptions};
@@ -210,7 +210,7 @@ fn read(
 /// Fills edf, noise type and interval of every point (as the CLI does), for the
 /// estimators that have an edf model.
 fn annotate(curve: &mut Curve, series: &Series, confidence: f64) -> gyronoise::Result<()> {
-    if let Ok(kind) = curve.estimator.name().parse::<EdfKind>() {
+    if let Some(kind) = curve.estimator.edf_kind() {
         gyronoise::confidence::annotate(curve, series, kind, confidence)?;
     }
     Ok(())
@@ -686,9 +686,10 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(freq_to_phase, m)?)?;
     m.add_function(wrap_pyfunction!(predict, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
-    m.add("TERM_NAMES", gyronoise::model::TERM_NAMES.to_vec())?;
-    m.add("TERM_UNITS", gyronoise::model::TERM_UNITS.to_vec())?;
-    m.add("TERM_MEANINGS", gyronoise::model::TERM_MEANINGS.to_vec())?;
+    let terms = gyronoise::model::Term::ALL;
+    m.add("TERM_NAMES", terms.map(|t| t.coefficient_name()).to_vec())?;
+    m.add("TERM_UNITS", terms.map(|t| t.coefficient_unit()).to_vec())?;
+    m.add("TERM_MEANINGS", terms.map(|t| t.meaning()).to_vec())?;
     m.add("DEFAULT_CONFIDENCE", DEFAULT_CONFIDENCE)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

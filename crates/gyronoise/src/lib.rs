@@ -18,9 +18,25 @@
 //!
 //! Data flow: bytes -> [`read`] -> [`Series`] -> [`variance`] ([`Curve`]) -> [`model`]
 //! (least squares) -> [`fit`] (with the [`uncertainty`] bootstrap) -> [`sweep`]. No stage
-//! reaches back.
+//! reaches back. [`analysis`] chains them in one call.
+//!
+//! ## Example: from a sweep manifest to b0 and b1
+//!
+//! ```
+//! use gyronoise::{analyze_manifest, AnalysisOptions, SweepOptions};
+//!
+//! let manifest = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/sweep/manifest.toml");
+//! let sweep = analyze_manifest(manifest.as_ref(), &AnalysisOptions::default(), SweepOptions::default())?;
+//! for c in &sweep.campaigns {
+//!     // b0 and b1 in 1e-8 deg^2/h (b1 times volts), with standard errors.
+//!     println!("{}: b0 = {:.3} ± {:.3}, b1 = {:.3} ± {:.3}", c.name, c.b0, c.b0_stderr, c.b1, c.b1_stderr);
+//!     assert!(c.b0 > 0.0 && c.b1 > 0.0);
+//! }
+//! # Ok::<(), gyronoise::Error>(())
+//! ```
 #![deny(missing_docs)]
 
+pub mod analysis;
 pub mod confidence;
 pub mod covariance;
 pub mod error;
@@ -48,3 +64,13 @@ pub use series::{PhaseBuilder, Series};
 pub use tau::TauGrid;
 pub use units::{AngleUnit, RateUnit, SeriesUnit};
 pub use variance::{compute, Curve, CurvePoint, Estimator};
+
+// The pipeline's stages, in data-flow order, at the root.
+pub use analysis::{analyze_file, analyze_manifest, SweepAnalysis};
+pub use confidence::{annotate, EdfKind};
+pub use fit::fit;
+pub use manifest::{AnalysisOptions, Manifest};
+pub use model::{FitOptions, ModelFit, NoiseModel, Term};
+pub use read::{read_series, InputKind, ReadOptions};
+pub use sim::{GyroParams, Simulator};
+pub use sweep::{fit_sweep, CampaignFit, SweepOptions, SweepRun};

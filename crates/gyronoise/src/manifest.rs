@@ -420,7 +420,7 @@ pub fn analyze_run(run: &ManifestRun, opts: &AnalysisOptions) -> Result<RunAnaly
     let series: Series = read_series(&run.file, &run.read)?;
     let mut curve = compute(&series, opts.estimator, &opts.grid)?;
     // Each point's edf (Greenhall & Riley) and interval; the fit's weights use the edf.
-    if let Ok(kind) = opts.estimator.name().parse::<crate::confidence::EdfKind>() {
+    if let Some(kind) = opts.estimator.edf_kind() {
         crate::confidence::annotate(
             &mut curve,
             &series,

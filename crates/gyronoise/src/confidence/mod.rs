@@ -132,6 +132,28 @@ impl std::str::FromStr for EdfKind {
     }
 }
 
+impl crate::Estimator {
+    /// The estimator's edf family, or `None` for those without an edf model here
+    /// (classical variance, MTIE, TIE rms).
+    pub fn edf_kind(self) -> Option<EdfKind> {
+        use crate::Estimator as E;
+        Some(match self {
+            E::Avar => EdfKind::Allan { overlapping: false },
+            E::Oavar => EdfKind::Allan { overlapping: true },
+            E::Mdev => EdfKind::Modified,
+            E::Tdev => EdfKind::Time,
+            E::Hdev => EdfKind::Hadamard { overlapping: false },
+            E::Ohdev => EdfKind::Hadamard { overlapping: true },
+            E::Totdev => EdfKind::Total,
+            E::Mtotdev => EdfKind::ModTotal,
+            E::Ttotdev => EdfKind::TimeTotal,
+            E::Htotdev => EdfKind::HadamardTotal,
+            E::Theo1 => EdfKind::Theo1,
+            E::Classical | E::Mtie | E::Tierms => return None,
+        })
+    }
+}
+
 impl EdfKind {
     /// The largest number of differences the noise identification may take for this
     /// statistic (Riley & Greenhall 2004: 2 for the Allan family, 3 for Hadamard), so
@@ -639,6 +661,9 @@ mod tests {
         // Names.
         assert_eq!("mtotdev".parse::<EdfKind>().unwrap(), EdfKind::ModTotal);
         assert!("classical".parse::<EdfKind>().is_err());
+        for e in crate::variance::ALL_ESTIMATORS {
+            assert_eq!(e.edf_kind(), e.name().parse::<EdfKind>().ok(), "{e:?}");
+        }
     }
 
     #[test]

@@ -34,7 +34,7 @@
 //! B1 says "PM" at thousands of points of the B1 range `N/30 < m <= N/10`. There the
 //! R(n) step is batched: the two sums for every factor of the range at once, with
 //! rounding bounds, O(N log^2 N) (the expanded lag sums of
-//! [`crate::variance::oavar_many`], applied to both); a verdict is
+//! `crate::variance::oavar_many`, applied to both); a verdict is
 //! taken from them only where it is certain (the ratio, widened by its bounds and
 //! 1e-6, lies on one side of the boundary), else from the direct R(n). The verdicts,
 //! and so the identified types, are the ones the point-by-point method gives (tested

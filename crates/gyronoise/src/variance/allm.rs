@@ -21,7 +21,7 @@
 //! **Cancellation.** Each `S(m)` is then a difference of terms of the order of
 //! `sum x^2`. Every term carries a rounding bound (FFT outputs: a small multiple of
 //! `eps log2(size)` times the norms of the correlated segments; direct sums: `n eps`
-//! times the norms), and wherever the bound exceeds [`MANY_MAX_REL`] of `S(m)` the point
+//! times the norms), and wherever the bound exceeds `MANY_MAX_REL` of `S(m)` the point
 //! is recomputed by the direct O(N) sum ([`super::oavar`]). For white FM that is the
 //! smallest factors (the short-tau variance is small against `sum x^2`); for phase
 //! dominated by low frequencies (random walk FM) it is most of them, and the `all` grid
@@ -193,7 +193,7 @@ pub(crate) fn stencil_sums(w: &[f64], c: &[f64], m_lo: usize, m_hi: usize) -> (V
     (vals, bnds)
 }
 
-/// Whether [`oavar_many`] is expected to beat the direct per-tau sums for the factors
+/// Whether `oavar_many` is expected to beat the direct per-tau sums for the factors
 /// `ms` on `n` rate samples: the direct sums cost one multiply-add per term, the
 /// expanded form about `3 N log2(N)^2` of them (measured at N = 1e5, release build; 4
 /// is used) plus the
@@ -208,13 +208,13 @@ pub fn oavar_many_is_faster(n: usize, ms: &[usize]) -> bool {
     many_is_faster(n, direct)
 }
 
-/// Cost of [`oavar_many`] in units of one direct term, per `N log2(N)^2`.
+/// Cost of `oavar_many` in units of one direct term, per `N log2(N)^2`.
 const MANY_COST_PER_N_LOG2SQ: f64 = 4.0;
 
 /// Overlapping Allan variance (SP 1065 eq. 11) at every factor of `ms` (sorted or not),
 /// as [`oavar`] gives it but O(N log^2 N) for all of them (see the module
 /// documentation): `S(m)` from the expanded lag sums where their rounding bound is
-/// within [`MANY_MAX_REL`] of the result, else the direct sum. The results agree with
+/// within `MANY_MAX_REL` of the result, else the direct sum. The results agree with
 /// [`oavar`] to about 1e-10 relative; `None` where [`oavar`] gives `None`.
 pub fn oavar_many(x: &[f64], tau0_s: f64, ms: &[usize]) -> Vec<Option<(f64, usize)>> {
     let n = x.len().saturating_sub(1);
@@ -317,7 +317,7 @@ fn factor_range(ms: &[usize], ok: impl Fn(usize) -> bool) -> Option<(usize, usiz
 }
 
 /// Each factor's value from the all-at-once sums `(s, b)` (indexed by `m - lo`) where
-/// the bound is within [`MANY_MAX_REL`] of the sum, else from `direct`; `None` where
+/// the bound is within `MANY_MAX_REL` of the sum, else from `direct`; `None` where
 /// `ok` refuses the factor.
 fn from_many_sums(
     ms: &[usize],
@@ -347,7 +347,7 @@ fn from_many_sums(
 /// differences of the running sum (`window_second_diff_sums`, on the phase less a
 /// line, which leaves every second difference unchanged), each factor checked against
 /// its rounding bound (widened for the line's removal) and computed directly where the
-/// bound exceeds [`MANY_MAX_REL`]. Agrees with [`mvar`] to about 1e-10 relative.
+/// bound exceeds `MANY_MAX_REL`. Agrees with [`mvar`] to about 1e-10 relative.
 pub fn mvar_many(x: &[f64], tau0_s: f64, ms: &[usize]) -> Vec<Option<(f64, usize)>> {
     let len = x.len();
     let ok = |m: usize| m >= 1 && 3 * m <= len;
@@ -380,7 +380,7 @@ pub fn mvar_many(x: &[f64], tau0_s: f64, ms: &[usize]) -> Vec<Option<(f64, usize
 /// gives it but O(N log^2 N) for all of them: the stencil sums of the phase less a
 /// quadratic (which the third difference annihilates) with `(-1, 3, -3, 1)`, each factor
 /// checked against its rounding bound (widened for the quadratic's removal) and computed
-/// directly where the bound exceeds [`MANY_MAX_REL`]. Agrees with [`ohvar`] to about
+/// directly where the bound exceeds `MANY_MAX_REL`. Agrees with [`ohvar`] to about
 /// 1e-10 relative.
 pub fn ohvar_many(x: &[f64], tau0_s: f64, ms: &[usize]) -> Vec<Option<(f64, usize)>> {
     let len = x.len();
@@ -415,7 +415,7 @@ pub fn ohvar_many(x: &[f64], tau0_s: f64, ms: &[usize]) -> Vec<Option<(f64, usiz
 
 /// Whether the all-at-once sums (`oavar_many`, `mvar_many`, `ohvar_many`) are expected
 /// to beat the direct per-tau sums, given the direct sums' total number of terms on `n`
-/// samples (the cost model of [`oavar_many_is_faster`]).
+/// samples (the cost model of `oavar_many_is_faster`).
 pub fn many_is_faster(n: usize, direct_terms: f64) -> bool {
     if n < 1024 {
         return false;

@@ -6,12 +6,12 @@
 //!
 //! | estimator | NIST SP 1065 | terms (`n_terms`, N rate samples) | cost per tau | gaps |
 //! |---|---|---|---|---|
-//! | [`oavar`] | §5.2.4 eq. 11 | N - 2m + 1 (used terms with gaps) | O(N); dense grids: O(N log^2 N) for all m ([`oavar_many`]) | skipped ([`oavar_gaps`]) |
+//! | [`oavar`] | §5.2.4 eq. 11 | N - 2m + 1 (used terms with gaps) | O(N); dense grids: O(N log^2 N) for all m (`oavar_many`) | skipped ([`oavar_gaps`]) |
 //! | [`avar`] | §5.2.2 eq. 7 | floor(N/m) - 1 | O(N/m) | refused |
 //! | [`classical`] | SPEC §3 | floor(N/m) means | O(N/m) | refused |
-//! | [`mvar`], [`tvar`] | §5.2.5 eq. 14, §5.2.6 eq. 17 | N - 3m + 2 | O(N); dense grids: O(N log^2 N) for all m ([`mvar_many`]) | refused |
+//! | [`mvar`], [`tvar`] | §5.2.5 eq. 14, §5.2.6 eq. 17 | N - 3m + 2 | O(N); dense grids: O(N log^2 N) for all m (`mvar_many`) | refused |
 //! | [`hvar`] | §5.2.8 eq. 18 | floor(N/m) - 2 | O(N/m) | refused |
-//! | [`ohvar`] | §5.2.9 eq. 20 | N - 3m + 1 | O(N); dense grids: O(N log^2 N) for all m ([`ohvar_many`]) | refused |
+//! | [`ohvar`] | §5.2.9 eq. 20 | N - 3m + 1 | O(N); dense grids: O(N log^2 N) for all m (`ohvar_many`) | refused |
 //! | [`totvar`] | §5.2.11 eq. 25 | N - 1 | O(N) | refused |
 //! | [`mtotvar`], [`ttotvar`] | §5.2.12 eq. 28, §5.2.13 | N - 3m + 2 | O(N log N) for m > 32, else O(N m) (see below) | refused |
 //! | [`htotvar`] | §5.2.14 eq. 31 | N - 3m + 1 | O(N log N) for m > 32, else O(N m) (see below) | refused |
@@ -37,10 +37,10 @@
 //!
 //! The overlapping Allan variance on a dense grid (`all`: every m up to N/2, which
 //! costs O(N^2) one tau at a time) is computed for all factors at once when
-//! [`oavar_many_is_faster`] says so: eq. 11's squares expanded into prefix sums of
+//! `oavar_many_is_faster` says so: eq. 11's squares expanded into prefix sums of
 //! `x^2`, one FFT autocorrelation and divide-and-conquer sums of the first and last m
-//! lag-m products, O(N log^2 N) in all ([`oavar_many`]). Each factor's rounding bound is
-//! checked as for Thêo1 and the factors where it exceeds [`MANY_MAX_REL`] = 1e-10 of
+//! lag-m products, O(N log^2 N) in all (`oavar_many`). Each factor's rounding bound is
+//! checked as for Thêo1 and the factors where it exceeds `MANY_MAX_REL` = 1e-10 of
 //! the result are summed directly: the smallest factors, about 60 of 10^4 for white FM
 //! and 340 for random walk FM at N = 2 10^4. Series with gaps keep the direct
 //! gap-tolerant sums. At N = 10^5 the whole `all` grid takes about 45 ms of one core
@@ -56,9 +56,11 @@ mod theo;
 mod tie;
 mod total;
 
-pub use allan::{avar, classical, oavar, oavar_fused, oavar_gaps};
+pub use allan::{avar, classical, oavar, oavar_gaps};
+// Internal strategies of the dispatch below: not part of the API.
+pub(crate) use allan::oavar_fused;
 pub(crate) use allm::mvar_sums_many;
-pub use allm::{mvar_many, oavar_many, oavar_many_is_faster, ohvar_many, MANY_MAX_REL};
+pub(crate) use allm::{mvar_many, oavar_many, oavar_many_is_faster, ohvar_many};
 pub use bias::{apply_bias_correction, bias_factor};
 pub use hadamard::{hvar, ohvar};
 pub use modified::{mvar, tvar};
@@ -311,7 +313,7 @@ pub struct Curve {
 }
 
 /// MDEV, TDEV and OHDEV on a dense grid of a record without gaps: every factor at once
-/// ([`mvar_many`], [`ohvar_many`]) when [`allm::many_is_faster`] expects it to beat the
+/// (`mvar_many`, `ohvar_many`) when [`allm::many_is_faster`] expects it to beat the
 /// direct sums (the `all` grid: 33 000 factors at N = 1e5), else `None`.
 fn many_of(
     estimator: Estimator,
