@@ -250,32 +250,109 @@ pub fn allan(curve: &Curve, source: &str, style: Style) -> String {
             s
         }
         Style::Csv => {
-            let missing = "";
-            let sci = |v: f64| format!("{v:e}");
-            let rows: Vec<Vec<String>> = curve
+            // Numbers never need CSV quoting; each block of rows is written straight into
+            // one string (no string per cell), in parallel like the table.
+            use std::fmt::Write;
+            let blocks: Vec<String> = curve
                 .points
-                .par_iter()
-                .map(|p| {
-                    let mut r = vec![
-                        p.m.to_string(),
-                        format!("{}", p.tau_s),
-                        sci(p.variance),
-                        sci(p.deviation),
-                        p.n_terms.to_string(),
-                    ];
-                    if has_ci {
-                        r.push(p.edf.map_or(missing.into(), |v| format!("{v}")));
-                        r.push(p.alpha.map_or(missing.into(), |a| a.to_string()));
-                        r.push(p.ci_low.map_or(missing.into(), sci));
-                        r.push(p.ci_high.map_or(missing.into(), sci));
+                .par_chunks(TABLE_BLOCK_ROWS)
+                .map(|block| {
+                    let mut s = String::with_capacity(block.len() * 112);
+                    for p in block {
+                        write!(
+                            s,
+                            "{},{},{:e},{:e},{}",
+                            p.m, p.tau_s, p.variance, p.deviation, p.n_terms
+                        )
+                        .expect("write to String");
+                        if has_ci {
+                            // An empty cell for a missing value.
+                            s.push(',');
+                            if let Some(v) = p.edf {
+                                write!(s, "{v}").expect("write to String");
+                            }
+                            s.push(',');
+                            if let Some(a) = p.alpha {
+                                write!(s, "{a}").expect("write to String");
+                            }
+                            for v in [p.ci_low, p.ci_high] {
+                                s.push(',');
+                                if let Some(v) = v {
+                                    write!(s, "{v:e}").expect("write to String");
+                                }
+                            }
+                        }
+                        s.push('\n');
                     }
-                    r
+                    s
                 })
                 .collect();
-            csv(&headers, &rows)
+            let mut out = headers.join(",");
+            out.push('\n');
+            for b in blocks {
+                out.push_str(&b);
+            }
+            out
         }
-        Style::Json => json_string(&allan_json(curve)),
+        Style::Json => allan_json_string(curve),
     }
+}
+
+/// A curve point serialised with its keys in alphabetical order, as a
+/// `serde_json::Value` prints them: the same bytes as [`allan_json`] without building a
+/// map per point (on dense grids that took longer than the estimator).
+struct SortedPoint<'a>(&'a gyronoise::CurvePoint);
+
+impl serde::Serialize for SortedPoint<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let p = self.0;
+        let mut m = s.serialize_map(None)?;
+        if let Some(a) = p.alpha {
+            m.serialize_entry("alpha", &a)?;
+        }
+        if let Some(v) = p.ci_high {
+            m.serialize_entry("ci_high", &v)?;
+        }
+        if let Some(v) = p.ci_low {
+            m.serialize_entry("ci_low", &v)?;
+        }
+        m.serialize_entry("deviation", &p.deviation)?;
+        if let Some(v) = p.edf {
+            m.serialize_entry("edf", &v)?;
+        }
+        m.serialize_entry("m", &p.m)?;
+        m.serialize_entry("n_terms", &p.n_terms)?;
+        m.serialize_entry("tau_s", &p.tau_s)?;
+        m.serialize_entry("variance", &p.variance)?;
+        m.end()
+    }
+}
+
+/// [`allan_json`] printed, with the points serialised straight from the curve.
+fn allan_json_string(curve: &Curve) -> String {
+    #[derive(serde::Serialize)]
+    struct Doc<'a> {
+        // Alphabetical, as the map of `allan_json` prints.
+        estimator: &'a str,
+        n_samples: usize,
+        points: Vec<SortedPoint<'a>>,
+        schema_version: u32,
+        tau0_s: f64,
+        units: Value,
+    }
+    let head = allan_json_head(curve);
+    let doc = Doc {
+        estimator: curve.estimator.name(),
+        n_samples: curve.n_samples,
+        points: curve.points.iter().map(SortedPoint).collect(),
+        schema_version: JSON_SCHEMA_VERSION,
+        tau0_s: curve.tau0_s,
+        units: head["units"].clone(),
+    };
+    let mut s = serde_json::to_string_pretty(&doc).expect("JSON values serialise");
+    s.push('\n');
+    s
 }
 
 /// The unit of a curve's deviation: the rate unit, or for the time-type statistics
@@ -290,8 +367,17 @@ fn deviation_unit(curve: &Curve) -> String {
     }
 }
 
-/// The Allan curve as a JSON value.
-pub fn allan_json(curve: &Curve) -> Value {
+/// The Allan curve as a JSON value: the reference that [`allan_json_string`] prints
+/// without building it.
+#[cfg(test)]
+fn allan_json(curve: &Curve) -> Value {
+    let mut v = allan_json_head(curve);
+    v["points"] = json!(curve.points);
+    v
+}
+
+/// Everything of [`allan_json`] but the points.
+fn allan_json_head(curve: &Curve) -> Value {
     let dev = deviation_unit(curve);
     let var = if dev == rate_unit(curve.unit) {
         variance_unit(curve.unit)
@@ -303,7 +389,6 @@ pub fn allan_json(curve: &Curve) -> Value {
         "estimator": curve.estimator.name(),
         "tau0_s": curve.tau0_s,
         "n_samples": curve.n_samples,
-        "points": curve.points,
         "units": {
             "tau_s": "s",
             "variance": var,
@@ -717,6 +802,30 @@ mod tests {
         assert_eq!(num(0.000123456, 3), "1.23e-4");
         assert_eq!(num(0.0, 3), "0");
         assert_eq!(num(1234.4, 4), "1234");
+    }
+
+    #[test]
+    fn allan_json_string_prints_the_json_value() {
+        let rate: Vec<f64> = (0..4096)
+            .map(|k| ((k * 7919) % 1000) as f64 - 499.5)
+            .collect();
+        let series = gyronoise::Series::from_rate(&rate, 0.5, SeriesUnit::DegPerHour).unwrap();
+        for (estimator, annotate) in [
+            (gyronoise::Estimator::Oavar, true),
+            (gyronoise::Estimator::Mtie, false),
+        ] {
+            let mut curve =
+                gyronoise::compute(&series, estimator, &gyronoise::TauGrid::All).unwrap();
+            if annotate {
+                let kind = estimator.edf_kind().unwrap();
+                gyronoise::confidence::annotate(&mut curve, &series, kind, 0.95).unwrap();
+            }
+            assert_eq!(
+                allan_json_string(&curve),
+                json_string(&allan_json(&curve)),
+                "{estimator:?}"
+            );
+        }
     }
 
     #[test]
