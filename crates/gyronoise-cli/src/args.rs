@@ -13,7 +13,7 @@ use std::path::PathBuf;
 #[derive(Debug, Parser)]
 #[command(name = "gyronoise", version, about, long_about = None)]
 pub struct Cli {
-    /// Worker threads for the estimators (default: one per core).
+    /// Worker threads for the estimators (default: one per core; at most 1024).
     #[arg(long, global = true)]
     pub threads: Option<usize>,
     /// The command.
@@ -51,7 +51,8 @@ pub enum Command {
 /// How to read a run.
 #[derive(Debug, Args, Clone)]
 pub struct ReadArgs {
-    /// The data file (`-` for standard input, text only).
+    /// The data file (`-` for standard input; pipes such as /dev/stdin and <(cmd) work too,
+    /// text and binary).
     pub file: PathBuf,
     /// File format: text, f64, f32, i32, i64 (binary little-endian, no header).
     #[arg(long, default_value = "text")]
@@ -71,6 +72,10 @@ pub struct ReadArgs {
     /// Text column: 1-based index or header name.
     #[arg(long, default_value = "1")]
     pub column: String,
+    /// Text cells use a decimal comma (`1,5` = 1.5); the delimiter is then ';', tab or
+    /// space. Without it, a decimal comma is refused.
+    #[arg(long)]
+    pub decimal_comma: bool,
 }
 
 impl ReadArgs {
@@ -82,6 +87,7 @@ impl ReadArgs {
             tau0_s: self.tau0,
             column: self.column.parse::<Column>()?,
             allow_gaps,
+            decimal_comma: self.decimal_comma,
         };
         o.validate()?;
         Ok(o)
@@ -177,7 +183,8 @@ pub struct FitFlags {
     /// uncertainty it takes them as independent and understates the error).
     #[arg(long, default_value = "bootstrap")]
     pub uncertainty: String,
-    /// Bootstrap replicates.
+    /// Bootstrap replicates (at least 30: fewer give a standard error more than 13 %
+    /// off).
     #[arg(long, default_value_t = gyronoise::uncertainty::DEFAULT_REPLICATES)]
     pub bootstrap_replicates: usize,
     /// Bootstrap seed.
@@ -197,6 +204,18 @@ impl FitFlags {
             "false" => false,
             v => return Err(gyronoise::Error::invalid("--nonneg", v, "use true or false").into()),
         };
+        let min = gyronoise::uncertainty::MIN_REPLICATES;
+        if self.bootstrap_replicates < min {
+            return Err(gyronoise::Error::invalid(
+                "--bootstrap-replicates",
+                self.bootstrap_replicates,
+                &format!(
+                    "use at least {min}: the standard error of a standard error from B replicates is about 1/sqrt(2 B), {:.0} % at {min}",
+                    100.0 / (2.0 * min as f64).sqrt()
+                ),
+            )
+            .into());
+        }
         Ok(FitOptions {
             weighting: self.weighting.parse::<Weighting>()?,
             nonneg,
@@ -205,7 +224,7 @@ impl FitFlags {
             tau_max_s: self.tau_max,
             uncertainty: self.uncertainty.parse()?,
             bootstrap: gyronoise::uncertainty::BootstrapOptions {
-                replicates: self.bootstrap_replicates.max(2),
+                replicates: self.bootstrap_replicates,
                 seed: self.bootstrap_seed,
                 max_work: self.bootstrap_max_work,
             },

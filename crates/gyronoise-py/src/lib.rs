@@ -121,7 +121,8 @@ impl PySeries {
     }
     /// The integrated angle, N + 1 points (rate unit times s), as a new array.
     fn phase<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, self.inner.phase())
+        // As given: the rate offset removed before integrating is added back.
+        PyArray1::from_slice(py, &self.inner.phase_as_given())
     }
     /// The mean rate.
     fn mean_rate(&self) -> f64 {
@@ -163,6 +164,7 @@ fn series_from_samples(
             tau0_s: tau0,
             column: Column::default(),
             allow_gaps,
+            decimal_comma: false,
         };
         Ok((gyronoise::read::series_from_samples(x, &opts)?, kind))
     })?;
@@ -196,6 +198,7 @@ fn read(
             tau0_s: tau0,
             column: column.parse::<Column>()?,
             allow_gaps,
+            decimal_comma: false,
         };
         opts.validate()?;
         Ok((gyronoise::read::read_series(&path, &opts)?, opts.input))

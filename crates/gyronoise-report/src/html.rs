@@ -820,6 +820,9 @@ fn read_text(r: &ReadOptions) -> String {
     );
     if r.format == FileFormat::Text {
         let _ = write!(s, "; column {}", r.column);
+        if r.decimal_comma {
+            s.push_str("; decimal comma");
+        }
     }
     s
 }

@@ -350,6 +350,7 @@ pub fn read_options_json(r: &ReadOptions) -> Value {
         "tau0_s": r.tau0_s,
         "column": r.column,
         "allow_gaps": r.allow_gaps,
+        "decimal_comma": r.decimal_comma,
     })
 }
 

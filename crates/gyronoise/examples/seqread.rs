@@ -39,6 +39,7 @@ fn opts(format: Format) -> ReadOptions {
         tau0_s: 1.0,
         column: Column::Index(1),
         allow_gaps: false,
+        decimal_comma: false,
     }
 }
 

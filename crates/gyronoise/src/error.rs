@@ -66,6 +66,28 @@ pub enum Error {
         /// The cell's text.
         cell: String,
     },
+    /// A cell written with a decimal comma, read without `--decimal-comma`.
+    #[error("{at}: {cell:?} looks like a number with a decimal comma{hint}; give --decimal-comma to read it so (the delimiter is then ';', tab or space), or write decimal points")]
+    DecimalComma {
+        /// Where.
+        at: Location,
+        /// The cell (or line) as read, shortened.
+        cell: String,
+        /// What else it could be.
+        hint: String,
+    },
+    /// A data line with more or fewer cells than the first data line.
+    #[error("{at}: {found} cell(s) where the first data line (line {first_line}) has {expected}")]
+    RaggedRow {
+        /// Where.
+        at: Location,
+        /// Cells on this line.
+        found: usize,
+        /// Cells on the first data line.
+        expected: usize,
+        /// The first data line's number.
+        first_line: u64,
+    },
     /// The requested column does not exist on a line or in the header.
     #[error("{at}: no column {column} (this line has {found} column(s))")]
     MissingColumn {

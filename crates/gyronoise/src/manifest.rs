@@ -54,6 +54,7 @@ struct ReadKeys {
     tau0_s: Option<f64>,
     format: Option<String>,
     column: Option<Column>,
+    decimal_comma: Option<bool>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -69,6 +70,7 @@ struct RunKeys {
     tau0_s: Option<f64>,
     format: Option<String>,
     column: Option<Column>,
+    decimal_comma: Option<bool>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -284,6 +286,7 @@ impl Manifest {
                     .or_else(|| d.column.clone())
                     .unwrap_or_default(),
                 allow_gaps: false,
+                decimal_comma: r.decimal_comma.or(d.decimal_comma).unwrap_or(false),
             };
             read.validate().map_err(in_run)?;
             if let Column::Index(0) = read.column {

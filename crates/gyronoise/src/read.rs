@@ -24,7 +24,7 @@ use crate::series::{check_tau0, PhaseBuilder, Series};
 use crate::units::{AngleUnit, RateUnit, SeriesUnit, DEG_PER_RAD, S_PER_H};
 use serde::{Deserialize, Serialize};
 use std::fs::File;
-use std::io::{BufRead, Read};
+use std::io::Read;
 use std::path::Path;
 use std::str::FromStr;
 
@@ -246,6 +246,9 @@ pub struct ReadOptions {
     pub column: Column,
     /// Accept NaN samples as gaps.
     pub allow_gaps: bool,
+    /// Text cells use a decimal comma (`1,5` is 1.5); the delimiter is then `;`, tab or
+    /// white space, never `,`. Without it a cell with a decimal comma is refused.
+    pub decimal_comma: bool,
 }
 
 impl ReadOptions {
@@ -291,6 +294,7 @@ const READ_BYTES: usize = 256 << 10;
 ///     tau0_s: 1.0,
 ///     column: Column::Name("rate".into()),
 ///     allow_gaps: false,
+///     decimal_comma: false,
 /// };
 /// let s = read_series(&p, &opts).unwrap();
 /// assert_eq!(s.rates().collect::<Vec<_>>(), vec![1.5, 2.5]);
@@ -326,55 +330,24 @@ pub fn read_columns(
     let mut sinks: Vec<Sink> = columns.iter().map(|_| Sink::new(opts)).collect();
     match opts.format {
         Format::Text => {
-            let mut parser = TextParser::new(path, columns);
+            let mut parser = TextParser::new(path, columns, opts.decimal_comma);
             if path == Path::new("-") {
-                let mut r = std::io::stdin().lock();
-                let mut buf = Vec::with_capacity(256);
-                let mut done = 0u64;
-                loop {
-                    buf.clear();
-                    let n = r.read_until(b'\n', &mut buf).map_err(io)?;
-                    if n == 0 {
-                        break;
-                    }
-                    parser.line(&buf, &mut sinks)?;
-                    done += n as u64;
-                    if let Some(p) = progress.as_mut() {
-                        if parser.line_no % 1_000_000 == 0 {
-                            p(done, 0);
-                        }
-                    }
-                }
+                read_text(
+                    std::io::stdin().lock(),
+                    0,
+                    &mut parser,
+                    &mut sinks,
+                    progress,
+                )
+                .map_err(|e| e.into_error(path))?;
             } else {
+                // Read, never mapped: a file truncated by another process while it is read
+                // then ends early instead of killing the process with SIGBUS, and pipes
+                // (/dev/stdin, <(cmd)) read like files.
                 let f = File::open(path).map_err(io)?;
-                let map = map_file(&f).map_err(io)?;
-                let data: &[u8] = map.as_deref().unwrap_or(&[]);
-                let total = data.len() as u64;
-                let mut start = 0usize;
-                while start < data.len() {
-                    // Whole lines up to about CHUNK_BYTES.
-                    let mut end = (start + CHUNK_BYTES).min(data.len());
-                    if end < data.len() {
-                        end =
-                            memchr::memchr(b'\n', &data[end..]).map_or(data.len(), |p| end + p + 1);
-                    }
-                    let chunk = &data[start..end];
-                    let mut ls = 0usize;
-                    for nl in memchr::memchr_iter(b'\n', chunk) {
-                        parser.line(&chunk[ls..=nl], &mut sinks)?;
-                        ls = nl + 1;
-                    }
-                    if ls < chunk.len() {
-                        parser.line(&chunk[ls..], &mut sinks)?;
-                    }
-                    if let Some(m) = map.as_ref() {
-                        release(m, start, end - start);
-                    }
-                    start = end;
-                    if let Some(p) = progress.as_mut() {
-                        p(start as u64, total);
-                    }
-                }
+                let total = f.metadata().map(|m| m.len()).unwrap_or(0);
+                read_text(f, total, &mut parser, &mut sinks, progress)
+                    .map_err(|e| e.into_error(path))?;
             }
         }
         fmt => {
@@ -385,9 +358,19 @@ pub fn read_columns(
                     "binary files hold a single column",
                 ));
             }
-            let f = File::open(path).map_err(io)?;
-            let len = f.metadata().map_err(io)?.len();
             let width = fmt.width().expect("binary format");
+            if path == Path::new("-") {
+                read_binary_stream(std::io::stdin().lock(), fmt, path, &mut sinks[0])?;
+                return sinks.into_iter().map(|s| s.finish(path)).collect();
+            }
+            let f = File::open(path).map_err(io)?;
+            let meta = f.metadata().map_err(io)?;
+            if !meta.is_file() {
+                // A pipe, FIFO or device: its length is not known in advance.
+                read_binary_stream(f, fmt, path, &mut sinks[0])?;
+                return sinks.into_iter().map(|s| s.finish(path)).collect();
+            }
+            let len = meta.len();
             if len % width as u64 != 0 {
                 return Err(Error::TruncatedBinary {
                     file: path.to_path_buf(),
@@ -442,7 +425,7 @@ pub fn read_columns(
                 }
                 for (k, b) in buf[..want].chunks_exact(width).enumerate() {
                     let v = decode(fmt, b);
-                    if sink.push(v).is_err() {
+                    if sink.push_raw(fmt, b).is_err() {
                         let index = base + k as u64 + 1;
                         return Err(Error::NonFiniteBinary {
                             file: path.to_path_buf(),
@@ -462,40 +445,141 @@ pub fn read_columns(
     sinks.into_iter().map(|s| s.finish(path)).collect()
 }
 
-/// Maps a file read-only (`None` for an empty file, which cannot be mapped).
-fn map_file(f: &File) -> std::io::Result<Option<memmap2::Mmap>> {
-    if f.metadata()?.len() == 0 {
-        return Ok(None);
-    }
-    // SAFETY: the map is read-only and private to this call; a file truncated by another
-    // process while it is read would fault, which is the documented hazard of mapping.
-    let map = unsafe { memmap2::Mmap::map(f)? };
-    let _ = map.advise(memmap2::Advice::Sequential);
-    Ok(Some(map))
+/// Size of the text read buffer: whole lines are parsed from it, the partial last line
+/// is moved to its front before the next read (a longer line grows it).
+const TEXT_BYTES: usize = 1 << 20;
+
+/// A text read's failure: the parser's error, or the OS error of a read.
+enum TextError {
+    Parse(Error),
+    Io(std::io::Error),
 }
 
-/// Drops parsed pages of a read-only file map from memory; they would be read back from
-/// the file if touched again, so this only lowers the resident set.
-fn release(map: &memmap2::Mmap, offset: usize, len: usize) {
-    let page = 4096;
-    let start = offset / page * page;
-    let end = (offset + len) / page * page;
-    if end > start {
-        // SAFETY: MADV_DONTNEED on a private read-only file mapping discards only cached
-        // pages; later reads see the file's bytes again. No reference into the range is
-        // used after this call.
-        let _ = unsafe {
-            map.unchecked_advise_range(memmap2::UncheckedAdvice::DontNeed, start, end - start)
+impl TextError {
+    fn into_error(self, path: &Path) -> Error {
+        match self {
+            TextError::Parse(e) => e,
+            TextError::Io(source) => Error::Io {
+                path: path.to_path_buf(),
+                source,
+            },
+        }
+    }
+}
+
+/// Reads `r` into one buffer and feeds the parser whole lines (`total` bytes expected,
+/// 0 when unknown, for the progress calls).
+fn read_text<R: Read>(
+    mut r: R,
+    total: u64,
+    parser: &mut TextParser,
+    sinks: &mut [Sink],
+    mut progress: Option<Progress>,
+) -> std::result::Result<(), TextError> {
+    let mut buf = vec![0u8; TEXT_BYTES];
+    let (mut have, mut done, mut next_report) = (0usize, 0u64, CHUNK_BYTES as u64);
+    loop {
+        if have == buf.len() {
+            buf.resize(2 * buf.len(), 0);
+        }
+        let n = match r.read(&mut buf[have..]) {
+            Ok(n) => n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(TextError::Io(e)),
         };
+        if n == 0 {
+            if have > 0 {
+                parser.line(&buf[..have], sinks).map_err(TextError::Parse)?;
+            }
+            return Ok(());
+        }
+        let end = have + n;
+        let mut ls = 0usize;
+        for nl in memchr::memchr_iter(b'\n', &buf[have..end]) {
+            let nl = have + nl;
+            parser
+                .line(&buf[ls..=nl], sinks)
+                .map_err(TextError::Parse)?;
+            ls = nl + 1;
+        }
+        buf.copy_within(ls..end, 0);
+        have = end - ls;
+        done += n as u64;
+        if done >= next_report {
+            next_report += CHUNK_BYTES as u64;
+            if let Some(p) = progress.as_mut() {
+                p(done, total);
+            }
+        }
+    }
+}
+
+/// Reads binary samples from a stream of unknown length (standard input, a pipe).
+fn read_binary_stream<R: Read>(mut r: R, fmt: Format, path: &Path, sink: &mut Sink) -> Result<()> {
+    let width = fmt.width().expect("binary format");
+    let mut buf = vec![0u8; READ_BYTES];
+    let (mut have, mut total) = (0usize, 0u64);
+    let mut index = 0u64;
+    loop {
+        let n = match r.read(&mut buf[have..]) {
+            Ok(n) => n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(source) => {
+                return Err(Error::Io {
+                    path: path.to_path_buf(),
+                    source,
+                })
+            }
+        };
+        total += n as u64;
+        if n == 0 {
+            if have > 0 {
+                return Err(Error::TruncatedBinary {
+                    file: path.to_path_buf(),
+                    len: total,
+                    width,
+                });
+            }
+            return Ok(());
+        }
+        let end = have + n;
+        let whole = end / width * width;
+        for b in buf[..whole].chunks_exact(width) {
+            index += 1;
+            let v = decode(fmt, b);
+            if sink.push_raw(fmt, b).is_err() {
+                return Err(Error::NonFiniteBinary {
+                    file: path.to_path_buf(),
+                    index,
+                    offset: (index - 1) * width as u64,
+                    value: v,
+                });
+            }
+        }
+        buf.copy_within(whole..end, 0);
+        have = end - whole;
     }
 }
 
 /// Turns raw samples into the angle array, whatever their kind.
+///
+/// Precision: the first sample's rate is removed before integrating (see
+/// [`Series::rate_offset`]), so a large constant rate never enters the angle's rounding.
+/// Integer samples (`i32`, `i64`) are differenced and summed exactly in `i128`; each
+/// angle point is then rounded once.
 struct Sink {
     builder: PhaseBuilder,
     factor: f64,
+    tau0_s: f64,
     angle_input: bool,
     prev_angle: Option<f64>,
+    /// The first angle difference (angle input): removed from every later one.
+    ref_diff: Option<f64>,
+    /// Exact integer state: the reference (first value, or first difference for
+    /// angles), the previous angle and the running sum of `value - reference`.
+    int_ref: Option<i128>,
+    int_prev: Option<i128>,
+    int_sum: i128,
     seen: u64,
     allow_gaps: bool,
     unit: SeriesUnit,
@@ -506,8 +590,13 @@ impl Sink {
         Sink {
             builder: PhaseBuilder::new(opts.tau0_s, 0),
             factor: opts.input.angle_factor(opts.tau0_s),
+            tau0_s: opts.tau0_s,
             angle_input: matches!(opts.input, InputKind::Angle(_)),
             prev_angle: None,
+            ref_diff: None,
+            int_ref: None,
+            int_prev: None,
+            int_sum: 0,
             seen: 0,
             allow_gaps: opts.allow_gaps,
             unit: opts.input.series_unit(),
@@ -521,20 +610,61 @@ impl Sink {
     /// A whole buffer of binary rate samples at once when every one is finite (the
     /// common case, in a loop the compiler vectorises); `false`, having pushed nothing,
     /// when the input is angle or a value is not finite, so the caller goes value by
-    /// value and names the bad one.
+    /// value and names the bad one. Integer formats take the exact path.
     fn push_finite_rates(&mut self, fmt: Format, bytes: &[u8], vals: &mut Vec<f64>) -> bool {
+        let width = fmt.width().expect("binary format");
+        if matches!(fmt, Format::I32 | Format::I64) {
+            for b in bytes.chunks_exact(width) {
+                self.push_int(decode_int(fmt, b));
+            }
+            return true;
+        }
         if self.angle_input {
             return false;
         }
-        let width = fmt.width().expect("binary format");
         vals.clear();
         vals.extend(bytes.chunks_exact(width).map(|b| decode(fmt, b)));
         if !vals.iter().fold(true, |ok, v| ok & v.is_finite()) {
             return false;
         }
+        if let Some(&first) = vals.first() {
+            self.builder.set_reference(first, self.factor);
+        }
         self.seen += vals.len() as u64;
         self.builder.push_scaled_increments(vals, self.factor);
         true
+    }
+
+    /// One binary sample; integers go the exact way.
+    fn push_raw(&mut self, fmt: Format, b: &[u8]) -> std::result::Result<(), ()> {
+        if matches!(fmt, Format::I32 | Format::I64) {
+            self.push_int(decode_int(fmt, b));
+            Ok(())
+        } else {
+            self.push(decode(fmt, b))
+        }
+    }
+
+    /// One integer sample, differenced and summed exactly.
+    #[inline]
+    fn push_int(&mut self, v: i64) {
+        let v = i128::from(v);
+        self.seen += 1;
+        let d = if self.angle_input {
+            let Some(p) = self.int_prev.replace(v) else {
+                return;
+            };
+            v - p
+        } else {
+            v
+        };
+        let r = *self.int_ref.get_or_insert_with(|| {
+            self.builder
+                .set_rate_offset(d as f64 * self.factor / self.tau0_s);
+            d
+        });
+        self.int_sum += d - r;
+        self.builder.push_point(self.int_sum as f64 * self.factor);
     }
 
     /// One raw value; `Err(())` when it is not allowed (the caller names the place).
@@ -553,7 +683,14 @@ impl Sink {
                 self.prev_angle = None;
             } else {
                 match self.prev_angle {
-                    Some(p) => self.builder.push_increment((v - p) * self.factor),
+                    Some(p) => {
+                        let d = v - p;
+                        let r = *self.ref_diff.get_or_insert_with(|| {
+                            self.builder.set_rate_offset(d * self.factor / self.tau0_s);
+                            d
+                        });
+                        self.builder.push_increment((d - r) * self.factor);
+                    }
                     None if !first => self.builder.push_missing(),
                     None => {}
                 }
@@ -562,7 +699,8 @@ impl Sink {
         } else if v.is_nan() {
             self.builder.push_missing();
         } else {
-            self.builder.push_increment(v * self.factor);
+            self.builder.set_reference(v, self.factor);
+            self.builder.push_scaled_increments(&[v], self.factor);
         }
         Ok(())
     }
@@ -618,19 +756,76 @@ fn parse_cell(cell: &[u8]) -> Option<f64> {
     fast_float2::parse::<f64, _>(cell).ok()
 }
 
+/// Parses a cell written with a decimal comma (`1,5` = 1.5).
+fn parse_comma_cell(cell: &[u8]) -> Option<f64> {
+    if !cell.contains(&b',') {
+        return parse_cell(cell);
+    }
+    if cell.contains(&b'.') || memchr::memchr_iter(b',', cell).count() > 1 {
+        return None;
+    }
+    let fixed: Vec<u8> = cell
+        .iter()
+        .map(|&b| if b == b',' { b'.' } else { b })
+        .collect();
+    parse_cell(&fixed)
+}
+
+/// True when a cell reads as a number once its one comma is a decimal point.
+fn is_decimal_comma(cell: &[u8]) -> bool {
+    cell.contains(&b',') && parse_comma_cell(cell).is_some()
+}
+
+/// True when a cell begins as a number does (optional sign, then a digit or a point and
+/// a digit): such a cell that does not parse is a typo, never a header name.
+fn starts_like_number(cell: &[u8]) -> bool {
+    let c = cell
+        .strip_prefix(b"-")
+        .or_else(|| cell.strip_prefix(b"+"))
+        .unwrap_or(cell);
+    match c {
+        [d, ..] if d.is_ascii_digit() => true,
+        [b'.', d, ..] => d.is_ascii_digit(),
+        _ => false,
+    }
+}
+
+/// True for an integer cell (optional sign, digits).
+fn is_integer(cell: &[u8]) -> bool {
+    let c = cell.strip_prefix(b"-").unwrap_or(cell);
+    !c.is_empty() && c.iter().all(u8::is_ascii_digit)
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Delim {
     Byte(u8),
     Whitespace,
 }
 
-fn detect_delim(line: &[u8]) -> Delim {
-    for b in [b',', b'\t', b';'] {
+/// The delimiter of a first data line: `;` or tab when present (a comma is then inside
+/// a cell: a decimal comma, refused or read as `--decimal-comma` says), else `,`, else
+/// white space. With a decimal comma, `,` is never a delimiter.
+fn detect_delim(line: &[u8], decimal_comma: bool) -> Delim {
+    for b in [b';', b'\t'] {
         if line.contains(&b) {
             return Delim::Byte(b);
         }
     }
+    // `0 1,5`: white space inside a comma-separated cell means the commas are decimal.
+    let spaced = |c: &[u8]| c.trim_ascii().iter().any(|b| *b == b' ');
+    if !decimal_comma && line.contains(&b',') && !line.split(|&b| b == b',').any(spaced) {
+        return Delim::Byte(b',');
+    }
     Delim::Whitespace
+}
+
+/// Number of cells of a line.
+#[inline]
+fn count_cells(line: &[u8], delim: Delim) -> usize {
+    match delim {
+        Delim::Byte(b) => memchr::memchr_iter(b, line).count() + 1,
+        Delim::Whitespace => cells(line, delim).count(),
+    }
 }
 
 #[inline]
@@ -672,8 +867,18 @@ fn content(raw: &[u8]) -> Option<&[u8]> {
     }
 }
 
+/// Longest cell text quoted in a message, in characters.
+const QUOTE_CHARS: usize = 80;
+
+/// A cell's text for a message: at most [`QUOTE_CHARS`] characters (a 10 MB cell is not
+/// echoed whole), with its full length when shortened.
 fn lossy(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
+    let s = String::from_utf8_lossy(b);
+    if s.chars().count() <= QUOTE_CHARS {
+        return s.into_owned();
+    }
+    let head: String = s.chars().take(QUOTE_CHARS).collect();
+    format!("{head}… ({} bytes in all)", b.len())
 }
 
 /// The text parser's state across lines.
@@ -684,15 +889,20 @@ struct TextParser<'a> {
     /// Delimiter and 0-based cell index of each wanted column, once the first data line
     /// (or header) has been seen.
     layout: Option<(Delim, Vec<usize>)>,
+    /// Cells per data line and the line that set it (the first data line).
+    n_cells: Option<(usize, u64)>,
+    decimal_comma: bool,
 }
 
 impl<'a> TextParser<'a> {
-    fn new(file: &'a Path, columns: &'a [Column]) -> Self {
+    fn new(file: &'a Path, columns: &'a [Column], decimal_comma: bool) -> Self {
         TextParser {
             file,
             columns,
             line_no: 0,
             layout: None,
+            n_cells: None,
+            decimal_comma,
         }
     }
 
@@ -707,6 +917,11 @@ impl<'a> TextParser<'a> {
     #[inline]
     fn line(&mut self, raw: &[u8], sinks: &mut [Sink]) -> Result<()> {
         self.line_no += 1;
+        let raw = if self.line_no == 1 {
+            raw.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(raw)
+        } else {
+            raw
+        };
         let Some(line) = content(raw) else {
             return Ok(());
         };
@@ -715,6 +930,19 @@ impl<'a> TextParser<'a> {
         }
         let (delim, idx) = self.layout.as_ref().expect("layout set");
         let (delim, single) = (*delim, (idx.len() == 1).then(|| idx[0]));
+        let found = count_cells(line, delim);
+        match self.n_cells {
+            None => self.n_cells = Some((found, self.line_no)),
+            Some((expected, first_line)) if expected != found => {
+                return Err(Error::RaggedRow {
+                    at: self.at(0),
+                    found,
+                    expected,
+                    first_line,
+                })
+            }
+            Some(_) => {}
+        }
         if let Some(i) = single {
             // The common case: one column.
             let cell = cells(line, delim).nth(i);
@@ -736,10 +964,19 @@ impl<'a> TextParser<'a> {
 
     #[inline]
     fn value(&self, cell: &[u8], i: usize, sink: &mut Sink) -> Result<()> {
-        match parse_cell(cell) {
+        let parsed = match parse_cell(cell) {
+            None if self.decimal_comma => parse_comma_cell(cell),
+            p => p,
+        };
+        match parsed {
             Some(v) => sink.push(v).map_err(|()| Error::NonFinite {
                 at: self.at(i + 1),
                 cell: lossy(cell),
+            }),
+            None if is_decimal_comma(cell) => Err(Error::DecimalComma {
+                at: self.at(i + 1),
+                cell: lossy(cell),
+                hint: String::new(),
             }),
             None => Err(Error::NotANumber {
                 at: self.at(i + 1),
@@ -758,9 +995,31 @@ impl<'a> TextParser<'a> {
 
     /// Sets the layout from the first data line; true when that line is a header.
     fn first_line(&mut self, line: &[u8]) -> Result<bool> {
-        let delim = detect_delim(line);
+        let delim = detect_delim(line, self.decimal_comma);
         let row: Vec<&[u8]> = cells(line, delim).collect();
-        let is_header = row.iter().any(|c| parse_cell(c).is_none());
+        // A header only when no cell reads, or begins, as a number: a first data line
+        // with a typo (`1.5x`, or one bad cell among numbers) is then an error at its
+        // line and column, never a header that silently drops a sample.
+        let is_header = row
+            .iter()
+            .filter(|c| !c.is_empty())
+            .all(|c| parse_cell(c).is_none() && !starts_like_number(c))
+            && row.iter().any(|c| !c.is_empty());
+        // `1,5` with no header: a decimal comma, or two integer columns? Reading the
+        // first column of it silently would give 1 for 1.5; ask.
+        if !is_header
+            && !self.decimal_comma
+            && delim == Delim::Byte(b',')
+            && row.len() == 2
+            && row.iter().all(|c| is_integer(c))
+            && self.columns.contains(&Column::Index(1))
+        {
+            return Err(Error::DecimalComma {
+                at: self.at(0),
+                cell: lossy(line),
+                hint: " (or two integer columns: then add a header line naming them)".into(),
+            });
+        }
         let mut idx = Vec::with_capacity(self.columns.len());
         for column in self.columns {
             let i = match column {
@@ -797,6 +1056,16 @@ impl<'a> TextParser<'a> {
         }
         self.layout = Some((delim, idx));
         Ok(is_header)
+    }
+}
+
+/// Decodes one little-endian integer sample exactly.
+#[inline]
+fn decode_int(fmt: Format, b: &[u8]) -> i64 {
+    match fmt {
+        Format::I32 => i64::from(i32::from_le_bytes(b.try_into().expect("4 bytes"))),
+        Format::I64 => i64::from_le_bytes(b.try_into().expect("8 bytes")),
+        _ => unreachable!("decode_int is for integer formats"),
     }
 }
 
@@ -839,7 +1108,8 @@ pub fn read_table(path: &Path, columns: &[Column]) -> Result<Table> {
         source,
     };
     let text = std::fs::read(path).map_err(io)?;
-    let mut parser = TextParser::new(path, columns);
+    let text = text.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&text);
+    let mut parser = TextParser::new(path, columns, false);
     let mut out = Table {
         columns: vec![Vec::new(); columns.len()],
         lines: Vec::new(),
@@ -923,6 +1193,7 @@ mod tests {
             tau0_s: 1.0,
             column: Column::Index(1),
             allow_gaps: false,
+            decimal_comma: false,
         }
     }
 
@@ -1024,8 +1295,11 @@ mod tests {
         let mut o = opts(RATE);
         o.format = Format::F64;
         let s = read_series(&p, &o).unwrap();
-        let want = Series::from_rate(&y, o.tau0_s, s.unit()).unwrap();
+        // The first sample is the removed offset.
+        let y0: Vec<f64> = y.iter().map(|v| v - y[0]).collect();
+        let want = Series::from_rate(&y0, o.tau0_s, s.unit()).unwrap();
         assert_eq!(s.phase(), want.phase());
+        assert_eq!(s.rate_offset(), y[0]);
         let mut bad = bytes.clone();
         let k = READ_BYTES / 8 + 5;
         bad[8 * k..8 * k + 8].copy_from_slice(&f64::INFINITY.to_le_bytes());
@@ -1049,12 +1323,16 @@ mod tests {
             e.contains("bad.csv:3: column 2") && e.contains("\"x\""),
             "{e}"
         );
-        let p = write(&d, "short.csv", b"1,2\n3\n");
+        let p = write(&d, "short.csv", b"a,b\n1,2\n3\n");
         let e = read_series(&p, &o).unwrap_err().to_string();
         assert!(
-            e.contains("short.csv:2") && e.contains("no column 2"),
+            e.contains("short.csv:3")
+                && e.contains("1 cell(s) where the first data line (line 2) has 2"),
             "{e}"
         );
+        let p = write(&d, "no2.csv", b"a\n1\n");
+        let e = read_series(&p, &o).unwrap_err().to_string();
+        assert!(e.contains("no column 2"), "{e}");
         let p = write(&d, "empty", b"# nothing\n\n");
         assert!(matches!(read_series(&p, &o), Err(Error::Empty { .. })));
         let p = write(&d, "inf", b"1\ninf\n");

@@ -17,6 +17,8 @@ pub struct Series {
     /// Gaps: `missing[k]` = number of missing rate samples among `y_0 .. y_{k-1}`
     /// (`N + 1` entries), present only when the series has gaps.
     missing: Option<Vec<u32>>,
+    /// The constant rate removed before integrating (see [`Series::rate_offset`]).
+    rate_offset: f64,
 }
 
 /// Checks a sampling interval.
@@ -45,6 +47,10 @@ pub struct PhaseBuilder {
     tau0_s: f64,
     missing: Option<Vec<u32>>,
     n_missing: u32,
+    /// The raw value (before scaling) subtracted from every bulk sample, once chosen.
+    reference: Option<f64>,
+    /// The rate that reference stands for, in the series' unit.
+    rate_offset: f64,
 }
 
 /// Asks the kernel to back a large, not yet touched array with transparent huge pages
@@ -101,6 +107,39 @@ impl PhaseBuilder {
             tau0_s,
             missing: None,
             n_missing: 0,
+            reference: None,
+            rate_offset: 0.0,
+        }
+    }
+
+    /// Subtracts `raw` (a raw sample, before `scale`) from every sample of the bulk paths
+    /// ([`push_scaled_increments`](Self::push_scaled_increments) and the binary reads)
+    /// and records `raw * scale / tau0` as the series' rate offset. Set once, from the
+    /// first sample: a large constant rate then never enters the angle array, whose
+    /// rounding would otherwise swamp the noise (1e12 deg/h plus 1e-3 of noise loses all
+    /// of it). Later calls are ignored.
+    pub fn set_reference(&mut self, raw: f64, scale: f64) {
+        if self.reference.is_none() && raw.is_finite() {
+            self.reference = Some(raw);
+            self.rate_offset = raw * scale / self.tau0_s;
+        }
+    }
+
+    /// Records the rate offset a caller removed itself (the readers' exact integer
+    /// and angle paths), in the series' unit.
+    pub(crate) fn set_rate_offset(&mut self, rate: f64) {
+        self.rate_offset = rate;
+    }
+
+    /// Appends an angle point computed exactly elsewhere (an integer running sum):
+    /// no summation, so no rounding but the final conversion.
+    #[inline]
+    pub(crate) fn push_point(&mut self, x: f64) {
+        self.sum = x;
+        self.comp = 0.0;
+        self.phase.push(x);
+        if let Some(m) = self.missing.as_mut() {
+            m.push(self.n_missing);
         }
     }
 
@@ -145,12 +184,14 @@ impl PhaseBuilder {
     /// Appends the angle increments `scale * v` for every `v` in `values`, which must all
     /// be finite: [`push_increment`](Self::push_increment) in a loop the compiler can
     /// keep in registers (the bulk path of binary reads).
+    /// The reference ([`set_reference`](Self::set_reference)) is subtracted first.
     pub fn push_scaled_increments(&mut self, values: &[f64], scale: f64) {
         let (mut sum, mut comp) = (self.sum, self.comp);
+        let r = self.reference.unwrap_or(0.0);
         self.phase.extend(
             values
                 .iter()
-                .map(|&v| neumaier_add(&mut sum, &mut comp, v * scale)),
+                .map(|&v| neumaier_add(&mut sum, &mut comp, (v - r) * scale)),
         );
         (self.sum, self.comp) = (sum, comp);
         if let Some(m) = self.missing.as_mut() {
@@ -183,10 +224,12 @@ impl PhaseBuilder {
                 tau0_s: self.tau0_s,
                 unit,
                 missing: self.missing,
+                rate_offset: self.rate_offset,
             });
         }
         let mut s = Series::from_phase(self.phase, self.tau0_s, unit)?;
         s.missing = self.missing;
+        s.rate_offset = self.rate_offset;
         Ok(s)
     }
 
@@ -229,8 +272,13 @@ impl PhaseBuilder {
                 let j = dst.iter().position(|v| !v.is_finite()).expect("one is not");
                 return Ok(Some((done + j, dst[j])));
             }
-            for v in dst.iter_mut() {
-                *v = neumaier_add(&mut sum, &mut comp, *v * scale);
+            if k > 0 {
+                let first = self.phase[start];
+                self.set_reference(first, scale);
+            }
+            let r = self.reference.unwrap_or(0.0);
+            for v in self.phase[start..].iter_mut() {
+                *v = neumaier_add(&mut sum, &mut comp, (*v - r) * scale);
             }
             done += k;
             progress(done);
@@ -302,6 +350,7 @@ impl Series {
             tau0_s,
             unit,
             missing: None,
+            rate_offset: 0.0,
         })
     }
 
@@ -336,14 +385,52 @@ impl Series {
         self.unit
     }
 
-    /// The rate samples, recomputed from the angle (a gap reads as 0).
+    /// The rate samples, recomputed from the angle plus the rate offset (a gap reads as
+    /// 0).
     pub fn rates(&self) -> impl Iterator<Item = f64> + '_ {
-        let t = self.tau0_s;
-        self.phase.windows(2).map(move |w| (w[1] - w[0]) / t)
+        let (t, c) = (self.tau0_s, self.rate_offset);
+        let missing = self.missing.as_deref();
+        self.phase.windows(2).enumerate().map(move |(k, w)| {
+            let gap = missing.is_some_and(|m| m[k + 1] != m[k]);
+            if gap {
+                0.0
+            } else {
+                (w[1] - w[0]) / t + c
+            }
+        })
     }
 
-    /// The mean rate.
+    /// The mean rate (offset included).
     pub fn mean_rate(&self) -> f64 {
         (self.phase[self.phase.len() - 1] - self.phase[0]) / (self.n_samples() as f64 * self.tau0_s)
+            + self.rate_offset
+    }
+
+    /// The constant rate removed before integrating, in the series' unit: the stored
+    /// angle is that of `y_k - rate_offset`, so that its rounding is set by the noise,
+    /// not by the offset. The readers take the first sample as the offset (exact for
+    /// integer inputs). Every estimator built on second or higher differences of the
+    /// angle (Allan, modified, Hadamard, total and Theo families) and the classical
+    /// variance are exactly invariant to a constant rate; TIE and MTIE are not, and are
+    /// computed on the angle as given (the offset restored, [`Series::phase_as_given`]),
+    /// as Stable32 and allantools compute them.
+    pub fn rate_offset(&self) -> f64 {
+        self.rate_offset
+    }
+
+    /// The angle with the rate offset restored (`x_k + rate_offset * k * tau0`):
+    /// borrowed when the offset is zero.
+    pub fn phase_as_given(&self) -> std::borrow::Cow<'_, [f64]> {
+        if self.rate_offset == 0.0 {
+            return std::borrow::Cow::Borrowed(&self.phase);
+        }
+        let step = self.rate_offset * self.tau0_s;
+        std::borrow::Cow::Owned(
+            self.phase
+                .iter()
+                .enumerate()
+                .map(|(k, &x)| x + step * k as f64)
+                .collect(),
+        )
     }
 }

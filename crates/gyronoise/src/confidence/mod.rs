@@ -266,7 +266,13 @@ impl Chi2Levels {
         let chi = Chi2::new(edf);
         let lo_q = chi2_quantile(&chi, self.p[0], self.z[0]);
         let hi_q = chi2_quantile(&chi, self.p[1], self.z[1]);
-        Ok((dev * (edf / hi_q).sqrt(), dev * (edf / lo_q).sqrt()))
+        let (lo, hi) = (dev * (edf / hi_q).sqrt(), dev * (edf / lo_q).sqrt());
+        // Below about one degree of freedom chi-squared is so skewed that its upper
+        // quantile can fall below its mean edf (at edf = 0.1 the 84 % point is 0.038; mpmath),
+        // which would put the whole interval above the estimate (Theo1 on 4 samples).
+        // Such an interval says nothing useful either way; widening it to reach the
+        // estimate keeps it honest (never narrower than the chi-squared one).
+        Ok((lo.min(dev), hi.max(dev)))
     }
 }
 
@@ -572,10 +578,17 @@ pub fn annotate_with(
     let ms: Vec<usize> = curve.points.iter().map(|p| p.m).collect();
     let ids: Vec<Option<i32>> = match options.alpha {
         Some(a) => vec![Some(a); ms.len()],
-        None => identify_curve(x, series.tau0_s(), &ms, kind.d_max(), options.input)
-            .into_iter()
-            .map(|id| id.map(|i| i.alpha))
-            .collect(),
+        None => noise_id::identify_curve_stepped(
+            x,
+            series.rate_offset() * series.tau0_s(),
+            series.tau0_s(),
+            &ms,
+            kind.d_max(),
+            options.input,
+        )
+        .into_iter()
+        .map(|id| id.map(|i| i.alpha))
+        .collect(),
     };
     // Points in parallel (each on its own; a dense grid has N/2 of them).
     use rayon::prelude::*;
@@ -669,6 +682,13 @@ mod tests {
         assert!(chi2_bounds(1.0, 10.0, 0.0).is_err());
         assert!(chi2_bounds(1.0, 0.0, 0.683).is_err());
         assert!(chi2_bounds(1.0, f64::NAN, 0.683).is_err());
+        // Below one degree of freedom the interval still holds the estimate.
+        for edf in [0.01, 0.1, 0.3, 0.6, 1.0] {
+            for c in [0.5, 0.683, 0.95] {
+                let (lo, hi) = chi2_bounds(2.0, edf, c).unwrap();
+                assert!(lo <= 2.0 && 2.0 <= hi, "edf {edf} c {c}: {lo} .. {hi}");
+            }
+        }
         // Wider at higher confidence.
         let (l95, h95) = chi2_bounds(1.0, 10.0, 0.95).unwrap();
         let (l68, h68) = chi2_bounds(1.0, 10.0, 0.683).unwrap();

@@ -303,7 +303,22 @@ pub fn identify(
     d_max: u32,
     input: NoiseInput,
 ) -> Option<NoiseId> {
-    Some(match identify_partial(x, tau0_s, m, d_max, input)? {
+    identify_stepped(x, 0.0, tau0_s, m, d_max, input)
+}
+
+/// [`identify`] on the phase `x_k + step * k`: a series whose rate offset was removed
+/// before integrating ([`crate::Series::rate_offset`]) is identified as the phase it was
+/// given. Only the ACF of the undifferenced phase depends on a linear term; every other
+/// step differences it away or removes a mean.
+fn identify_stepped(
+    x: &[f64],
+    step: f64,
+    tau0_s: f64,
+    m: usize,
+    d_max: u32,
+    input: NoiseInput,
+) -> Option<NoiseId> {
+    Some(match identify_partial(x, step, tau0_s, m, d_max, input)? {
         Partial::Done(id) => id,
         Partial::NeedsRn => finish_rn(rn_alpha(x, m)),
     })
@@ -312,6 +327,7 @@ pub fn identify(
 /// [`identify`] without its R(n) step.
 fn identify_partial(
     x: &[f64],
+    step: f64,
     tau0_s: f64,
     m: usize,
     d_max: u32,
@@ -327,7 +343,7 @@ fn identify_partial(
     // most NOISE_ID_MAX_POINTS of them (see there).
     let (len, phase_get, freq_get) = (
         (n / m + 1).min(NOISE_ID_MAX_POINTS),
-        move |i: usize| x[i * m],
+        move |i: usize| x[i * m] + step * (i * m) as f64,
         move |i: usize| x[(i + 1) * m] - x[i * m],
     );
     let acf = match input {
@@ -451,6 +467,18 @@ pub fn identify_curve(
     d_max: u32,
     input: NoiseInput,
 ) -> Vec<Option<NoiseId>> {
+    identify_curve_stepped(x, 0.0, tau0_s, ms, d_max, input)
+}
+
+/// [`identify_curve`] on the phase `x_k + step * k` (see [`identify_stepped`]).
+pub(crate) fn identify_curve_stepped(
+    x: &[f64],
+    step: f64,
+    tau0_s: f64,
+    ms: &[usize],
+    d_max: u32,
+    input: NoiseInput,
+) -> Vec<Option<NoiseId>> {
     use rayon::prelude::*;
     let n = x.len().saturating_sub(1);
     // Each point's own identification is independent: compute them in parallel, then
@@ -469,7 +497,7 @@ pub fn identify_curve(
             if few(m) && first_ok.is_some_and(|f| f < k) {
                 None
             } else {
-                identify_partial(x, tau0_s, m, d_max, input)
+                identify_partial(x, step, tau0_s, m, d_max, input)
             }
         })
         .collect();
@@ -492,7 +520,7 @@ pub fn identify_curve(
     for (&m, mut own) in ms.iter().zip(owns) {
         let few = few(m);
         if few && own.is_none() && prev.is_none() {
-            own = identify(x, tau0_s, m, d_max, input);
+            own = identify_stepped(x, step, tau0_s, m, d_max, input);
         }
         let carry = |p: NoiseId| NoiseId {
             alpha: p.alpha,

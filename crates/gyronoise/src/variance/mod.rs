@@ -216,6 +216,9 @@ impl Estimator {
     /// [`Estimator::Oavar`].
     pub fn evaluate_series(self, series: &Series, m: usize) -> Result<Option<(f64, usize)>> {
         self.check_gaps(series)?;
+        if let Some(given) = as_given(series, self)? {
+            return self.evaluate_series(&given, m);
+        }
         let x = series.phase();
         let tau0 = series.tau0_s();
         Ok(match series.missing_prefix() {
@@ -308,6 +311,21 @@ pub struct Curve {
     pub unit: SeriesUnit,
     /// The points, by increasing tau.
     pub points: Vec<CurvePoint>,
+}
+
+/// The series with its rate offset restored, for the estimators that are not invariant
+/// to a constant rate (TIE rms and MTIE, computed on the phase as given); `None` when
+/// the series can be used as it is.
+fn as_given(series: &Series, estimator: Estimator) -> Result<Option<Series>> {
+    if !matches!(estimator, Estimator::Mtie | Estimator::Tierms) || series.rate_offset() == 0.0 {
+        return Ok(None);
+    }
+    Series::from_phase(
+        series.phase_as_given().into_owned(),
+        series.tau0_s(),
+        series.unit(),
+    )
+    .map(Some)
 }
 
 /// MDEV, TDEV and OHDEV on a dense grid of a record without gaps: every factor at once
@@ -408,6 +426,9 @@ pub fn evaluate_many(
 /// ```
 pub fn compute(series: &Series, estimator: Estimator, grid: &TauGrid) -> Result<Curve> {
     estimator.check_gaps(series)?;
+    if let Some(given) = as_given(series, estimator)? {
+        return compute(&given, estimator, grid);
+    }
     let n = series.n_samples();
     let tau0 = series.tau0_s();
     let mut ms = grid.resolve(n, tau0, estimator.max_m(n))?;
