@@ -204,18 +204,10 @@ impl FitFlags {
             "false" => false,
             v => return Err(gyronoise::Error::invalid("--nonneg", v, "use true or false").into()),
         };
-        let min = gyronoise::uncertainty::MIN_REPLICATES;
-        if self.bootstrap_replicates < min {
-            return Err(gyronoise::Error::invalid(
-                "--bootstrap-replicates",
-                self.bootstrap_replicates,
-                &format!(
-                    "use at least {min}: the standard error of a standard error from B replicates is about 1/sqrt(2 B), {:.0} % at {min}",
-                    100.0 / (2.0 * min as f64).sqrt()
-                ),
-            )
-            .into());
-        }
+        gyronoise::uncertainty::BootstrapOptions::check_replicates(
+            "--bootstrap-replicates",
+            self.bootstrap_replicates,
+        )?;
         Ok(FitOptions {
             weighting: self.weighting.parse::<Weighting>()?,
             nonneg,

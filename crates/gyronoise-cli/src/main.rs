@@ -27,7 +27,7 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("gyronoise: error: {}", message(&e));
+            eprintln!("gyronoise: error: {}", clean_message(&message(&e)));
             ExitCode::from(exit_code(&e))
         }
     }
@@ -48,6 +48,15 @@ fn message(e: &anyhow::Error) -> String {
         text.push_str(&c);
     }
     text
+}
+
+/// An error message with control characters escaped ([`render::clean`]) but its line
+/// breaks kept: a path or a cell quoted in it cannot drive the terminal.
+fn clean_message(m: &str) -> String {
+    m.split('\n')
+        .map(|l| render::clean(l).into_owned())
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// Marks a figure that failed after the results were written: the results are safe,
@@ -149,12 +158,28 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     Ok(gyronoise::output::write_file(path, bytes)?)
 }
 
+/// The most worker threads `--threads` accepts.
+const MAX_THREADS: usize = 1024;
+
 fn run(cli: Cli) -> Result<()> {
     if let Some(n) = cli.threads {
         if n == 0 {
             return Err(
                 gyronoise::Error::invalid("--threads", 0, "use at least one thread").into(),
             );
+        }
+        if n > MAX_THREADS {
+            // Each thread has its own stack and the estimators split work per thread:
+            // 10 000 threads ran for minutes doing nothing useful on a few cores.
+            return Err(gyronoise::Error::invalid(
+                "--threads",
+                n,
+                &format!(
+                    "use at most {MAX_THREADS} (this machine has {} cores)",
+                    std::thread::available_parallelism().map_or(1, |n| n.get())
+                ),
+            )
+            .into());
         }
         rayon::ThreadPoolBuilder::new()
             .num_threads(n)

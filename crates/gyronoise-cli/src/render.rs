@@ -25,6 +25,24 @@ pub enum Style {
 /// Numbers print as in the report (one formatter for both).
 pub use gyronoise_report::{num, push_sci};
 
+/// `s` with every control character (C0, DEL, C1: terminal escape sequences, newlines)
+/// written as a Rust-style escape (`\u{1b}`), so a name taken from a manifest or a file
+/// can neither drive the terminal nor split a table row; borrowed when there is none.
+pub fn clean(s: &str) -> std::borrow::Cow<'_, str> {
+    if !s.chars().any(char::is_control) {
+        return std::borrow::Cow::Borrowed(s);
+    }
+    let mut out = String::with_capacity(s.len() + 8);
+    for c in s.chars() {
+        if c.is_control() {
+            let _ = write!(out, "\\u{{{:x}}}", u32::from(c));
+        } else {
+            out.push(c);
+        }
+    }
+    std::borrow::Cow::Owned(out)
+}
+
 fn opt(v: Option<f64>, sig: usize) -> String {
     v.map_or_else(|| "-".into(), |v| num(v, sig))
 }
@@ -89,7 +107,7 @@ pub fn table(headers: &[&str], rows: &[Vec<String>]) -> String {
             let mut c = Cells::new(headers.len());
             for r in block {
                 for x in r {
-                    c.push(x);
+                    c.push(&clean(x));
                 }
             }
             c
@@ -160,10 +178,11 @@ fn csv(headers: &[&str], rows: &[Vec<String>]) -> String {
         let cells: Vec<String> = r
             .iter()
             .map(|c| {
+                let c = clean(c);
                 if c.contains(',') || c.contains('"') {
                     format!("\"{}\"", c.replace('"', "\"\""))
                 } else {
-                    c.clone()
+                    c.into_owned()
                 }
             })
             .collect();
@@ -241,7 +260,7 @@ pub fn allan(curve: &Curve, source: &str, style: Style) -> String {
             let mut s = format!(
                 "# {} of {}: N = {} samples, tau0 = {} s, deviation in {}\n",
                 curve.estimator.name(),
-                source,
+                clean(source),
                 curve.n_samples,
                 curve.tau0_s,
                 deviation_unit(curve)
@@ -360,7 +379,7 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                 s,
                 "# fit of sigma^2 = a0 + a1/tau + a2/tau^2 + a3*tau + a4*tau^2 (tau in h) to the {} of {}",
                 curve.estimator.name(),
-                source
+                clean(source)
             );
             let _ = writeln!(
                 s,
@@ -549,7 +568,7 @@ pub fn sweep(fits: &[CampaignFit], details: Option<&[RunDetail]>, style: Style) 
                 let _ = writeln!(
                     s,
                     "\ncampaign {}: b0 = {} ± {} (95 %: {} .. {}), b1 = {} ± {}, Error = {}, R^2 = {}{}",
-                    c.name,
+                    clean(&c.name),
                     num(c.b0, 6),
                     num(c.b0_stderr, 3),
                     num(c.b0_ci95.0, 5),

@@ -205,3 +205,131 @@ fn simulation_larger_than_the_free_space_is_refused() {
     );
     assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 0);
 }
+
+#[test]
+fn limits_threads_and_bootstrap_replicates() {
+    let d = tempfile::tempdir().unwrap();
+    rate_file(d.path(), "run.txt", 300);
+    bad(
+        &["--threads", "10000", "allan", "run.txt", "--input", "rate"],
+        d.path(),
+        &["--threads", "10000", "at most 1024"],
+    );
+    for n in ["0", "2", "29"] {
+        bad(
+            &[
+                "fit",
+                "run.txt",
+                "--input",
+                "rate",
+                "--bootstrap-replicates",
+                n,
+            ],
+            d.path(),
+            &["--bootstrap-replicates", "at least 30"],
+        );
+    }
+}
+
+fn sweep_csv(dir: &Path, rows: &str) {
+    std::fs::write(
+        dir.join("s.csv"),
+        format!("campaign,current_ma,intensity,a1\n{rows}"),
+    )
+    .unwrap();
+}
+
+#[test]
+fn sweeps_need_three_distinct_intensities_and_sane_values() {
+    let d = tempfile::tempdir().unwrap();
+    sweep_csv(d.path(), "x,0.4,0.3,25\nx,0.4,0.3,25\nx,0.6,0.5,21\n");
+    bad(
+        &["sweep", "s.csv"],
+        d.path(),
+        &["\"x\"", "2 distinct intensities among 3 runs", "0.3 V"],
+    );
+    sweep_csv(d.path(), "x,nan,0.3,25\nx,0.6,0.5,21\nx,0.8,0.7,20\n");
+    bad(&["sweep", "s.csv"], d.path(), &["s.csv:2: column 2", "nan"]);
+    sweep_csv(d.path(), "x,0.4,0.3,-25\nx,0.6,0.5,21\nx,0.8,0.7,20\n");
+    bad(&["sweep", "s.csv"], d.path(), &["a1", "not negative"]);
+}
+
+#[test]
+fn control_characters_in_names_are_escaped() {
+    let d = tempfile::tempdir().unwrap();
+    let name = "a\u{1b}]0;owned\u{7}b";
+    sweep_csv(
+        d.path(),
+        &format!("{name},0.4,0.3,25\n{name},0.6,0.5,21\n{name},0.8,0.7,20\n"),
+    );
+    for flags in [&[][..], &["--csv"][..]] {
+        let out = gyronoise()
+            .current_dir(d.path())
+            .args(["sweep", "s.csv"])
+            .args(flags)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{out:?}");
+        let text = String::from_utf8(out.stdout).unwrap();
+        assert!(
+            !text.contains('\u{1b}') && !text.contains('\u{7}'),
+            "{text:?}"
+        );
+        assert!(text.contains("a\\u{1b}]0;owned\\u{7}b"), "{text}");
+    }
+}
+
+#[test]
+fn text_misreads_are_errors_with_line_and_column() {
+    let d = tempfile::tempdir().unwrap();
+    std::fs::write(d.path().join("comma.txt"), "1,5\n2,25\n3,5\n").unwrap();
+    bad(
+        &["allan", "comma.txt", "--input", "rate"],
+        d.path(),
+        &["comma.txt:1", "--decimal-comma"],
+    );
+    let out = gyronoise()
+        .current_dir(d.path())
+        .args([
+            "allan",
+            "comma.txt",
+            "--input",
+            "rate",
+            "--decimal-comma",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{out:?}");
+    std::fs::write(d.path().join("typo.txt"), "1.5x\n2\n3\n").unwrap();
+    bad(
+        &["allan", "typo.txt", "--input", "rate"],
+        d.path(),
+        &["typo.txt:1: column 1", "1.5x"],
+    );
+    std::fs::write(d.path().join("ragged.csv"), "1.0,2\n3,4,5\n").unwrap();
+    bad(
+        &["allan", "ragged.csv", "--input", "rate"],
+        d.path(),
+        &["ragged.csv:2", "3 cell(s)"],
+    );
+}
+
+#[test]
+fn binary_on_standard_input() {
+    let bytes: Vec<u8> = common::normals(512, 3)
+        .iter()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    let out = gyronoise()
+        .args(["allan", "-", "--format", "f64", "--input", "rate"])
+        .write_stdin(bytes)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("N = 512"));
+}

@@ -336,6 +336,7 @@ struct FitArgs<'a> {
 
 impl FitArgs<'_> {
     fn options(&self) -> gyronoise::Result<FitOptions> {
+        BootstrapOptions::check_replicates("bootstrap_replicates", self.replicates)?;
         Ok(FitOptions {
             weighting: self.weighting.parse::<Weighting>()?,
             nonneg: self.nonneg,
@@ -344,7 +345,7 @@ impl FitArgs<'_> {
             tau_max_s: self.tau_max,
             uncertainty: self.uncertainty.parse()?,
             bootstrap: BootstrapOptions {
-                replicates: self.replicates.max(2),
+                replicates: self.replicates,
                 seed: self.seed,
                 max_work: self.max_work,
             },

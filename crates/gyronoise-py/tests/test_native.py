@@ -97,8 +97,8 @@ def test_fit_matches_cli_json(cli):
 def test_fit_bootstrap_matches_cli_json(cli):
     src = REPO / "examples" / "sweep" / "exp1_0p5.txt"
     j = cli_json(cli, "fit", src, "--input", "counts", "--scale-factor", "35328000",
-                 "--bootstrap-replicates", "20")
-    f = gyronoise.fit(gyronoise.read(src, input="counts", scale_factor=35328000), bootstrap_replicates=20)
+                 "--bootstrap-replicates", "30")
+    f = gyronoise.fit(gyronoise.read(src, input="counts", scale_factor=35328000), bootstrap_replicates=30)
     for name in ("a0", "a1", "a2", "a3", "a4"):
         assert f.coefficients[name].stderr == j["coefficients"][name]["stderr"], name
     assert f.uncertainty_method == j["uncertainty_method"]

@@ -124,8 +124,9 @@ pub struct CampaignFit {
 /// Fits eq. 10 to every campaign, campaigns in order of first appearance.
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] for a non-positive or non-finite intensity or a1, a
-/// campaign with fewer than [`MIN_RUNS`] runs, or missing a1 uncertainties when
+/// [`Error::InvalidParameter`] for a non-positive or non-finite intensity, a non-finite
+/// current, a negative or non-finite a1, a campaign with fewer than [`MIN_RUNS`] runs or
+/// [`MIN_RUNS`] distinct intensities (the repeated ones are named), or missing a1 uncertainties when
 /// weighting; [`Error::Numerical`] when a campaign's intensities are all equal.
 ///
 /// # Examples
@@ -149,11 +150,26 @@ pub fn fit_sweep(runs: &[SweepRun], opts: SweepOptions) -> Result<Vec<CampaignFi
                 ),
             ));
         }
-        if !r.a1.is_finite() {
+        if !r.current_ma.is_finite() {
+            return Err(Error::invalid(
+                "current_ma",
+                r.current_ma,
+                &format!(
+                    "campaign {:?}, intensity {} V: the current must be a finite number",
+                    r.campaign, r.intensity
+                ),
+            ));
+        }
+        // a1 is a variance coefficient: a negative one is a sign or unit error upstream,
+        // and a line through it would give a meaningless b0.
+        if !(r.a1.is_finite() && r.a1 >= 0.0) {
             return Err(Error::invalid(
                 "a1",
                 r.a1,
-                &format!("campaign {:?}: a1 must be finite", r.campaign),
+                &format!(
+                    "campaign {:?}, current {} mA: a1 must be finite and not negative",
+                    r.campaign, r.current_ma
+                ),
             ));
         }
         if !names.contains(&r.campaign.as_str()) {
@@ -179,6 +195,30 @@ fn fit_campaign(name: &str, runs: &[&SweepRun], opts: SweepOptions) -> Result<Ca
             "campaign",
             format!("{name:?}"),
             &format!("has {n} run(s); fitting a1 = b0 + b1/P needs at least {MIN_RUNS} runs at different intensities"),
+        ));
+    }
+    // Distinct intensities, not runs: a duplicated run adds no lever arm, and two
+    // distinct points fit a line exactly (zero residual, so a zero standard error).
+    let mut ps: Vec<f64> = runs.iter().map(|r| r.intensity).collect();
+    ps.sort_by(f64::total_cmp);
+    let mut dups: Vec<f64> = ps
+        .windows(2)
+        .filter(|w| w[0] == w[1])
+        .map(|w| w[0])
+        .collect();
+    dups.dedup();
+    ps.dedup();
+    if ps.len() < MIN_RUNS {
+        let listed: Vec<String> = dups.iter().map(|p| format!("{p} V")).collect();
+        return Err(Error::invalid(
+            "campaign",
+            format!("{name:?}"),
+            &format!(
+                "has {} distinct intensit{} among {n} runs (repeated: {}); fitting a1 = b0 + b1/P needs at least {MIN_RUNS} distinct intensities",
+                ps.len(),
+                if ps.len() == 1 { "y" } else { "ies" },
+                listed.join(", ")
+            ),
         ));
     }
     let x: Vec<f64> = runs.iter().map(|r| 1.0 / r.intensity).collect();

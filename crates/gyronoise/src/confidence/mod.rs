@@ -754,10 +754,10 @@ mod tests {
             (hi - (0.1f64 / 1.170_502_923e-16).sqrt()).abs() < 1e-7 * hi,
             "{hi}"
         );
-        assert!(
-            (lo - (0.1f64 / 0.037_725_713_08).sqrt()).abs() < 1e-7 * lo,
-            "{lo}"
-        );
+        // chi-squared alone gives sqrt(0.1 / 0.0377) = 1.63 as the lower bound, above the
+        // estimate itself: widened to the estimate.
+        assert!((0.1f64 / 0.037_725_713_08).sqrt() > 1.6);
+        assert_eq!(lo, 1.0, "{lo}");
     }
 
     /// The stored-ln-Gamma distribution function gives statrs' bits; the density agrees

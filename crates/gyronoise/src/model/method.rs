@@ -102,6 +102,29 @@ pub struct BootstrapOptions {
     pub max_work: u64,
 }
 
+impl BootstrapOptions {
+    /// Refuses fewer than [`MIN_REPLICATES`] replicates (`name` is the flag or keyword
+    /// that set them): the standard error of a standard error from `B` replicates is
+    /// about `1 / sqrt(2 B)`, and 2 replicates moved a1 by 1.8 sigma through the
+    /// bootstrap's bias correction.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] below the minimum.
+    pub fn check_replicates(name: &str, replicates: usize) -> Result<()> {
+        if replicates < MIN_REPLICATES {
+            return Err(Error::invalid(
+                name,
+                replicates,
+                &format!(
+                    "use at least {MIN_REPLICATES}: the standard error of a standard error from B replicates is about 1/sqrt(2 B), {:.0} % at {MIN_REPLICATES}",
+                    100.0 / (2.0 * MIN_REPLICATES as f64).sqrt()
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl Default for BootstrapOptions {
     fn default() -> Self {
         BootstrapOptions {
