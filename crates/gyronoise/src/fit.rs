@@ -4,8 +4,8 @@
 
 use crate::error::Result;
 use crate::model::{
-    fit_least_squares, force_unresolved_a1, judge, noise_terms, FitOptions, FitWarning, ModelFit,
-    Term, UncertaintyMethod, MIN_REPLICATES,
+    apply_verdict, fit_least_squares, fit_unjudged, force_unresolved_a1, judge, noise_terms,
+    FitOptions, FitWarning, ModelFit, Term, UncertaintyMethod, Verdict, MIN_REPLICATES,
 };
 use crate::uncertainty::{affordable_replicates, bootstrap};
 use crate::variance::Curve;
@@ -40,10 +40,11 @@ use crate::variance::Curve;
 /// assert!((f.coefficients[1].value.unwrap() - 2e-7).abs() < 1e-15);
 /// ```
 pub fn fit(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
-    let mut f = fit_least_squares(curve, opts)?;
+    let mut f = fit_unjudged(curve, opts)?;
     if opts.uncertainty == UncertaintyMethod::Bootstrap {
         apply_bootstrap(curve, opts, &mut f);
     }
+    apply_verdict(&mut f);
     Ok(f)
 }
 
@@ -60,8 +61,11 @@ fn apply_bootstrap(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
         });
         return;
     };
+    // The replicates are refitted on the range chosen for the data (their curves hold
+    // only its points), without choosing again.
     let inner = FitOptions {
         uncertainty: UncertaintyMethod::Independent,
+        range: crate::model::RangeChoice::Full,
         ..opts.clone()
     };
     let refit = |c: &Curve| fit_least_squares(c, &inner);
@@ -76,6 +80,11 @@ fn apply_bootstrap(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
         }
     };
     let k = bs.info.chi2_inflation;
+    // The p-value of the adequacy test from the replicates' statistics.
+    f.adequacy = f
+        .adequacy
+        .map(|a| a.with_bootstrap(&bs.adequacy_statistics));
+    let rejected = f.adequacy.is_some_and(|a| a.verdict == Verdict::Rejected);
     let mut covariance = bs.covariance;
     for row in covariance.iter_mut() {
         for v in row.iter_mut() {
@@ -87,7 +96,8 @@ fn apply_bootstrap(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
     // moves part of it into a1; replicates of the fitted model carry the same bias, so
     // `2 v - mean(v*)` removes it to first order. Applied when the bias exceeds a
     // quarter of the standard error (below that it is lost in the noise), and kept
-    // non-negative.
+    // non-negative. Never under a rejected model: its replicates are of a model that
+    // does not describe the data, so their bias is not the estimator's on the data.
     let mut corrected = Vec::new();
     let values: Vec<(usize, Option<f64>)> = (0..5)
         .filter(|&j| f.coefficients[j].value.is_some() && !f.coefficients[j].fixed)
@@ -96,7 +106,7 @@ fn apply_bootstrap(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
             let v = c.value.unwrap_or(0.0);
             let bias = bs.info.replicate_mean[j].unwrap_or(v) - v;
             let se = covariance[j][j].max(0.0).sqrt();
-            let v = if !c.at_bound && bias.abs() > 0.25 * se && v - bias >= 0.0 {
+            let v = if !rejected && !c.at_bound && bias.abs() > 0.25 * se && v - bias >= 0.0 {
                 corrected.push((Term::from_index(j), -bias));
                 v - bias
             } else {

@@ -206,6 +206,9 @@ pub struct Bootstrap {
     pub covariance: [[f64; 5]; 5],
     /// What was done.
     pub info: UncertaintyInfo,
+    /// The adequacy statistic of every replicate fit that has one (the reference
+    /// distribution of the data's, [`crate::model::adequacy`]).
+    pub adequacy_statistics: Vec<f64>,
 }
 
 /// Parametric bootstrap of `fit` (obtained from `curve` with `fit_opts`) with `b`
@@ -231,7 +234,7 @@ pub fn bootstrap(
     let fitted: Vec<usize> = (0..5)
         .filter(|&j| fit.coefficients[j].value.is_some())
         .collect();
-    let reps: Vec<Option<([f64; 5], f64)>> = (0..b)
+    let reps: Vec<Option<([f64; 5], f64, Option<f64>)>> = (0..b)
         .into_par_iter()
         .map(|r| {
             let s = replicate_series(curve, fit, counting, replicate_seed(seed, r)).ok()?;
@@ -241,7 +244,7 @@ pub fn bootstrap(
             for &j in &fitted {
                 v[j] = f.coefficients[j].value.unwrap_or(0.0);
             }
-            Some((v, f.reduced_chi2))
+            Some((v, f.reduced_chi2, f.adequacy.map(|a| a.statistic)))
         })
         .collect();
     let ok: Vec<[f64; 5]> = reps.iter().flatten().map(|r| r.0).collect();
@@ -279,7 +282,9 @@ pub fn bootstrap(
     for &j in &fitted {
         replicate_mean[j] = Some(mean[j]);
     }
+    let adequacy_statistics = reps.iter().flatten().filter_map(|r| r.2).collect();
     Ok(Bootstrap {
+        adequacy_statistics,
         covariance: cov,
         info: UncertaintyInfo {
             method: UncertaintyMethod::Bootstrap,

@@ -77,20 +77,24 @@
 //! covariance of the Allan points), `weighted` (the fit over one range), `counting`
 //! (the counting model), [`warnings`].
 
+pub mod adequacy;
 mod counting;
 mod gls;
 mod lsq;
 mod method;
+pub mod range;
 pub mod terms;
 pub mod warnings;
 mod weighted;
 
+pub use adequacy::{Adequacy, Reference, Verdict, ADEQUACY_LEVEL};
 pub(crate) use counting::force_unresolved_a1;
 pub(crate) use lsq::judge;
 pub use method::{
     BootstrapOptions, Counting, UncertaintyInfo, UncertaintyMethod, DEFAULT_MAX_WORK,
     DEFAULT_REPLICATES, DEFAULT_SEED, MIN_REPLICATES,
 };
+pub use range::RangeChoice;
 pub use terms::{noise_terms, Markov, NoiseModel, Sinusoid, Term};
 pub use warnings::{FitWarning, ResidualRegion, Unresolved};
 
@@ -251,6 +255,8 @@ pub struct FitOptions {
     pub counting: Option<Counting>,
     /// How the quantization term a2 is obtained when the counting readout is known.
     pub quantization: Quantization,
+    /// How the fit range is chosen (default: automatically, [`range`]).
+    pub range: RangeChoice,
 }
 
 /// How the quantization coefficient a2 is obtained.
@@ -390,6 +396,10 @@ pub struct ModelFit {
     /// The counting model, when a2 was taken from the counting step.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub counting: Option<CountingModel>,
+    /// The test of whether the model describes the Allan points (overlapping Allan
+    /// variance only; `None` for other estimators or without a degree of freedom).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adequacy: Option<Adequacy>,
     /// Warnings (unresolved terms, poor fit, bootstrap skipped); `Display` gives the text.
     pub warnings: Vec<FitWarning>,
 }
@@ -443,11 +453,43 @@ pub fn point_edf(curve: &Curve, p: &CurvePoint) -> f64 {
 /// [`Error::TooFewSamples`] when the range holds fewer points than terms,
 /// [`Error::Numerical`] for a singular problem.
 pub fn fit_least_squares(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
+    let mut f = fit_unjudged(curve, opts)?;
+    apply_verdict(&mut f);
+    Ok(f)
+}
+
+/// [`fit_least_squares`] before the adequacy verdict is applied to the coefficients
+/// (the bootstrap simulates the model as fitted, and judges the verdict afterwards).
+pub(crate) fn fit_unjudged(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
     check_options(opts)?;
+    range::choose(curve, opts, &fit_one_range)
+}
+
+/// The fit over the range of `opts` (no automatic choice).
+fn fit_one_range(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
     match counting_step_deg(curve, opts) {
         Some(q) => fit_counting(curve, opts, q),
         None => fit_on(curve, opts, None, opts.tau_min_s),
     }
+}
+
+/// A rejected model resolves nothing: every coefficient is marked unresolved and a
+/// warning says where the residuals sit. Idempotent.
+pub(crate) fn apply_verdict(f: &mut ModelFit) {
+    f.warnings
+        .retain(|w| !matches!(w, FitWarning::ModelRejected { .. }));
+    let Some(a) = f.adequacy.filter(|a| a.verdict == Verdict::Rejected) else {
+        return;
+    };
+    for c in f.coefficients.iter_mut() {
+        c.resolved = false;
+    }
+    f.warnings.push(FitWarning::ModelRejected {
+        statistic: a.statistic,
+        dof: a.dof,
+        p_value: a.p_value,
+        region: a.region,
+    });
 }
 
 pub(crate) fn check_options(opts: &FitOptions) -> Result<()> {

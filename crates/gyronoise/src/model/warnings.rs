@@ -138,6 +138,15 @@ pub enum FitWarning {
         /// Asked.
         asked: usize,
     },
+    /// The automatic range choice left out short-tau points.
+    RangeChosen {
+        /// The start of the range, s.
+        tau_min_s: f64,
+        /// Points left out at the short end.
+        dropped: usize,
+        /// The p-value over the whole range.
+        p_value_full: f64,
+    },
     /// The adequacy test rejects the model.
     ModelRejected {
         /// The statistic.
@@ -286,6 +295,15 @@ impl fmt::Display for FitWarning {
             FitWarning::ReplicatesReduced { replicates, asked } => write!(
                 f,
                 "bootstrap reduced to {replicates} replicates (of {asked}) by the work limit; the standard errors are less precise"
+            ),
+            FitWarning::RangeChosen {
+                tau_min_s,
+                dropped,
+                p_value_full,
+            } => write!(
+                f,
+                "fit range starts at {} s (chosen automatically): the model is rejected over the whole range (p = {p_value_full:.2e}) and adequate from there, so the {dropped} shortest-tau point(s) are left out (a sensor filter or readout shapes the curve there); --tau-min sets the start, --range full keeps every point",
+                sig3(*tau_min_s)
             ),
             FitWarning::ModelRejected {
                 statistic,

@@ -1,6 +1,7 @@
 //! The fit of eq. 1 over one tau range: iteratively reweighted least squares, then the
 //! generalized least squares with the model's covariance of the Allan points.
 
+use super::adequacy;
 use super::gls::{points_covariance, OtherEdf};
 use super::lsq::{covariance, judge, solve_constrained, Solution, System};
 use super::warnings::FitWarning;
@@ -191,6 +192,9 @@ pub(crate) fn fit_on(
         });
     }
     let terms = noise_terms(&coefficients);
+    let adequacy = (curve.estimator == Estimator::Oavar)
+        .then(|| adequacy::test(&solution_model(&sol, fixed_a2), curve, &pts, active.len()))
+        .flatten();
     Ok(ModelFit {
         coefficients,
         terms,
@@ -210,6 +214,7 @@ pub(crate) fn fit_on(
             chi2_inflation: 1.0,
         },
         counting: None,
+        adequacy,
         warnings,
     })
 }
