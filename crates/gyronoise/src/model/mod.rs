@@ -540,3 +540,5 @@ pub(crate) fn fit_points<'a>(
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_adequacy;

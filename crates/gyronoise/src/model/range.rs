@@ -8,9 +8,10 @@
 //! (local ADEV slopes of -0.3 to -0.45 where white rate noise gives -0.5), and no term of
 //! eq. 1 describes that. So when the model is rejected over the whole range, the
 //! shortest-tau points are left out one by one and the first (widest) range on which
-//! the adequacy test accepts the model is kept; when none does, the whole range is kept
-//! and the fit is reported rejected. `--tau-min` (or an explicit range) turns the choice
-//! off. Each candidate is tested with the chi-squared reference
+//! the adequacy test accepts the model, plus [`MARGIN_POINTS`] more, is kept; when none does, the whole range is kept
+//! and the fit is reported rejected. The start moves at most to [`MAX_START_TAU0`] and
+//! keeps [`MIN_POINTS_PER_TERM`] points per term. `--tau-min` (or `--range full`) turns
+//! the choice off. Each candidate is tested with the chi-squared reference
 //! ([`super::adequacy`]); the bootstrap's replicates are refitted on the chosen range.
 
 use super::warnings::FitWarning;
@@ -19,6 +20,20 @@ use crate::error::Result;
 use crate::variance::Curve;
 use serde::{Deserialize, Serialize};
 use std::str::FromStr;
+
+/// The automatic start is at most this many tau0: a sensor's filter or readout shapes
+/// the first octaves (a first-order low-pass of time constant `T_c` lowers white-noise
+/// Allan variance by about `3 T_c / (2 tau)`, IEEE Std 952-1997 Annex C.6, so a few
+/// percent at `tau = 100 T_c`), while a misfit at longer tau is a missing term (a bump,
+/// a sinusoid) that dropping points would only hide.
+pub const MAX_START_TAU0: f64 = 1024.0;
+
+/// The automatic choice keeps at least this many points per fitted term, so the test
+/// on the range kept still has the power to reject.
+pub const MIN_POINTS_PER_TERM: usize = 2;
+
+/// Points left out beyond the first adequate start (see [`choose`]).
+pub const MARGIN_POINTS: usize = 1;
 
 /// How the fit range is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -64,25 +79,54 @@ pub(crate) fn choose(
         .iter()
         .map(|p| p.tau_s)
         .collect();
-    for (dropped, &t) in taus.iter().enumerate().skip(1) {
+    let n_terms = opts.terms.0.iter().filter(|&&t| t).count();
+    let allowed = |dropped: usize| {
+        dropped < taus.len()
+            && taus.len() - dropped >= MIN_POINTS_PER_TERM * n_terms
+            && taus[dropped] <= MAX_START_TAU0 * curve.tau0_s * (1.0 + 1e-9)
+    };
+    let fit_from = |dropped: usize| -> Option<ModelFit> {
         let o = FitOptions {
-            tau_min_s: Some(t),
+            tau_min_s: Some(taus[dropped]),
             ..opts.clone()
         };
-        let Ok(mut f) = fit_range(curve, &o) else {
+        fit_range(curve, &o).ok()
+    };
+    let adequate = |f: &ModelFit| f.adequacy.is_some_and(|a| a.verdict == Verdict::Adequate);
+    for dropped in 1..taus.len() {
+        if !allowed(dropped) {
+            break;
+        }
+        let Some(first) = fit_from(dropped) else {
             break;
         };
-        if f.adequacy.is_some_and(|a| a.verdict == Verdict::Adequate) {
-            f.warnings.insert(
-                0,
-                FitWarning::RangeChosen {
-                    tau_min_s: f.tau_range_s.0,
-                    dropped,
-                    p_value_full: p_full,
-                },
-            );
-            return Ok(f);
+        if !adequate(&first) {
+            continue;
         }
+        // The first start the test accepts is where the filter's deficit has just
+        // become too small to reject at 1 %, so it still biases a1 by about two of its
+        // standard errors; one point (an octave) more halves that deficit (it falls
+        // as 1 / tau) for a modest loss of precision, as one reads the start of the
+        // -1/2 slope by eye.
+        let margin = (MARGIN_POINTS > 0 && allowed(dropped + MARGIN_POINTS))
+            .then(|| fit_from(dropped + MARGIN_POINTS))
+            .flatten()
+            .filter(adequate);
+        let first_adequate_tau_s = first.tau_range_s.0;
+        let (mut f, dropped) = match margin {
+            Some(f) => (f, dropped + MARGIN_POINTS),
+            None => (first, dropped),
+        };
+        f.warnings.insert(
+            0,
+            FitWarning::RangeChosen {
+                tau_min_s: f.tau_range_s.0,
+                first_adequate_tau_s,
+                dropped,
+                p_value_full: p_full,
+            },
+        );
+        return Ok(f);
     }
     Ok(full)
 }

@@ -142,6 +142,9 @@ pub enum FitWarning {
     RangeChosen {
         /// The start of the range, s.
         tau_min_s: f64,
+        /// The first start on which the model is adequate, s (the range starts a
+        /// margin later).
+        first_adequate_tau_s: f64,
         /// Points left out at the short end.
         dropped: usize,
         /// The p-value over the whole range.
@@ -298,12 +301,19 @@ impl fmt::Display for FitWarning {
             ),
             FitWarning::RangeChosen {
                 tau_min_s,
+                first_adequate_tau_s,
                 dropped,
                 p_value_full,
             } => write!(
                 f,
-                "fit range starts at {} s (chosen automatically): the model is rejected over the whole range (p = {p_value_full:.2e}) and adequate from there, so the {dropped} shortest-tau point(s) are left out (a sensor filter or readout shapes the curve there); --tau-min sets the start, --range full keeps every point",
-                sig3(*tau_min_s)
+                "fit range starts at {} s (chosen automatically): the model is rejected over the whole range (p = {p_value_full:.2e}) and adequate from {} s, so the {dropped} shortest-tau point(s) are left out{} (a sensor filter or readout shapes the curve there); --tau-min sets the start, --range full keeps every point",
+                sig3(*tau_min_s),
+                sig3(*first_adequate_tau_s),
+                if tau_min_s > first_adequate_tau_s {
+                    ", one beyond that as a margin"
+                } else {
+                    ""
+                },
             ),
             FitWarning::ModelRejected {
                 statistic,

@@ -1,0 +1,211 @@
+//! Tests of the adequacy test and of the automatic fit range.
+
+use super::*;
+use crate::fit::fit;
+use crate::sim::{
+    run_seed, GyroParams, OutputKind, SensorStages, Simulator, SineComponent, WhiteRate,
+};
+
+/// The oavar curve of a simulated run (ideal rate output: no counting readout).
+fn rate_curve(p: &GyroParams, stages: &SensorStages) -> Curve {
+    let s = Simulator::with_stages(p, stages)
+        .unwrap()
+        .into_series(OutputKind::IdealRate)
+        .unwrap();
+    crate::compute(&s, Estimator::Oavar, &crate::TauGrid::Octave).unwrap()
+}
+
+fn independent() -> FitOptions {
+    FitOptions {
+        uncertainty: UncertaintyMethod::Independent,
+        ..FitOptions::new()
+    }
+}
+
+/// White rate noise with the calibration study's level, tau0 = 1 s.
+fn arw(n_samples: u64, seed: u64) -> GyroParams {
+    GyroParams {
+        white: WhiteRate::Arw {
+            arw_deg_per_sqrt_h: 20e-8f64.sqrt(),
+        },
+        n_samples,
+        seed,
+        ..GyroParams::default()
+    }
+}
+
+/// A strong sinusoid the five power-law terms cannot describe: the model is rejected
+/// (on any range the automatic choice may try) and nothing is resolved.
+#[test]
+fn a_strong_sinusoid_is_rejected_and_resolves_nothing() {
+    let p = arw(1 << 16, 3);
+    // Per-sample white noise 0.027 deg/h; the sinusoid's Allan bump (0.52 A^2 near
+    // tau = 0.37 / f = 1 100 s) is 100 times the white level there.
+    let stages = SensorStages {
+        sines: vec![SineComponent {
+            amplitude_deg_per_h: 0.01,
+            frequency_hz: 1.0 / 3000.0,
+            phase_deg: Some(0.0),
+        }],
+        ..SensorStages::none()
+    };
+    let c = rate_curve(&p, &stages);
+    let o = FitOptions {
+        terms: "a0,a1,a2,a3,a4".parse().unwrap(),
+        ..independent()
+    };
+    let f = fit(&c, &o).unwrap();
+    let a = f.adequacy.expect("an oavar fit is tested");
+    assert_eq!(a.verdict, Verdict::Rejected, "{a:?}");
+    assert!(a.p_value < 1e-6, "{a:?}");
+    assert!(f.coefficients.iter().all(|c| !c.resolved), "{f:?}");
+    let r = f
+        .warnings
+        .iter()
+        .find_map(|w| match w {
+            FitWarning::ModelRejected { region, .. } => Some(*region),
+            _ => None,
+        })
+        .expect("a rejected model is said so");
+    assert!(r.is_some(), "the residuals' region is given");
+    // The text says so too (for the user; code looks at the variant).
+    assert!(f.warnings.iter().any(|w| w.to_string().contains("reject")));
+}
+
+/// On a record of the model itself the model is adequate, the range is the whole
+/// default range, and the coefficients are resolved as before.
+#[test]
+fn a_record_of_the_model_is_adequate_on_the_whole_range() {
+    let p = arw(1 << 16, 7);
+    let c = rate_curve(&p, &SensorStages::none());
+    let f = fit(&c, &independent()).unwrap();
+    let a = f.adequacy.unwrap();
+    assert_eq!(a.verdict, Verdict::Adequate, "{a:?}");
+    assert_eq!(a.reference, Reference::ChiSquared);
+    assert_eq!(f.tau_range_s.0, 1.0);
+    assert!(f.coefficients[1].resolved);
+    assert!(!f
+        .warnings
+        .iter()
+        .any(|w| matches!(w, FitWarning::RangeChosen { .. })));
+}
+
+/// The issue's MEMS-like record: white rate noise through a first-order low-pass of time
+/// constant 0.02 s at 100 Hz, rounded to a 0.05 deg/s LSB, K = 20 deg/h/sqrt(h), no
+/// flicker. The default fit leaves out the filtered octaves, resolves no B, and its N
+/// interval covers the white level at tau >> T_c (the sensor's N plus the LSB's
+/// rounding error, white at this LSB: `LSB^2 / 12 tau0`).
+#[test]
+fn mems_like_record_default_range_drops_the_filter_and_resolves_no_b() {
+    let n_arw = 1.0;
+    let k = 20.0;
+    let lsb = 0.05 * 3600.0;
+    let p = GyroParams {
+        white: WhiteRate::Arw {
+            arw_deg_per_sqrt_h: n_arw,
+        },
+        rrw_deg_per_h_per_sqrt_h: k,
+        tau0_s: 0.01,
+        n_samples: 1_000_000,
+        seed: 20,
+        ..GyroParams::default()
+    };
+    let stages = SensorStages {
+        lowpass_bandwidth_hz: Some(1.0 / (2.0 * std::f64::consts::PI * 0.02)),
+        lsb_deg_per_h: Some(lsb),
+        ..SensorStages::none()
+    };
+    let c = rate_curve(&p, &stages);
+    let f = fit(&c, &independent()).unwrap();
+    let a = f.adequacy.unwrap();
+    assert_eq!(a.verdict, Verdict::Adequate, "{a:?} {:?}", f.warnings);
+    assert!(
+        f.tau_range_s.0 > 0.1,
+        "the filtered octaves are left out: {:?}",
+        f.tau_range_s
+    );
+    assert!(f
+        .warnings
+        .iter()
+        .any(|w| matches!(w, FitWarning::RangeChosen { .. })));
+    assert!(
+        !f.coefficients[0].resolved,
+        "no flicker: B must not be resolved: {:?}",
+        f.coefficients[0]
+    );
+    let tau0_h = p.tau0_s / crate::units::S_PER_H;
+    let a1_true = n_arw * n_arw + lsb * lsb / 12.0 * tau0_h;
+    let a1 = f.coefficients[1];
+    let (v, se) = (a1.value.unwrap(), a1.stderr.unwrap());
+    assert!(
+        a1.resolved && (v - a1_true).abs() < 2.5 * se,
+        "a1 {v} +- {se} vs {a1_true}"
+    );
+    // The whole range, as before this change, rejects the model.
+    let full = fit(
+        &c,
+        &FitOptions {
+            range: RangeChoice::Full,
+            ..independent()
+        },
+    )
+    .unwrap();
+    assert_eq!(full.adequacy.unwrap().verdict, Verdict::Rejected);
+    assert!(full.coefficients.iter().all(|c| !c.resolved));
+}
+
+/// The false rejection rate on records of the model itself (white rate noise, 2^16
+/// samples, default fit range) is the test's level within binomial scatter. Reduced
+/// from the `adequacy` example (which runs the calibration regimes): `cargo test -p
+/// gyronoise --lib -- --ignored false_rejection`; `GYRONOISE_RUNS` sets the seeds.
+#[test]
+#[ignore = "statistical study: 400 fits"]
+fn false_rejection_rate_matches_the_level() {
+    use rayon::prelude::*;
+    let runs: usize = std::env::var("GYRONOISE_RUNS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(400);
+    // (p-value over the whole default range, final verdict, range moved).
+    let p: Vec<(f64, Verdict, bool)> = (0..runs)
+        .into_par_iter()
+        .map(|k| {
+            let c = rate_curve(&arw(1 << 16, run_seed(11, k)), &SensorStages::none());
+            let full = FitOptions {
+                range: RangeChoice::Full,
+                ..independent()
+            };
+            let p_full = fit(&c, &full).unwrap().adequacy.unwrap().p_value;
+            let f = fit(&c, &independent()).unwrap();
+            let moved = f
+                .warnings
+                .iter()
+                .any(|w| matches!(w, FitWarning::RangeChosen { .. }));
+            (p_full, f.adequacy.unwrap().verdict, moved)
+        })
+        .collect();
+    let n = p.len() as f64;
+    let share = |pred: &dyn Fn(&(f64, Verdict, bool)) -> bool| {
+        p.iter().filter(|r| pred(r)).count() as f64 / n
+    };
+    let rej_full = share(&|r| r.0 < ADEQUACY_LEVEL);
+    let rej = share(&|r| r.1 == Verdict::Rejected);
+    let moved = share(&|r| r.2);
+    let below = |l: f64| share(&|r| r.0 < l);
+    eprintln!(
+        "runs {runs}: whole range rejected {:.2} %, p < 5 %: {:.1} %, p < 10 %: {:.1} %; \
+         range moved {:.1} %, rejected after the range choice {:.2} %",
+        100.0 * rej_full,
+        100.0 * below(0.05),
+        100.0 * below(0.10),
+        100.0 * moved,
+        100.0 * rej,
+    );
+    // The test's level within three binomial sigmas, and a uniform p-value.
+    let sd = |q: f64| (q * (1.0 - q) / n).sqrt();
+    for l in [ADEQUACY_LEVEL, 0.05, 0.10] {
+        assert!((below(l) - l).abs() <= 3.0 * sd(l), "{l}: {}", below(l));
+    }
+    // The range moves only where the whole range is rejected.
+    assert!(moved <= rej_full && rej <= rej_full);
+}
