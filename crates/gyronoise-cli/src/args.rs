@@ -168,6 +168,11 @@ pub struct FitFlags {
     /// Largest tau used by the fit, s (default: m <= N/8).
     #[arg(long, allow_negative_numbers = true)]
     pub tau_max: Option<f64>,
+    /// Fit range: auto (default; when the model is rejected over the whole range, the
+    /// shortest-tau points a sensor filter or readout shapes are left out until it is
+    /// adequate) or full (every point of the range). --tau-min sets the start.
+    #[arg(long, default_value = "auto")]
+    pub range: String,
     /// Variance fitted: oavar (default), avar or classical.
     #[arg(long, default_value = "oavar")]
     pub estimator: String,
@@ -211,6 +216,7 @@ impl FitFlags {
             },
             counting: None,
             quantization: self.quantization.parse()?,
+            range: self.range.parse()?,
         })
     }
 

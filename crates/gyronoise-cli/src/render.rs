@@ -9,7 +9,7 @@ use serde_json::{json, Value};
 use std::fmt::Write;
 
 /// Version of the JSON layout; bumped on any incompatible change.
-pub const JSON_SCHEMA_VERSION: u32 = 1;
+pub const JSON_SCHEMA_VERSION: u32 = 2;
 
 /// Output format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -327,6 +327,25 @@ fn term_list(f: &ModelFit) -> [(Term, NoiseTerm); 5] {
     IEEE_ORDER.map(|t| (t, t.ieee_with_stderr(&f.coefficients[t.index()])))
 }
 
+/// The adequacy test in one line.
+fn adequacy_line(f: &ModelFit) -> String {
+    match f.adequacy {
+        Some(a) => format!(
+            "model adequacy: chi^2 {} on {} dof, p = {} ({}): {} at the {} % level",
+            num(a.statistic, 4),
+            a.dof,
+            num(a.p_value, 3),
+            match a.reference {
+                gyronoise::model::Reference::ChiSquared => "chi-squared reference",
+                gyronoise::model::Reference::Bootstrap => "bootstrap reference",
+            },
+            a.verdict.name().to_uppercase(),
+            100.0 * gyronoise::model::ADEQUACY_LEVEL,
+        ),
+        None => "model adequacy: not tested (overlapping Allan variance only)".into(),
+    }
+}
+
 /// The model fit.
 pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
     match style {
@@ -374,6 +393,7 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                 if f.nonneg { "non-negative" } else { "unconstrained" },
                 num(f.reduced_chi2, 3),
             );
+            let _ = writeln!(s, "# {}", adequacy_line(f));
             let rows: Vec<Vec<String>> = Term::ALL
                 .iter()
                 .map(|term| {
@@ -459,6 +479,12 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
         "weighting": f.weighting,
         "nonneg": f.nonneg,
         "reduced_chi2": f.reduced_chi2,
+        "model_adequacy": f.adequacy.map(|a| json!({
+            "statistic": a.statistic, "dof": a.dof, "p_value": a.p_value,
+            "verdict": a.verdict.name(), "reference": a.reference,
+            "level": gyronoise::model::ADEQUACY_LEVEL,
+            "residual_region": a.region,
+        })),
         "uncertainty": f.uncertainty,
         "counting_model": f.counting,
         "uncertainty_method": gyronoise::uncertainty::describe(&f.uncertainty),

@@ -87,6 +87,9 @@ pub struct ModelOverlay {
     /// bound): kept in the model curve, but drawn without an asymptote, and the legend
     /// says so, so that no line suggests a noise level the data do not support.
     pub unresolved: [bool; 5],
+    /// The fit's model adequacy test, when it was run: the legend gives the verdict (a
+    /// rejected model resolves nothing, so no asymptote is drawn).
+    pub adequacy: Option<gyronoise::model::Adequacy>,
 }
 
 /// The Allan-deviation figure: one or more curves, optionally a model.
@@ -342,6 +345,18 @@ impl<'a> Prepared<'a> {
                 label: "model fit, eq. (1)".into(),
                 detail: Some("dashed where extrapolated".into()),
             });
+            if let Some(a) = m.adequacy {
+                let rejected = a.verdict == gyronoise::model::Verdict::Rejected;
+                v.push(Entry {
+                    swatch: Swatch::Blank,
+                    label: format!("model {}", if rejected { "REJECTED" } else { "adequate" }),
+                    detail: Some(format!(
+                        "p = {}{}",
+                        compact(a.p_value, 2),
+                        if rejected { ": nothing resolved" } else { "" }
+                    )),
+                });
+            }
             v.push(Entry {
                 swatch: Swatch::Fill { color: FIT_SHADE },
                 label: "τ range of the fit".into(),

@@ -348,6 +348,7 @@ fn bad_model_parameters_are_refused() {
             a,
             fit_range_s,
             unresolved: [false; 5],
+            adequacy: None,
         });
         render_allan(&fig, Format::Svg, DEFAULT_SIZE)
             .unwrap_err()

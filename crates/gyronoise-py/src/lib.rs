@@ -347,6 +347,7 @@ impl FitArgs<'_> {
             },
             counting: None,
             quantization: self.quantization.parse()?,
+            range: Default::default(),
         })
     }
 }
@@ -686,9 +687,10 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(freq_to_phase, m)?)?;
     m.add_function(wrap_pyfunction!(predict, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
-    m.add("TERM_NAMES", gyronoise::model::TERM_NAMES.to_vec())?;
-    m.add("TERM_UNITS", gyronoise::model::TERM_UNITS.to_vec())?;
-    m.add("TERM_MEANINGS", gyronoise::model::TERM_MEANINGS.to_vec())?;
+    let terms = gyronoise::model::Term::ALL;
+    m.add("TERM_NAMES", terms.map(|t| t.coefficient_name()).to_vec())?;
+    m.add("TERM_UNITS", terms.map(|t| t.coefficient_unit()).to_vec())?;
+    m.add("TERM_MEANINGS", terms.map(|t| t.meaning()).to_vec())?;
     m.add("DEFAULT_CONFIDENCE", DEFAULT_CONFIDENCE)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

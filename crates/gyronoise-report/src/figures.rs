@@ -95,6 +95,7 @@ pub fn allan_figure(
             a: f.coefficients.map(|c| c.value),
             fit_range_s: f.tau_range_s,
             unresolved: f.coefficients.map(|c| c.value.is_some() && !c.resolved),
+            adequacy: f.adequacy,
         }),
         Some(_) => {
             notes.push(

@@ -665,6 +665,30 @@ fn fit_tables(h: &mut String, f: &ModelFit, run: usize) {
         );
     }
     h.push_str("</tbody></table></div>\n");
+    match f.adequacy {
+        Some(a) => {
+            let _ = writeln!(
+                h,
+                "<p class=\"adequacy\">Model adequacy: χ² = {} on {} degrees of freedom, p = {} ({} reference): <span class=\"mark {}\">{}</span> at the {} % level{}.</p>",
+                num(a.statistic, 4),
+                a.dof,
+                num(a.p_value, 3),
+                match a.reference {
+                    gyronoise::model::Reference::ChiSquared => "chi-squared",
+                    gyronoise::model::Reference::Bootstrap => "bootstrap",
+                },
+                if a.verdict == gyronoise::model::Verdict::Adequate { "ok" } else { "bad" },
+                a.verdict.name(),
+                100.0 * gyronoise::model::ADEQUACY_LEVEL,
+                if a.verdict == gyronoise::model::Verdict::Rejected {
+                    ": no coefficient is resolved"
+                } else {
+                    ""
+                },
+            );
+        }
+        None => h.push_str("<p class=\"adequacy\">Model adequacy: not tested (overlapping Allan variance only).</p>\n"),
+    }
     let t = &f.terms;
     let rows = [
         ("N", "angle random walk", t.arw_deg_per_sqrt_h, "deg/√h"),

@@ -82,6 +82,7 @@ pub fn allan_single() -> AllanFigure {
             a,
             fit_range_s: (1.0, 4096.0),
             unresolved: [false; 5],
+            adequacy: None,
         }),
     }
 }
