@@ -211,6 +211,9 @@ pub struct Bootstrap {
     pub adequacy_statistics: Vec<f64>,
 }
 
+/// One replicate's fit: its coefficients, reduced chi-squared and adequacy statistic.
+type Replicate = ([f64; 5], f64, Option<f64>);
+
 /// Parametric bootstrap of `fit` (obtained from `curve` with `fit_opts`) with `b`
 /// replicates: each replicate is refitted with `refit` (the same estimator, without a
 /// bootstrap of its own).
@@ -234,7 +237,7 @@ pub fn bootstrap(
     let fitted: Vec<usize> = (0..5)
         .filter(|&j| fit.coefficients[j].value.is_some())
         .collect();
-    let reps: Vec<Option<([f64; 5], f64, Option<f64>)>> = (0..b)
+    let reps: Vec<Option<Replicate>> = (0..b)
         .into_par_iter()
         .map(|r| {
             let s = replicate_series(curve, fit, counting, replicate_seed(seed, r)).ok()?;
