@@ -351,6 +351,7 @@ impl FitArgs<'_> {
             },
             counting: None,
             quantization: self.quantization.parse()?,
+            range: Default::default(),
         })
     }
 }
