@@ -10,7 +10,7 @@
 
 use gyronoise::confidence::{check_confidence, EdfKind, DEFAULT_CONFIDENCE};
 use gyronoise::manifest::{analyze, sweep_runs, AnalysisOptions, Manifest};
-use gyronoise::model::{FitOptions, TermSet, Weighting};
+use gyronoise::model::{FitOptions, Term, TermSet, Weighting};
 use gyronoise::read::{Column, Format, InputKind, ReadOptions};
 use gyronoise::sim::{GyroParams, OutputKind, Simulator, WhiteRate, K4_PULSES_PER_RAD};
 use gyronoise::sweep::{fit_sweep, read_sweep_csv, SweepOptions, SweepRun};
@@ -395,6 +395,8 @@ fn fit<'py>(
         let f = gyronoise::fit::fit(&curve, &opts)?;
         let json = serde_json::to_string(&json!({
             "fit": f,
+            // The messages as the CLI prints them; `fit.warnings` keeps the structured kinds.
+            "warnings": f.warnings.iter().map(ToString::to_string).collect::<Vec<_>>(),
             "a1_1e8_deg2_per_h": f.a1_paper_units(),
             "uncertainty_method": gyronoise::uncertainty::describe(&f.uncertainty),
         }))
@@ -584,12 +586,26 @@ fn simulate<'py>(
     })
 }
 
+/// `ValueError` naming the first sample that is NaN or infinite (one vectorised pass;
+/// the position is searched only when there is one).
+fn check_finite(x: &[f64]) -> gyronoise::Result<()> {
+    if x.iter().fold(true, |ok, v| ok & v.is_finite()) {
+        return Ok(());
+    }
+    let i = x.iter().position(|v| !v.is_finite()).unwrap_or(0);
+    Err(Error::invalid(
+        "data",
+        format!("[{i}] = {}", x[i]),
+        "NaN and infinity are not allowed here",
+    ))
+}
+
 /// Variances and term counts, one per averaging factor.
 type VarianceAndTerms<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<u64>>);
 
 /// The estimator `name` at each averaging factor of `ms` on phase points `phase`
 /// (tau0 s apart): (variance, number of terms) arrays, NaN and 0 where the data do not
-/// reach a factor. The allantools-compatible layer builds on this.
+/// reach a factor; `ValueError` for a phase point that is not finite. The allantools-compatible layer builds on this.
 #[pyfunction]
 fn evaluate<'py>(
     py: Python<'py>,
@@ -602,6 +618,7 @@ fn evaluate<'py>(
     let r = guarded(py, || {
         let e: Estimator = name.parse()?;
         gyronoise::series::check_tau0(tau0)?;
+        check_finite(x)?;
         Ok(gyronoise::variance::evaluate_many(e, x, tau0, &ms))
     })?;
     let var: Vec<f64> = r.iter().map(|v| v.map_or(f64::NAN, |v| v.0)).collect();
@@ -619,6 +636,7 @@ fn freq_to_phase<'py>(
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let y = slice(&freq, "data")?;
     let x = guarded(py, || {
+        check_finite(y)?;
         let mean = y.iter().sum::<f64>() / y.len().max(1) as f64;
         let mut x = Vec::with_capacity(y.len() + 1);
         x.push(0.0);
@@ -686,10 +704,26 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(freq_to_phase, m)?)?;
     m.add_function(wrap_pyfunction!(predict, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
-    m.add("TERM_NAMES", gyronoise::model::TERM_NAMES.to_vec())?;
-    m.add("TERM_UNITS", gyronoise::model::TERM_UNITS.to_vec())?;
-    m.add("TERM_MEANINGS", gyronoise::model::TERM_MEANINGS.to_vec())?;
+    // The library's one table of the model's terms, a0..a4 in order.
+    let terms: Vec<_> = Term::ALL
+        .iter()
+        .map(|t| {
+            (
+                t.coefficient_name(),
+                t.coefficient_unit(),
+                t.symbol(),
+                t.name(),
+                t.ieee_key(),
+                t.ieee_unit(),
+            )
+        })
+        .collect();
+    m.add("TERMS", terms)?;
     m.add("DEFAULT_CONFIDENCE", DEFAULT_CONFIDENCE)?;
+    m.add("DEFAULT_REPLICATES", DEFAULT_REPLICATES)?;
+    m.add("DEFAULT_SEED", DEFAULT_SEED)?;
+    m.add("DEFAULT_MAX_WORK", DEFAULT_MAX_WORK)?;
+    m.add("K4_PULSES_PER_RAD", K4_PULSES_PER_RAD)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

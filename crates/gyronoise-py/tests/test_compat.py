@@ -151,3 +151,12 @@ def test_contiguous_float64_input_is_not_copied_and_others_are_accepted():
         np.testing.assert_array_equal(gyronoise.oadev(other)[1], ref[1])
     xi = np.round(x * 100).astype(np.int64)  # integers are converted
     np.testing.assert_array_equal(gyronoise.oadev(xi)[1], gyronoise.oadev(xi.astype(float))[1])
+
+
+@pytest.mark.parametrize("name", SLOW)
+@pytest.mark.parametrize("n", [47, 60])
+def test_slow_estimators_on_every_tau(name, n):
+    # The ends of each estimator's range (m up to N/3, Thêo1 up to N) as allantools has them.
+    y = np.cumsum(np.random.default_rng(n).standard_normal(n))
+    ours, theirs = both(name, y, rate=4.0, data_type="phase", taus="all")
+    assert_same(name, ours, theirs)

@@ -62,8 +62,15 @@ def test_non_finite_samples():
         gyronoise.allan([1.0, 2.0, np.inf, 3.0])
     with pytest.raises(ValueError, match=r"\[1\] = NaN"):
         gyronoise.allan([1.0, np.nan, 2.0, 3.0], estimator="mdev")
-    with pytest.raises(ValueError, match=r"\[2\] = nan"):
+    with pytest.raises(ValueError, match=r"invalid data = \[2\] = NaN"):
         gyronoise.oadev([0.0, 1.0, np.nan, 2.0, 3.0])
+    with pytest.raises(ValueError, match=r"invalid data = \[3\] = inf"):
+        gyronoise.mdev([0.0, 1.0, 2.0, np.inf, 3.0], data_type="freq")
+    # Leading and trailing NaN of frequency data are trimmed, as allantools trims them.
+    y = np.random.default_rng(2).standard_normal(200)
+    padded = np.concatenate(([np.nan, np.nan], y, [np.nan]))
+    np.testing.assert_array_equal(gyronoise.oadev(padded, data_type="freq")[1],
+                                  gyronoise.oadev(y, data_type="freq")[1])
 
 
 def test_compat_argument_errors():

@@ -92,6 +92,9 @@ def test_fit_matches_cli_json(cli):
     v = f.predict(tau)
     assert v.shape == tau.shape and np.all(v > 0)
     assert "FitResult" in repr(f) and "<table>" in f._repr_html_()
+    rows = {line.split()[0]: line for line in repr(f).splitlines()[2:7]}
+    assert "angle random walk" in rows["a1"] and "bias instability" in rows["a0"]
+    assert "rate random walk" in rows["a3"] and "rate ramp" in rows["a4"]
 
 
 def test_fit_bootstrap_matches_cli_json(cli):

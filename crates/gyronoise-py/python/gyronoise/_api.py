@@ -303,15 +303,6 @@ class Coefficient:
         return self.value is not None
 
 
-_TERM_KEYS = [
-    ("N", "arw_deg_per_sqrt_h", "angle random walk", "deg/sqrt(h)"),
-    ("B", "bias_instability_deg_per_h", "bias instability", "deg/h"),
-    ("Q", "quantization_deg", "quantization", "deg"),
-    ("K", "rate_random_walk_deg_per_h_per_sqrt_h", "rate random walk", "deg/h/sqrt(h)"),
-    ("R", "rate_ramp_deg_per_h2", "rate ramp", "deg/h^2"),
-]
-
-
 class FitResult:
     """The least-squares fit of the IEEE noise model to a run's Allan variance.
 
@@ -327,7 +318,9 @@ class FitResult:
         unresolved term, a skipped bootstrap are said there)
     covariance : 5 x 5 array of a0..a4
     curve : the :class:`AllanResult` the fit was made to
-    raw : the library's fit as a dict (the JSON of ``gyronoise fit --json``'s fields)
+    warnings : the fit's warnings as the CLI prints them (``raw["warnings"]`` has each as a
+        structured dict, ``{"kind": ..., ...}``, for code that acts on them)
+    raw : the library's fit as a dict
     """
 
     def __init__(self, fit_json: str, curve: AllanResult):
@@ -336,24 +329,23 @@ class FitResult:
         self.raw: Dict[str, Any] = f
         self._fit_json = json.dumps(f)
         self.curve = curve
-        names, units, meanings = _native.TERM_NAMES, _native.TERM_UNITS, _native.TERM_MEANINGS
         self.coefficients: Dict[str, Coefficient] = {
-            names[j]: Coefficient(
-                names[j],
+            _native.TERMS[j][0]: Coefficient(
+                _native.TERMS[j][0],
                 c["value"],
                 c["stderr"],
                 bool(c["resolved"]),
                 bool(c["at_bound"]),
                 bool(c.get("fixed", False)),
-                units[j],
-                meanings[j],
+                _native.TERMS[j][1],
+                f"{_native.TERMS[j][3]} {_native.TERMS[j][2]}",
             )
             for j, c in enumerate(f["coefficients"])
         }
         self.terms: Dict[str, Dict[str, Optional[float]]] = dict(f["terms"])
         self.resolved: Dict[str, bool] = {k: c.resolved for k, c in self.coefficients.items()}
         self.reduced_chi2: float = f["reduced_chi2"]
-        self.warnings: List[str] = list(f["warnings"])
+        self.warnings: List[str] = list(d["warnings"])
         self.adequacy: Dict[str, Any] = {
             "reduced_chi2": self.reduced_chi2,
             "warnings": self.warnings,
@@ -373,7 +365,9 @@ class FitResult:
 
     def _rows(self):
         rows = []
-        for (sym, key, meaning, unit), (name, c) in zip(_TERM_KEYS, self.coefficients.items()):
+        for (_, _, sym, meaning, key, unit), (name, c) in zip(
+            _native.TERMS, self.coefficients.items()
+        ):
             t = self.terms.get(key, {})
             state = (
                 "not fitted"
@@ -439,9 +433,9 @@ def fit(
     tau_min: Optional[float] = None,
     tau_max: Optional[float] = None,
     uncertainty: str = "bootstrap",
-    bootstrap_replicates: int = 100,
-    bootstrap_seed: int = 0x6779726F,
-    bootstrap_max_work: int = 1 << 31,
+    bootstrap_replicates: int = _native.DEFAULT_REPLICATES,
+    bootstrap_seed: int = _native.DEFAULT_SEED,
+    bootstrap_max_work: int = _native.DEFAULT_MAX_WORK,
 ) -> FitResult:
     """Fits sigma^2(tau) = a0 + a1/tau + a2/tau^2 + a3 tau + a4 tau^2 (tau in hours) to
     the run's Allan variance, as ``gyronoise fit`` does: GLS weighting by default,
@@ -540,9 +534,9 @@ def sweep(
     tau_min: Optional[float] = None,
     tau_max: Optional[float] = None,
     uncertainty: str = "bootstrap",
-    bootstrap_replicates: int = 100,
-    bootstrap_seed: int = 0x6779726F,
-    bootstrap_max_work: int = 1 << 31,
+    bootstrap_replicates: int = _native.DEFAULT_REPLICATES,
+    bootstrap_seed: int = _native.DEFAULT_SEED,
+    bootstrap_max_work: int = _native.DEFAULT_MAX_WORK,
     campaign: Optional[Sequence[str]] = None,
     current_ma: Optional[ArrayLike] = None,
     intensity: Optional[ArrayLike] = None,
@@ -613,7 +607,7 @@ def simulate(
     rrw: float = 0.0,
     ramp: float = 0.0,
     bias: float = 0.0,
-    scale_factor: float = 1.38e5,
+    scale_factor: float = _native.K4_PULSES_PER_RAD,
     resolution: int = 1,
     seed: int = 0,
     output: str = "rate",

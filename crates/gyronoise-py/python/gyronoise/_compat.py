@@ -65,14 +65,6 @@ def _as_f64(data, name: str = "data") -> np.ndarray:
     return np.ascontiguousarray(a)
 
 
-def _check_finite(x: np.ndarray, name: str = "data") -> None:
-    if not np.isfinite(x).all():
-        i = int(np.flatnonzero(~np.isfinite(x))[0])
-        raise ValueError(
-            f"invalid {name} = [{i}] = {x[i]}: NaN and infinity are not allowed here"
-        )
-
-
 def _rate(rate) -> float:
     r = float(rate)
     if not (np.isfinite(r) and r > 0.0):
@@ -95,12 +87,11 @@ def _phase_and_freq(data, rate: float, data_type: str, need_freq: bool = False):
     the frequency its tau grid and terms are built on."""
     a = _as_f64(data)
     if data_type == "phase":
-        _check_finite(a)
+        # (NaN and infinity are refused by the native evaluation, in the same pass.)
         freq = np.diff(a) * rate if need_freq else None
         return a, freq
     if data_type == "freq":
         y = _trim_nan(a)
-        _check_finite(y)
         return _native.freq_to_phase(y, 1.0 / rate), y
     raise ValueError(f"invalid data_type = {data_type!r}: use 'phase' or 'freq'")
 

@@ -7,9 +7,12 @@ import numpy.typing as npt
 
 __version__: str
 DEFAULT_CONFIDENCE: float
-TERM_NAMES: List[str]
-TERM_UNITS: List[str]
-TERM_MEANINGS: List[str]
+DEFAULT_REPLICATES: int
+DEFAULT_SEED: int
+DEFAULT_MAX_WORK: int
+K4_PULSES_PER_RAD: float
+# a0..a4: (coefficient, its unit, IEEE symbol, term name, JSON key, term unit)
+TERMS: List[Tuple[str, str, str, str, str, str]]
 
 class Series:
     """One run: rate samples at interval tau0, held as the integrated angle."""
