@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! cargo run --release -p gyronoise --example calibration -- --runs 200 --sweeps 100
-//!     [--seed S] [--regimes a,b1,b4,b16,c,short] [--replicates B] [--samples N]
+//!     [--seed S] [--regimes a,b1,b4,b16,c,short,d,e,f] [--replicates B] [--samples N]
 //!     [--weighting gls|uncertainty|none] [--terms a0,a1,...] [--dump]
 //! ```
 //!
@@ -26,6 +26,28 @@
 //!   K = 0.001 deg/h/sqrt(h), fine readout; N = 2^17 (ARW dominates to about 0.4 h).
 //! - `short`: regime b1 with N = 2^12 (68 min): a1 cannot be resolved; the column
 //!   `resolv%` must be near 0 %.
+//! - `f` (only when named in `--regimes`): regime a with N = 2^24 (194 days), the a1
+//!   coverage at large N; above 2^22 samples `fit` skips the bootstrap, so this regime
+//!   measures the fit's non-bootstrap errors (run it alone: `--regimes f --sweeps 0`).
+//!
+//! Sensor-like regimes (issue 11), in a second table (`sensor_study`): records the eq. 1
+//! simulator cannot make, through [`gyronoise::sim::SensorStages`]:
+//!
+//! - `d`: MEMS-like, 1e6 samples at 100 Hz (2.8 h): N = 0.3 deg/sqrt(h), B = 5 deg/h,
+//!   K = 10 deg/h/sqrt(h), simulated at 400 Hz, first-order low-pass at 25 Hz (a quarter
+//!   of the output rate), a boxcar of 4 and decimation by 4, LSB 0.15 of the output's
+//!   per-sample noise (11.9 deg/h); read as a rate. The true a1 is the white level seen
+//!   at tau well above the filter, N^2 plus the rounding's q^2 tau0 / 12 (0.03 %).
+//! - `e`: regime c plus a Gauss–Markov bump (q_c = 0.046 deg/h/sqrt(h), T_c = 100 s)
+//!   and a 10-minute sinusoid (3e-3 deg/h), each about the level of c's curve where it
+//!   peaks; read as counts.
+//!
+//! Its columns: for N (a1) and B (a0), coverage of the 95 % interval (an unresolved term
+//! counts as `[0, inf)`), the share resolved, the share resolved **and** wrong (truth
+//! outside the interval), the mean of the estimate over the truth; median se over the
+//! spread of a1, var(a1) over `2 a1^2 / N` (a scale, not a bound, here), the share of
+//! fits whose GLS chi-squared is above its 95 % point (the current fit has no adequacy
+//! test: it resolves terms regardless), and the median start of the fit range.
 //!
 //! Columns: coverage of the nominal 95 % interval a1 ± 1.96 se with the fit under test
 //! (`cov`, the bootstrap se by default), with the least-squares se of the `uncertainty`

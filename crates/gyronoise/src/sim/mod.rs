@@ -27,6 +27,15 @@
 //! of the same seed, so switching one component on or off does not change the others'
 //! realisations.
 //!
+//! ## Sensor-like records
+//!
+//! [`Simulator::with_stages`] adds what eq. 1 does not describe and real sensors have
+//! ([`SensorStages`], see [`sensor`]): Gauss–Markov and sinusoidal rate components, a
+//! first-order low-pass output filter, a moving average with decimation (the physical
+//! rate then runs at `tau0 / D`), the rounding of the output rate to an LSB, and spikes,
+//! in that order; their Allan variances are in [`analytic`]. The counting readout below
+//! then counts the output rate.
+//!
 //! ## Counting
 //!
 //! The gyro's phase `theta` (in counts, i.e. `rad * K * resolution`) accumulates the true
@@ -387,7 +396,8 @@ pub enum OutputKind {
     Counts,
     /// The rate of the counts, `count * deg_per_h_per_count`, deg/h (`--output rate`).
     Rate,
-    /// The true rate before counting (no quantization), deg/h (`--output ideal-rate`).
+    /// The rate before counting (no counting quantization), deg/h (`--output
+    /// ideal-rate`): with [`SensorStages`], the sensor's output rate.
     IdealRate,
 }
 
@@ -425,7 +435,8 @@ impl FromStr for OutputKind {
 pub struct Sample {
     /// The counts of this interval (`K * resolution` counts per rad).
     pub counts: i64,
-    /// The true mean rate over the interval before counting, deg/h.
+    /// The mean rate over the interval before counting, deg/h: the true rate, or with
+    /// [`SensorStages`] the sensor's output rate (filtered, rounded, with its spikes).
     pub ideal_rate_deg_per_h: f64,
 }
 
@@ -436,7 +447,7 @@ pub struct Block<'a> {
     pub first_index: u64,
     /// The counts.
     pub counts: &'a [i64],
-    /// The true rates before counting, deg/h.
+    /// The rates before counting (the sensor's output rate with stages), deg/h.
     pub ideal_rate_deg_per_h: &'a [f64],
 }
 
