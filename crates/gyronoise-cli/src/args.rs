@@ -136,6 +136,12 @@ pub struct AllanArgs {
     /// Confidence level of the interval on each point (two-sided).
     #[arg(long, default_value_t = gyronoise::confidence::DEFAULT_CONFIDENCE, allow_negative_numbers = true)]
     pub confidence: f64,
+    /// Outliers (single samples or bursts of up to 4 far off their neighbours, found by
+    /// the MAD test on the rate's first differences): flag (default; report them, and a
+    /// fit resolves no coefficient), remove (replace them by the line between their
+    /// neighbours, then analyse) or keep (report them, analyse the record as it is).
+    #[arg(long, default_value = "flag")]
+    pub outliers: String,
     /// Output.
     #[command(flatten)]
     pub out: OutputArgs,
@@ -253,6 +259,12 @@ pub struct FitArgs {
     /// The fit.
     #[command(flatten)]
     pub fit: FitFlags,
+    /// Outliers (single samples or bursts of up to 4 far off their neighbours, found by
+    /// the MAD test on the rate's first differences): flag (default; report them, and a
+    /// fit resolves no coefficient), remove (replace them by the line between their
+    /// neighbours, then analyse) or keep (report them, analyse the record as it is).
+    #[arg(long, default_value = "flag")]
+    pub outliers: String,
     /// Output.
     #[command(flatten)]
     pub out: OutputArgs,

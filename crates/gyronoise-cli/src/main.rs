@@ -13,6 +13,8 @@ use anyhow::{Context, Result};
 use args::{Cli, Command, OutputArgs, TheoryCommand};
 use clap::Parser;
 use gyronoise::manifest::{analyze, sweep_runs, AnalysisOptions, Manifest};
+use gyronoise::model::FitWarning;
+use gyronoise::outliers::{OutlierPolicy, OutlierReport};
 use gyronoise::sweep::{fit_sweep, read_sweep_csv, SweepOptions};
 use gyronoise::theory::{lock_in_arw, quantum_arw, Cavity, Dither, Losses};
 use render::Style;
@@ -184,7 +186,9 @@ fn run(cli: Cli) -> Result<()> {
             }
             check_outputs(&a.out, plot.as_ref(), &[&a.read.file])?;
             let gaps_ok = estimator == E::Oavar;
+            let policy: OutlierPolicy = a.outliers.parse()?;
             let series = read_run(&a.read, gaps_ok, a.out.json)?;
+            let (series, outliers) = screen(series, policy)?;
             let mut curve = gyronoise::compute(&series, estimator, &grid)?;
             if series.n_missing() > 0 {
                 eprintln!(
@@ -198,8 +202,18 @@ fn run(cli: Cli) -> Result<()> {
                 gyronoise::variance::apply_bias_correction(&mut curve);
             }
             let src = a.read.file.display().to_string();
+            if outliers.any() {
+                let warning = FitWarning::Outliers {
+                    report: outliers.clone(),
+                    policy,
+                };
+                eprintln!("gyronoise: warning: {warning}");
+            }
             results_then_figure(
-                emit(&a.out, &render::allan(&curve, &src, style(&a.out))),
+                emit(
+                    &a.out,
+                    &render::allan(&curve, Some((&outliers, policy)), &src, style(&a.out)),
+                ),
                 || plot_cmd::plot_allan(plot.as_ref(), &curve, None, &src),
             )
         }
@@ -209,7 +223,9 @@ fn run(cli: Cli) -> Result<()> {
             let grid = a.tau.grid()?;
             let ropts = a.read.options(false)?;
             check_outputs(&a.out, plot.as_ref(), &[&a.read.file])?;
+            let policy: OutlierPolicy = a.outliers.parse()?;
             let series = read_run(&a.read, false, a.out.json)?;
+            let (series, outliers) = screen(series, policy)?;
             let opts = a.fit.options_for(&ropts, &series)?;
             let mut curve = gyronoise::compute(&series, estimator, &grid)?;
             annotate(
@@ -217,7 +233,8 @@ fn run(cli: Cli) -> Result<()> {
                 &series,
                 gyronoise::confidence::DEFAULT_CONFIDENCE,
             )?;
-            let f = gyronoise::fit::fit(&curve, &opts)?;
+            let mut f = gyronoise::fit::fit(&curve, &opts)?;
+            gyronoise::fit::apply_outliers(&mut f, &outliers, policy);
             let src = a.read.file.display().to_string();
             results_then_figure(
                 emit(&a.out, &render::fit(&f, &curve, &src, style(&a.out))),
@@ -342,6 +359,19 @@ fn unresolved_terms(f: &gyronoise::model::ModelFit) -> Vec<(gyronoise::model::Te
         })
         .map(|t| (t, f.coefficients[t.index()].at_bound))
         .collect()
+}
+
+/// Screens `series` for outliers; with `--outliers remove` returns the cleaned series.
+fn screen(
+    series: gyronoise::Series,
+    policy: OutlierPolicy,
+) -> Result<(gyronoise::Series, OutlierReport)> {
+    let report = gyronoise::outliers::detect(&series);
+    if policy == OutlierPolicy::Remove && report.any() {
+        let clean = gyronoise::outliers::remove(&series, &report)?;
+        return Ok((clean, report));
+    }
+    Ok((series, report))
 }
 
 /// Reads one run, with a progress bar on a terminal (never with `--json`).

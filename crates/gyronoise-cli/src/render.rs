@@ -1,7 +1,8 @@
 //! Renderers: each result as a readable table, CSV or JSON. Every renderer returns the
 //! bytes to write; nothing here prints.
 
-use gyronoise::model::{ModelFit, NoiseTerm, Term};
+use gyronoise::model::{FitWarning, ModelFit, NoiseTerm, Term};
+use gyronoise::outliers::{OutlierPolicy, OutlierReport};
 use gyronoise::sweep::CampaignFit;
 use gyronoise::theory::Arw;
 use gyronoise::{Curve, SeriesUnit};
@@ -9,7 +10,7 @@ use serde_json::{json, Value};
 use std::fmt::Write;
 
 /// Version of the JSON layout; bumped on any incompatible change.
-pub const JSON_SCHEMA_VERSION: u32 = 1;
+pub const JSON_SCHEMA_VERSION: u32 = 2;
 
 /// Output format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -190,8 +191,23 @@ fn variance_unit(u: SeriesUnit) -> String {
     }
 }
 
-/// The Allan curve.
-pub fn allan(curve: &Curve, source: &str, style: Style) -> String {
+/// The outliers of a screened record and what was done with them.
+pub type Screened<'a> = Option<(&'a OutlierReport, OutlierPolicy)>;
+
+/// The JSON member `outliers` (present only when some were found): the report and the
+/// policy.
+fn outliers_json(screened: Screened) -> Option<Value> {
+    let (r, policy) = screened?;
+    r.any().then(|| {
+        let mut v = json!(r);
+        v["policy"] = json!(policy.name());
+        v
+    })
+}
+
+/// The Allan curve; `outliers`, when some were found, is said in the table's header and
+/// in JSON.
+pub fn allan(curve: &Curve, outliers: Screened, source: &str, style: Style) -> String {
     let has_ci = curve.points.iter().any(|p| p.edf.is_some());
     let mut headers = vec!["m", "tau_s", "variance", "deviation", "n_terms"];
     if has_ci {
@@ -246,6 +262,13 @@ pub fn allan(curve: &Curve, source: &str, style: Style) -> String {
                 curve.tau0_s,
                 deviation_unit(curve)
             );
+            if let Some((r, policy)) = outliers.filter(|(r, _)| r.any()) {
+                let w = FitWarning::Outliers {
+                    report: r.clone(),
+                    policy,
+                };
+                let _ = writeln!(s, "# warning: {w}");
+            }
             s.push_str(&table_of_cells(&headers, &blocks));
             s
         }
@@ -274,7 +297,7 @@ pub fn allan(curve: &Curve, source: &str, style: Style) -> String {
                 .collect();
             csv(&headers, &rows)
         }
-        Style::Json => json_string(&allan_json(curve)),
+        Style::Json => json_string(&allan_json(curve, outliers)),
     }
 }
 
@@ -291,14 +314,14 @@ fn deviation_unit(curve: &Curve) -> String {
 }
 
 /// The Allan curve as a JSON value.
-pub fn allan_json(curve: &Curve) -> Value {
+pub fn allan_json(curve: &Curve, outliers: Screened) -> Value {
     let dev = deviation_unit(curve);
     let var = if dev == rate_unit(curve.unit) {
         variance_unit(curve.unit)
     } else {
         format!("({dev})^2")
     };
-    json!({
+    let mut v = json!({
         "schema_version": JSON_SCHEMA_VERSION,
         "estimator": curve.estimator.name(),
         "tau0_s": curve.tau0_s,
@@ -311,7 +334,11 @@ pub fn allan_json(curve: &Curve) -> Value {
             "ci_low": dev,
             "ci_high": dev,
         },
-    })
+    });
+    if let Some(o) = outliers_json(outliers) {
+        v["outliers"] = o;
+    }
+    v
 }
 
 /// The IEEE terms in the order of the tables.
@@ -446,7 +473,7 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
         );
     }
     let (a1, a1se) = f.a1_paper_units();
-    json!({
+    let mut v = json!({
         "schema_version": JSON_SCHEMA_VERSION,
         "estimator": curve.estimator.name(),
         "tau0_s": curve.tau0_s,
@@ -474,7 +501,16 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
             "quantization_deg": "deg", "rate_random_walk_deg_per_h_per_sqrt_h": "deg/h/sqrt(h)",
             "rate_ramp_deg_per_h2": "deg/h^2", "a1_1e8_deg2_per_h": "1e-8 deg^2/h",
         },
-    })
+    });
+    // The typed outlier report, found by its variant (never by the warning's text).
+    let screened = f.warnings.iter().find_map(|w| match w {
+        FitWarning::Outliers { report, policy } => Some((report, *policy)),
+        _ => None,
+    });
+    if let Some(o) = outliers_json(screened) {
+        v["outliers"] = o;
+    }
+    v
 }
 
 /// Per-run details of a manifest sweep, shown beside the campaign fits.

@@ -47,7 +47,9 @@
 //! outside the interval), the mean of the estimate over the truth; median se over the
 //! spread of a1, var(a1) over `2 a1^2 / N` (a scale, not a bound, here), the share of
 //! fits whose GLS chi-squared is above its 95 % point (the current fit has no adequacy
-//! test: it resolves terms regardless), and the median start of the fit range.
+//! test: it resolves terms regardless), the median start of the fit range, and the share
+//! of records the outlier screening flags (`outl%`; these records have no outliers, so
+//! each is a false alarm, and the fit then resolves nothing, as `gyronoise fit` does).
 //!
 //! Columns: coverage of the nominal 95 % interval a1 ± 1.96 se with the fit under test
 //! (`cov`, the bootstrap se by default), with the least-squares se of the `uncertainty`
@@ -656,6 +658,8 @@ struct SensorResult {
     dof: usize,
     tau_min_s: f64,
     seconds: f64,
+    /// The outlier screening flagged the record (a false alarm: these records have none).
+    outliers: bool,
 }
 
 fn analyse_sensor(r: &SensorRegime, seed: u64, cfg: &Config) -> SensorResult {
@@ -684,7 +688,10 @@ fn analyse_sensor(r: &SensorRegime, seed: u64, cfg: &Config) -> SensorResult {
     if cfg.replicates == 0 {
         o.uncertainty = UncertaintyMethod::Independent;
     }
-    let f = fit(&c, &o).expect("fit");
+    let mut f = fit(&c, &o).expect("fit");
+    // As `gyronoise fit` does by default: screen for outliers, resolve nothing if found.
+    let screened = gyronoise::outliers::detect(&s);
+    gyronoise::fit::apply_outliers(&mut f, &screened, gyronoise::outliers::OutlierPolicy::Flag);
     let coef = |j: usize| {
         let k = f.coefficients[j];
         (
@@ -706,6 +713,7 @@ fn analyse_sensor(r: &SensorRegime, seed: u64, cfg: &Config) -> SensorResult {
         dof: f.n_points.saturating_sub(free),
         tau_min_s: f.tau_range_s.0,
         seconds: t0.elapsed().as_secs_f64(),
+        outliers: screened.any(),
     }
 }
 
@@ -731,7 +739,7 @@ fn sensor_study(names: &[String], samples: Option<u64>, runs: usize, seed: u64, 
     }
     println!();
     println!(
-        "{:<6} {:>8} {:>6} {:>6} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>7} {:>6} {:>8} {:>8} {:>8}",
+        "{:<6} {:>8} {:>6} {:>6} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>7} {:>6} {:>8} {:>8} {:>8} {:>6}",
         "regime",
         "N",
         "Ncov%",
@@ -746,7 +754,8 @@ fn sensor_study(names: &[String], samples: Option<u64>, runs: usize, seed: u64, 
         "Kres%",
         "var/CRB",
         "chi2rej%",
-        "tau_min"
+        "tau_min",
+        "outl%"
     );
     for r in chosen {
         let t0 = Instant::now();
@@ -789,7 +798,7 @@ fn sensor_study(names: &[String], samples: Option<u64>, runs: usize, seed: u64, 
                 .collect::<Vec<_>>(),
         ) / ta0.sqrt();
         println!(
-            "{:<6} {:>8} {:>6.1} {:>6.1} {:>7.1} {:>7.3} {:>6.2} {:>6.1} {:>6.1} {:>7.1} {:>7.3} {:>6.1} {:>8.2} {:>8.1} {:>8.3}",
+            "{:<6} {:>8} {:>6.1} {:>6.1} {:>7.1} {:>7.3} {:>6.2} {:>6.1} {:>6.1} {:>7.1} {:>7.3} {:>6.1} {:>8.2} {:>8.1} {:>8.3} {:>6.1}",
             r.name,
             r.base.n_samples,
             pct(count(&|x| inside95(x.a1, ta1)), n),
@@ -805,6 +814,7 @@ fn sensor_study(names: &[String], samples: Option<u64>, runs: usize, seed: u64, 
             v / crb,
             pct(chi2_rejected, n),
             median(rs.iter().map(|x| x.tau_min_s).collect()),
+            pct(count(&|x| x.outliers), n),
         );
         if cfg.dump {
             for x in &rs {

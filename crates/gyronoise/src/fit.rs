@@ -5,8 +5,9 @@
 use crate::error::Result;
 use crate::model::{
     fit_least_squares, force_unresolved_a1, judge, noise_terms, FitOptions, FitWarning, ModelFit,
-    Term, UncertaintyMethod, MIN_REPLICATES,
+    Term, UncertaintyMethod, Unresolved, MIN_REPLICATES,
 };
+use crate::outliers::{OutlierPolicy, OutlierReport};
 use crate::uncertainty::{affordable_replicates, bootstrap};
 use crate::variance::Curve;
 
@@ -162,5 +163,87 @@ fn apply_bootstrap(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
     f.warnings = warnings;
     if let Some(m) = f.counting.filter(|m| !m.resolvable) {
         force_unresolved_a1(f, &m);
+    }
+}
+
+/// Applies `policy` to a fit of a record screened into `report`: with outliers, adds
+/// [`FitWarning::Outliers`]; under [`OutlierPolicy::Flag`] also marks every fitted
+/// coefficient not resolved ([`Unresolved::Outliers`]), since outliers make the white
+/// level and the scatter the error model assumes.
+pub fn apply_outliers(fit: &mut ModelFit, report: &OutlierReport, policy: OutlierPolicy) {
+    if !report.any() {
+        return;
+    }
+    if policy == OutlierPolicy::Flag {
+        for t in Term::ALL {
+            let c = &mut fit.coefficients[t.index()];
+            if c.value.is_some() && !c.fixed && c.resolved {
+                c.resolved = false;
+                fit.warnings.push(FitWarning::Unresolved {
+                    term: t,
+                    why: Unresolved::Outliers,
+                });
+            }
+        }
+    }
+    fit.warnings.push(FitWarning::Outliers {
+        report: report.clone(),
+        policy,
+    });
+}
+
+#[cfg(test)]
+mod outlier_tests {
+    use super::*;
+    use crate::outliers::{detect, detect_rates};
+    use crate::series::Series;
+    use crate::units::SeriesUnit;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+    use rand_distr::StandardNormal;
+
+    fn white(n: usize, seed: u64) -> Vec<f64> {
+        let mut r = ChaCha8Rng::seed_from_u64(seed);
+        (0..n).map(|_| r.sample::<f64, _>(StandardNormal)).collect()
+    }
+
+    #[test]
+    fn flag_marks_nothing_resolved_keep_and_clean_leave_the_fit() {
+        let y = white(1 << 14, 5);
+        let s = Series::from_rate(&y, 1.0, SeriesUnit::DegPerHour).unwrap();
+        let c = crate::compute(&s, crate::Estimator::Oavar, &crate::TauGrid::Octave).unwrap();
+        let mut o = crate::model::FitOptions::new();
+        o.uncertainty = crate::model::UncertaintyMethod::Independent;
+        let f = fit(&c, &o).unwrap();
+        assert!(f.coefficients[1].resolved);
+        let none = detect(&s);
+        let mut g = f.clone();
+        apply_outliers(&mut g, &none, OutlierPolicy::Flag);
+        assert_eq!(g, f);
+        let mut z = y.clone();
+        z[77] += 100.0;
+        let r = detect_rates(&z, 1.0);
+        assert!(r.any());
+        let mut g = f.clone();
+        apply_outliers(&mut g, &r, OutlierPolicy::Flag);
+        assert!(g.coefficients.iter().all(|c| !c.resolved));
+        assert!(g.warnings.iter().any(|w| matches!(
+            w,
+            FitWarning::Unresolved {
+                term: Term::AngleRandomWalk,
+                why: Unresolved::Outliers
+            }
+        )));
+        assert!(matches!(
+            g.warnings.last(),
+            Some(FitWarning::Outliers {
+                policy: OutlierPolicy::Flag,
+                ..
+            })
+        ));
+        let mut k = f.clone();
+        apply_outliers(&mut k, &r, OutlierPolicy::Keep);
+        assert_eq!(k.coefficients, f.coefficients);
+        assert_eq!(k.warnings.len(), f.warnings.len() + 1);
     }
 }

@@ -27,6 +27,7 @@ pub mod error;
 pub mod fit;
 pub mod manifest;
 pub mod model;
+pub mod outliers;
 pub mod output;
 pub mod prec;
 pub mod read;

@@ -413,6 +413,8 @@ pub struct RunAnalysis {
 /// Reads, computes and fits one run. A run read from counts passes its counting
 /// readout (the scale factor and the mean rate) to the fit, so the bootstrap standard
 /// errors simulate the real counting error (unless `opts.fit.counting` is already set).
+/// A run whose record holds outliers ([`crate::outliers`]) has no coefficient resolved,
+/// with a [`FitWarning::Outliers`](crate::model::FitWarning::Outliers) saying where.
 ///
 /// # Errors
 /// Any error of [`read_series`], [`compute`] or [`fit`], prefixed with the run.
@@ -432,8 +434,15 @@ pub fn analyze_run(run: &ManifestRun, opts: &AnalysisOptions) -> Result<RunAnaly
     if fit_opts.counting.is_none() {
         fit_opts.counting = Counting::of_input(run.read.input, &series);
     }
-    let fit = fit(&curve, &fit_opts)
+    let mut fit = fit(&curve, &fit_opts)
         .map_err(|e| Error::Numerical(format!("{}: model fit failed: {e}", run.file.display())))?;
+    // A run with outliers resolves nothing (the default policy of `fit`): its numbers
+    // are partly the outliers'. The fit's warning says where they are.
+    crate::fit::apply_outliers(
+        &mut fit,
+        &crate::outliers::detect(&series),
+        crate::outliers::OutlierPolicy::Flag,
+    );
     Ok(RunAnalysis {
         run: run.clone(),
         n_samples: series.n_samples(),

@@ -2,6 +2,7 @@
 //! `Display`. Code decides on the variant, never on the text.
 
 use super::{Term, Weighting, RESOLVED_Z};
+use crate::outliers::{OutlierPolicy, OutlierReport};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -20,6 +21,9 @@ pub enum Unresolved {
     },
     /// The model is rejected by the adequacy test: nothing is resolved.
     ModelRejected,
+    /// The record holds outliers ([`crate::outliers`]) and the fit was asked to flag
+    /// them (the default): its numbers are partly the outliers'.
+    Outliers,
 }
 
 /// Where the residuals of a rejected model sit.
@@ -149,6 +153,15 @@ pub enum FitWarning {
         /// Where the residuals are largest.
         region: Option<ResidualRegion>,
     },
+    /// The record holds outliers (see [`crate::outliers`]): how many, where, and what
+    /// the fit did with them.
+    Outliers {
+        /// What the screening found.
+        report: OutlierReport,
+        /// What the fit did: flag (nothing resolved), remove (fitted the cleaned
+        /// record) or keep (fitted the record as it is).
+        policy: OutlierPolicy,
+    },
 }
 
 impl FitWarning {
@@ -190,6 +203,10 @@ impl fmt::Display for FitWarning {
                     Unresolved::ModelRejected => write!(
                         f,
                         "the model is rejected by the adequacy test, so no coefficient is resolved"
+                    ),
+                    Unresolved::Outliers => write!(
+                        f,
+                        "the record holds outliers, which make part of it (see the outlier warning; --outliers remove fits the record without them)"
                     ),
                 }
             }
@@ -308,6 +325,23 @@ impl fmt::Display for FitWarning {
                     )?;
                 }
                 Ok(())
+            }
+            FitWarning::Outliers { report, policy } => {
+                write!(f, "{report}; ")?;
+                match policy {
+                    OutlierPolicy::Flag => write!(
+                        f,
+                        "no coefficient is marked resolved (--outliers remove fits the record with them replaced by the line between their neighbours, --outliers keep fits it as it is)"
+                    ),
+                    OutlierPolicy::Remove => write!(
+                        f,
+                        "they were replaced by the line between their neighbours before the fit"
+                    ),
+                    OutlierPolicy::Keep => write!(
+                        f,
+                        "kept: the fit describes the record with them (--outliers keep)"
+                    ),
+                }
             }
         }
     }

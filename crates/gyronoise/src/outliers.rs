@@ -1,0 +1,503 @@
+//! Outliers: single samples (or short bursts) of the rate far off their neighbours, as a
+//! corrupted transfer or a glitch makes them.
+//!
+//! ## Method
+//!
+//! The Allan variance of a record with outliers is not that of its noise: a spike of `S`
+//! adds `S^2 tau0 / (N tau)`-like white noise to every point and makes the Allan points'
+//! distribution heavy-tailed, so the fit's error model no longer holds. Detection follows
+//! the median absolute deviation (MAD) outlier test of NIST SP 1065 (Riley 2008, the
+//! data-preprocessing section on outliers: `MAD = median(|y - m|) / 0.6745`, outliers
+//! beyond about 5 sigma, as Stable32's outlier check) and the modified z-scores of
+//! Iglewicz & Hoaglin (1993, *How to Detect and Handle Outliers*, ch. 3.3), applied to the
+//! **first differences** `d_k = y_k - y_(k-1)` of the rate rather than to the rate: the
+//! differences remove the bias, drift, random walk and flicker that make a median of the
+//! rate itself meaningless over a long record, and keep a spike's signature. A sample `k`
+//! (or a run `k..j-1` of at most [`MAX_RUN`] samples) is an outlier when a difference
+//! `d_k` is beyond the threshold and a difference `d_j` of the opposite sign, beyond it
+//! too, follows within the run length: the rate leaves and comes back. A single large
+//! difference with no return is a jump of the rate (a step), not an outlier, and is not
+//! reported here; at the record's two ends, where the return cannot be seen, a large
+//! first or last difference marks the end sample.
+//!
+//! The scale is `sigma_d = 1.4826 MAD(d)` (the normal-consistent MAD), floored at the
+//! smallest non-zero `|d_k|` so that a quantized record (counts, an LSB), whose MAD can be
+//! zero, is judged against its own step. The threshold is `z sigma_d` with `z` the
+//! larger of [`MIN_SIGMA`] and the two-sided normal quantile that gives a whole-record
+//! false-alarm probability of [`FALSE_ALARM`] over the `N - 1` differences of Gaussian
+//! noise (Bonferroni): about 5.7 sigma at 1e6 samples, 6.1 at 1e7. A clean record is
+//! then flagged with probability at most 1 %, whatever its length.
+//!
+//! ## What the fit does with them
+//!
+//! [`OutlierPolicy`], applied by [`crate::fit::apply_outliers`]: `flag` (the default) reports them and marks no coefficient
+//! resolved, since the numbers then describe the outliers as much as the sensor;
+//! `remove` replaces each outlier run by the straight line between its good neighbours
+//! (Stable32's outlier removal leaves gaps; a line keeps the record gap-free for every
+//! estimator, and with outliers a small share of the record it changes the white level
+//! by that share at most) and fits the cleaned record; `keep` fits the record as it is
+//! and resolves as usual (the user says the excursions are real motion).
+
+use crate::error::{Error, Result};
+use crate::series::Series;
+use serde::{Deserialize, Serialize};
+use statrs::distribution::{ContinuousCDF, Normal};
+use std::fmt;
+use std::str::FromStr;
+
+/// Whole-record false-alarm probability of the threshold on Gaussian noise.
+pub const FALSE_ALARM: f64 = 0.01;
+
+/// Smallest threshold, in robust standard deviations of the differences (NIST SP 1065's
+/// 5 sigma).
+pub const MIN_SIGMA: f64 = 5.0;
+
+/// Longest run of consecutive samples taken as one outlier (a burst); a longer
+/// excursion is a change of the rate, not an outlier.
+pub const MAX_RUN: usize = 4;
+
+/// Normal-consistency factor of the MAD, `1 / Phi^-1(3/4)`.
+const MAD_TO_SIGMA: f64 = 1.482_602_218_505_602;
+
+/// One outlier run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Outlier {
+    /// Its first sample (0-based, in the record's sample order).
+    pub index: usize,
+    /// Its samples (1 for a single spike, up to [`MAX_RUN`]).
+    pub len: usize,
+    /// The start of its first sample, `index * tau0`, s.
+    pub time_s: f64,
+    /// How far its first sample lies off the line between its good neighbours, in the
+    /// rate unit.
+    pub excursion: f64,
+}
+
+/// What [`detect`] found.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OutlierReport {
+    /// The outlier runs, in time order.
+    pub outliers: Vec<Outlier>,
+    /// Outlier samples (the runs' lengths summed).
+    pub n_samples_flagged: usize,
+    /// Samples screened.
+    pub n_samples: usize,
+    /// The robust standard deviation of the first differences, rate unit.
+    pub sigma_diff: f64,
+    /// The threshold, in units of `sigma_diff`.
+    pub threshold_sigma: f64,
+}
+
+impl OutlierReport {
+    /// True when some outlier was found.
+    pub fn any(&self) -> bool {
+        !self.outliers.is_empty()
+    }
+}
+
+/// What to do with outliers (`--outliers`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum OutlierPolicy {
+    /// Report them and mark no coefficient resolved (the default).
+    #[default]
+    Flag,
+    /// Replace them by the line between their neighbours and analyse the cleaned record.
+    Remove,
+    /// Report them and analyse the record as it is.
+    Keep,
+}
+
+impl OutlierPolicy {
+    /// The name on the command line and in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            OutlierPolicy::Flag => "flag",
+            OutlierPolicy::Remove => "remove",
+            OutlierPolicy::Keep => "keep",
+        }
+    }
+}
+
+impl FromStr for OutlierPolicy {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "flag" => Ok(OutlierPolicy::Flag),
+            "remove" => Ok(OutlierPolicy::Remove),
+            "keep" => Ok(OutlierPolicy::Keep),
+            _ => Err(Error::invalid(
+                "--outliers",
+                s,
+                "use flag (report them, resolve nothing), remove (replace them by the line between their neighbours) or keep (analyse the record as it is)",
+            )),
+        }
+    }
+}
+
+/// The threshold in robust sigmas for `n` differences.
+pub fn threshold_sigma(n: usize) -> f64 {
+    let tail = FALSE_ALARM / (2.0 * n.max(1) as f64);
+    let z = Normal::standard().inverse_cdf(1.0 - tail);
+    if z.is_finite() {
+        z.max(MIN_SIGMA)
+    } else {
+        // Beyond f64's resolution of 1 - tail: the normal tail's asymptote.
+        (-2.0 * tail.ln()).sqrt().max(MIN_SIGMA)
+    }
+}
+
+/// The rate samples of `series`, NaN where a sample is missing.
+fn rates_with_gaps(series: &Series) -> Vec<f64> {
+    let mut y: Vec<f64> = series.rates().collect();
+    if let Some(m) = series.missing_prefix() {
+        for (k, v) in y.iter_mut().enumerate() {
+            if m[k + 1] > m[k] {
+                *v = f64::NAN;
+            }
+        }
+    }
+    y
+}
+
+fn median_in_place(v: &mut [f64]) -> f64 {
+    let mid = v.len() / 2;
+    let (_, m, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
+    *m
+}
+
+/// Screens `series` for outliers (see the module docs). Missing samples are skipped: a
+/// difference is used only between two present samples.
+pub fn detect(series: &Series) -> OutlierReport {
+    detect_rates(&rates_with_gaps(series), series.tau0_s())
+}
+
+/// [`detect`] on rate samples (NaN for a missing sample) at the interval `tau0_s`.
+pub fn detect_rates(y: &[f64], tau0_s: f64) -> OutlierReport {
+    let n = y.len();
+    let diff = |k: usize| y[k] - y[k - 1];
+    let mut d: Vec<f64> = (1..n).map(diff).filter(|v| v.is_finite()).collect();
+    let mut report = OutlierReport {
+        outliers: Vec::new(),
+        n_samples_flagged: 0,
+        n_samples: n,
+        sigma_diff: 0.0,
+        threshold_sigma: threshold_sigma(d.len()),
+    };
+    if d.len() < 3 {
+        return report;
+    }
+    let smallest_step = d
+        .iter()
+        .map(|v| v.abs())
+        .filter(|&v| v > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    if !smallest_step.is_finite() {
+        // A constant record: no noise to judge against.
+        return report;
+    }
+    let med = median_in_place(&mut d);
+    for v in d.iter_mut() {
+        *v = (*v - med).abs();
+    }
+    let sigma = (MAD_TO_SIGMA * median_in_place(&mut d)).max(smallest_step);
+    drop(d);
+    report.sigma_diff = sigma;
+    let limit = report.threshold_sigma * sigma;
+    // +1 / -1 for a difference beyond the limit (about the differences' median), 0 else.
+    let big = |k: usize| -> i8 {
+        let v = diff(k) - med;
+        if v > limit {
+            1
+        } else if v < -limit {
+            -1
+        } else {
+            0
+        }
+    };
+    let mut k = 1;
+    while k < n {
+        let s = big(k);
+        if s == 0 {
+            k += 1;
+            continue;
+        }
+        // The return: the first large difference of the opposite sign within MAX_RUN.
+        let back = (k + 1..(k + 1 + MAX_RUN).min(n)).find(|&j| big(j) == -s);
+        let run = match back {
+            Some(j) => Some((k, j - k)),
+            // The record's first sample is off when the first difference leaves it.
+            None if k == 1 => Some((0, 1)),
+            // The last sample, when the last difference reaches it.
+            None if k == n - 1 => Some((n - 1, 1)),
+            None => None,
+        };
+        match run {
+            Some((first, len)) => {
+                report.outliers.push(Outlier {
+                    index: first,
+                    len,
+                    time_s: first as f64 * tau0_s,
+                    excursion: excursion(y, first, len),
+                });
+                report.n_samples_flagged += len;
+                k = if first == 0 { 2 } else { first + len + 1 };
+            }
+            None => k += 1,
+        }
+    }
+    report
+}
+
+/// The good neighbours of the run `first..first + len`: the samples before and after.
+fn neighbours(y: &[f64], first: usize, len: usize) -> (Option<f64>, Option<f64>) {
+    let before = first.checked_sub(1).map(|k| y[k]).filter(|v| v.is_finite());
+    let after = y.get(first + len).copied().filter(|v| v.is_finite());
+    (before, after)
+}
+
+/// The line between the neighbours at offset `i` of the run (`len` samples).
+fn line(before: Option<f64>, after: Option<f64>, i: usize, len: usize) -> f64 {
+    match (before, after) {
+        (Some(a), Some(b)) => a + (b - a) * (i + 1) as f64 / (len + 1) as f64,
+        (Some(a), None) => a,
+        (None, Some(b)) => b,
+        (None, None) => f64::NAN,
+    }
+}
+
+fn excursion(y: &[f64], first: usize, len: usize) -> f64 {
+    let (a, b) = neighbours(y, first, len);
+    y[first] - line(a, b, 0, len)
+}
+
+/// `series` with every outlier run of `report` replaced by the straight line between
+/// its good neighbours ([`OutlierPolicy::Remove`]); gaps stay gaps.
+///
+/// # Errors
+/// Those of [`Series::from_rate`] (none for a series [`detect`] screened).
+pub fn remove(series: &Series, report: &OutlierReport) -> Result<Series> {
+    let mut y = rates_with_gaps(series);
+    for o in &report.outliers {
+        let (a, b) = neighbours(&y, o.index, o.len);
+        for i in 0..o.len {
+            y[o.index + i] = line(a, b, i, o.len);
+        }
+    }
+    Series::from_rate(&y, series.tau0_s(), series.unit())
+}
+
+/// The runs of `report` listed in messages.
+pub const LISTED: usize = 5;
+
+impl fmt::Display for OutlierReport {
+    /// `"3 outlier runs (3 samples) beyond 5.7 sigma of the rate's first differences
+    /// (sigma 1.2): sample 100 (t = 1 s, +30), ..."`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} outlier run(s) ({} of {} samples) beyond {:.1} robust standard deviations ({:.4e}) of the rate's first differences, at ",
+            self.outliers.len(),
+            self.n_samples_flagged,
+            self.n_samples,
+            self.threshold_sigma,
+            self.sigma_diff
+        )?;
+        for (i, o) in self.outliers.iter().take(LISTED).enumerate() {
+            if i > 0 {
+                write!(f, ", ")?;
+            }
+            write!(f, "sample {} (t = {} s", o.index, o.time_s)?;
+            if o.len > 1 {
+                write!(f, ", {} samples", o.len)?;
+            }
+            write!(f, ", {:+.4e})", o.excursion)?;
+        }
+        if self.outliers.len() > LISTED {
+            write!(f, " and {} more", self.outliers.len() - LISTED)?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::{GyroParams, OutputKind, SensorStages, Simulator, Spikes, WhiteRate};
+    use crate::units::SeriesUnit;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+    use rand_distr::StandardNormal;
+
+    fn white(n: usize, seed: u64) -> Vec<f64> {
+        let mut r = ChaCha8Rng::seed_from_u64(seed);
+        (0..n).map(|_| r.sample::<f64, _>(StandardNormal)).collect()
+    }
+
+    #[test]
+    fn finds_spikes_and_bursts_where_they_are() {
+        let mut y = white(10_000, 1);
+        y[100] += 30.0;
+        y[5000] -= 25.0;
+        y[7000] += 20.0;
+        y[7001] += 22.0;
+        y[0] += 40.0;
+        y[9999] -= 40.0;
+        let r = detect_rates(&y, 0.5);
+        let at: Vec<(usize, usize)> = r.outliers.iter().map(|o| (o.index, o.len)).collect();
+        assert_eq!(at, [(0, 1), (100, 1), (5000, 1), (7000, 2), (9999, 1)]);
+        assert_eq!(r.n_samples_flagged, 6);
+        assert_eq!(r.outliers[1].time_s, 50.0);
+        assert!((r.outliers[1].excursion - 30.0).abs() < 5.0);
+        // The robust scale is the differences' sigma, sqrt(2), not the spikes'.
+        assert!(
+            (r.sigma_diff / 2f64.sqrt() - 1.0).abs() < 0.05,
+            "{}",
+            r.sigma_diff
+        );
+    }
+
+    #[test]
+    fn a_step_and_drift_are_not_outliers() {
+        let mut y = white(20_000, 2);
+        for (k, v) in y.iter_mut().enumerate() {
+            *v += 1e-3 * k as f64 + if k >= 12_345 { 50.0 } else { 0.0 };
+        }
+        assert!(!detect_rates(&y, 1.0).any());
+    }
+
+    #[test]
+    fn clean_gaussian_records_are_rarely_flagged() {
+        // The threshold is set for a 1 % whole-record false alarm: of 200 records of
+        // 20 000 samples at most a handful may be flagged (binomial 99.9 % point: 7).
+        let flagged = (0..200)
+            .filter(|&s| detect_rates(&white(20_000, 100 + s), 1.0).any())
+            .count();
+        assert!(flagged <= 7, "{flagged} of 200 clean records flagged");
+    }
+
+    #[test]
+    fn quantized_records_are_judged_against_their_step() {
+        // Counts alternating 6 and 7 (most differences zero, MAD zero): no outliers.
+        let y: Vec<f64> = (0..10_000)
+            .map(|k| if k % 7 == 0 { 6.0 } else { 7.0 })
+            .collect();
+        assert!(!detect_rates(&y, 1.0).any());
+        let mut z = y.clone();
+        z[500] = 40.0;
+        let r = detect_rates(&z, 1.0);
+        assert_eq!(r.outliers.len(), 1);
+        assert_eq!(r.outliers[0].index, 500);
+    }
+
+    #[test]
+    fn removal_draws_the_line_between_neighbours_and_keeps_the_rest() {
+        let mut y = white(1000, 3);
+        y[10] += 50.0;
+        y[400] -= 60.0;
+        y[401] -= 55.0;
+        let s = Series::from_rate(&y, 1.0, SeriesUnit::DegPerHour).unwrap();
+        let r = detect(&s);
+        assert_eq!(r.outliers.len(), 2);
+        let c = remove(&s, &r).unwrap();
+        let cy: Vec<f64> = c.rates().collect();
+        assert!((cy[10] - (y[9] + y[11]) / 2.0).abs() < 1e-9);
+        let step = (y[402] - y[399]) / 3.0;
+        assert!((cy[400] - (y[399] + step)).abs() < 1e-9);
+        assert!((cy[401] - (y[399] + 2.0 * step)).abs() < 1e-9);
+        for k in [0, 9, 11, 399, 402, 999] {
+            assert!((cy[k] - y[k]).abs() < 1e-9);
+        }
+        assert!(!detect(&c).any());
+    }
+
+    #[test]
+    fn gaps_are_skipped() {
+        let mut y = white(2000, 4);
+        y[700] = f64::NAN;
+        y[701] = f64::NAN;
+        let s = Series::from_rate(&y, 1.0, SeriesUnit::DegPerHour).unwrap();
+        assert!(!detect(&s).any());
+        y[1500] += 40.0;
+        let s = Series::from_rate(&y, 1.0, SeriesUnit::DegPerHour).unwrap();
+        let r = detect(&s);
+        assert_eq!(
+            r.outliers.iter().map(|o| o.index).collect::<Vec<_>>(),
+            [1500]
+        );
+    }
+
+    #[test]
+    fn finds_the_simulators_spikes() {
+        // A MEMS-like record with 1800 deg/h spikes at 1e-3 per sample: every spike is
+        // found, at its sample, and nothing else.
+        let p = GyroParams {
+            white: WhiteRate::Arw {
+                arw_deg_per_sqrt_h: 0.3,
+            },
+            bias_instability_deg_per_h: 5.0,
+            rrw_deg_per_h_per_sqrt_h: 10.0,
+            tau0_s: 0.01,
+            n_samples: 50_000,
+            seed: 9,
+            ..GyroParams::default()
+        };
+        let clean = SensorStages {
+            lowpass_bandwidth_hz: Some(25.0),
+            decimation: 4,
+            lsb_deg_per_h: Some(12.0),
+            ..SensorStages::none()
+        };
+        let spiky = SensorStages {
+            spikes: Some(Spikes {
+                size_deg_per_h: 1800.0,
+                probability: 1e-3,
+            }),
+            ..clean.clone()
+        };
+        let rates = |st: &SensorStages| -> Vec<f64> {
+            Simulator::with_stages(&p, st)
+                .unwrap()
+                .into_series(OutputKind::IdealRate)
+                .unwrap()
+                .rates()
+                .collect()
+        };
+        let (a, b) = (rates(&clean), rates(&spiky));
+        let truth: Vec<usize> = (0..a.len())
+            .filter(|&k| (a[k] - b[k]).abs() > 1.0)
+            .collect();
+        assert!(truth.len() > 20, "{} spikes drawn", truth.len());
+        assert!(!detect_rates(&a, p.tau0_s).any());
+        let r = detect_rates(&b, p.tau0_s);
+        let found: Vec<usize> = r
+            .outliers
+            .iter()
+            .flat_map(|o| o.index..o.index + o.len)
+            .collect();
+        assert_eq!(found, truth);
+    }
+
+    #[test]
+    fn policy_names_round_trip_and_bad_ones_name_the_flag() {
+        for p in [
+            OutlierPolicy::Flag,
+            OutlierPolicy::Remove,
+            OutlierPolicy::Keep,
+        ] {
+            assert_eq!(p.name().parse::<OutlierPolicy>().unwrap(), p);
+        }
+        let e = "drop".parse::<OutlierPolicy>().unwrap_err().to_string();
+        assert!(e.contains("--outliers"), "{e}");
+    }
+
+    #[test]
+    fn threshold_grows_with_the_record() {
+        assert_eq!(threshold_sigma(10), MIN_SIGMA);
+        let (a, b) = (threshold_sigma(1_000_000), threshold_sigma(10_000_000));
+        assert!(
+            (5.6..5.9).contains(&a) && (6.0..6.3).contains(&b),
+            "{a} {b}"
+        );
+    }
+}
