@@ -13,7 +13,6 @@ use anyhow::{Context, Result};
 use args::{Cli, Command, OutputArgs, TheoryCommand};
 use clap::Parser;
 use gyronoise::manifest::{analyze, sweep_runs, AnalysisOptions, Manifest};
-use gyronoise::model::FitWarning;
 use gyronoise::outliers::{OutlierPolicy, OutlierReport};
 use gyronoise::sweep::{fit_sweep, read_sweep_csv, SweepOptions};
 use gyronoise::theory::{lock_in_arw, quantum_arw, Cavity, Dither, Losses};
@@ -202,12 +201,8 @@ fn run(cli: Cli) -> Result<()> {
                 gyronoise::variance::apply_bias_correction(&mut curve);
             }
             let src = a.read.file.display().to_string();
-            if outliers.any() {
-                let warning = FitWarning::Outliers {
-                    report: outliers.clone(),
-                    policy,
-                };
-                eprintln!("gyronoise: warning: {warning}");
+            if let Some(note) = render::allan_outlier_note(Some((&outliers, policy))) {
+                eprintln!("gyronoise: warning: {note}");
             }
             results_then_figure(
                 emit(

@@ -194,6 +194,19 @@ fn variance_unit(u: SeriesUnit) -> String {
 /// The outliers of a screened record and what was done with them.
 pub type Screened<'a> = Option<(&'a OutlierReport, OutlierPolicy)>;
 
+/// What the outliers of a screened record mean for its curve (`None` without outliers).
+pub fn allan_outlier_note(screened: Screened) -> Option<String> {
+    let (r, policy) = screened.filter(|(r, _)| r.any())?;
+    Some(match policy {
+        OutlierPolicy::Remove => format!(
+            "{r}; the curve is computed with them replaced by the line between their neighbours"
+        ),
+        _ => format!(
+            "{r}; the curve includes them (--outliers remove computes it without them, and a fit of a record with them resolves no coefficient unless --outliers keep)"
+        ),
+    })
+}
+
 /// The JSON member `outliers` (present only when some were found): the report and the
 /// policy.
 fn outliers_json(screened: Screened) -> Option<Value> {
@@ -262,12 +275,8 @@ pub fn allan(curve: &Curve, outliers: Screened, source: &str, style: Style) -> S
                 curve.tau0_s,
                 deviation_unit(curve)
             );
-            if let Some((r, policy)) = outliers.filter(|(r, _)| r.any()) {
-                let w = FitWarning::Outliers {
-                    report: r.clone(),
-                    policy,
-                };
-                let _ = writeln!(s, "# warning: {w}");
+            if let Some(note) = allan_outlier_note(outliers) {
+                let _ = writeln!(s, "# warning: {note}");
             }
             s.push_str(&table_of_cells(&headers, &blocks));
             s

@@ -726,3 +726,88 @@ fn gaps_are_skipped_by_oavar_and_refused_elsewhere() {
         &["NaN"],
     );
 }
+
+#[test]
+fn outliers_are_flagged_removed_or_kept() {
+    let d = tempfile::tempdir().unwrap();
+    let make = |name: &str, spikes: Option<&str>| {
+        let p = d.path().join(name);
+        let mut c = gyronoise();
+        c.args(["simulate", "run", "--out"]).arg(&p).args([
+            "--arw",
+            "0.3",
+            "--tau0",
+            "0.01",
+            "--samples",
+            "40000",
+            "--bandwidth",
+            "25",
+            "--decimation",
+            "4",
+            "--lsb",
+            "12",
+            "--output",
+            "ideal-rate",
+            "--seed",
+            "4",
+        ]);
+        if let Some(s) = spikes {
+            c.args(["--spikes", s]);
+        }
+        c.assert().success();
+        p
+    };
+    let spiky = make("spiky.txt", Some("1800:1e-3"));
+    let clean = make("clean.txt", None);
+    let read = ["--input", "rate", "--unit", "deg/h", "--tau0", "0.01"];
+    let fit = |p: &Path, extra: &[&str]| {
+        json_of(
+            gyronoise()
+                .arg("fit")
+                .arg(p)
+                .args(read)
+                .args(["--uncertainty", "independent"])
+                .args(extra),
+        )
+    };
+    let resolved = |v: &Value| v["coefficients"]["a1"]["resolved"].as_bool().unwrap();
+    let c = fit(&clean, &[]);
+    assert!(c.get("outliers").is_none());
+    assert!(resolved(&c));
+    let f = fit(&spiky, &[]);
+    let o = &f["outliers"];
+    assert_eq!(o["policy"], "flag");
+    let n = o["outliers"].as_array().unwrap().len();
+    assert!(n >= 3, "{o}");
+    assert!(o["outliers"][0]["index"].as_u64().is_some());
+    assert!(o["outliers"][0]["time_s"].as_f64().is_some());
+    for k in ["a0", "a1", "a2", "a3", "a4"] {
+        assert_eq!(f["coefficients"][k]["resolved"], false, "{k}");
+    }
+    let r = fit(&spiky, &["--outliers", "remove"]);
+    assert_eq!(r["outliers"]["policy"], "remove");
+    assert!(resolved(&r));
+    // The cleaned record's white level is the clean one's, within a few percent.
+    let a1 = |v: &Value| v["coefficients"]["a1"]["value"].as_f64().unwrap();
+    assert!(
+        (a1(&r) / a1(&c) - 1.0).abs() < 0.05,
+        "{} {}",
+        a1(&r),
+        a1(&c)
+    );
+    let k = fit(&spiky, &["--outliers", "keep"]);
+    assert_eq!(k["outliers"]["policy"], "keep");
+    assert!(a1(&k) > 1.2 * a1(&c), "the spikes raise the white level");
+    gyronoise()
+        .arg("allan")
+        .arg(&spiky)
+        .args(read)
+        .assert()
+        .success()
+        .stderr(predicate::str::contains("outlier run(s)"));
+    let spiky_s = spiky.to_str().unwrap();
+    let mut args = vec!["fit", spiky_s];
+    args.extend(read);
+    args.extend(["--outliers", "drop"]);
+    bad(&args, d.path(), &["--outliers", "drop"]);
+}
