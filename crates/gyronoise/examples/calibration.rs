@@ -49,7 +49,8 @@
 //! fits whose GLS chi-squared is above its 95 % point (the current fit has no adequacy
 //! test: it resolves terms regardless), the median start of the fit range, and the share
 //! of records the outlier screening flags (`outl%`; these records have no outliers, so
-//! each is a false alarm, and the fit then resolves nothing, as `gyronoise fit` does).
+//! each is a false alarm, and the fit then resolves nothing, as `gyronoise fit` does), and
+//! the share whose model the fit's adequacy test rejects (`rej%`, `ModelFit::adequacy`).
 //!
 //! Columns: coverage of the nominal 95 % interval a1 ± 1.96 se with the fit under test
 //! (`cov`, the bootstrap se by default), with the least-squares se of the `uncertainty`
@@ -660,6 +661,8 @@ struct SensorResult {
     seconds: f64,
     /// The outlier screening flagged the record (a false alarm: these records have none).
     outliers: bool,
+    /// The model adequacy test's verdict (`None` when the fit made none).
+    rejected: Option<bool>,
 }
 
 fn analyse_sensor(r: &SensorRegime, seed: u64, cfg: &Config) -> SensorResult {
@@ -714,6 +717,9 @@ fn analyse_sensor(r: &SensorRegime, seed: u64, cfg: &Config) -> SensorResult {
         tau_min_s: f.tau_range_s.0,
         seconds: t0.elapsed().as_secs_f64(),
         outliers: screened.any(),
+        rejected: f
+            .adequacy
+            .map(|a| a.verdict == gyronoise::model::Verdict::Rejected),
     }
 }
 
@@ -739,7 +745,7 @@ fn sensor_study(names: &[String], samples: Option<u64>, runs: usize, seed: u64, 
     }
     println!();
     println!(
-        "{:<6} {:>8} {:>6} {:>6} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>7} {:>6} {:>8} {:>8} {:>8} {:>6}",
+        "{:<6} {:>8} {:>6} {:>6} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>7} {:>6} {:>8} {:>8} {:>8} {:>6} {:>6}",
         "regime",
         "N",
         "Ncov%",
@@ -755,7 +761,8 @@ fn sensor_study(names: &[String], samples: Option<u64>, runs: usize, seed: u64, 
         "var/CRB",
         "chi2rej%",
         "tau_min",
-        "outl%"
+        "outl%",
+        "rej%"
     );
     for r in chosen {
         let t0 = Instant::now();
@@ -798,7 +805,7 @@ fn sensor_study(names: &[String], samples: Option<u64>, runs: usize, seed: u64, 
                 .collect::<Vec<_>>(),
         ) / ta0.sqrt();
         println!(
-            "{:<6} {:>8} {:>6.1} {:>6.1} {:>7.1} {:>7.3} {:>6.2} {:>6.1} {:>6.1} {:>7.1} {:>7.3} {:>6.1} {:>8.2} {:>8.1} {:>8.3} {:>6.1}",
+            "{:<6} {:>8} {:>6.1} {:>6.1} {:>7.1} {:>7.3} {:>6.2} {:>6.1} {:>6.1} {:>7.1} {:>7.3} {:>6.1} {:>8.2} {:>8.1} {:>8.3} {:>6.1} {:>6.1}",
             r.name,
             r.base.n_samples,
             pct(count(&|x| inside95(x.a1, ta1)), n),
@@ -815,16 +822,17 @@ fn sensor_study(names: &[String], samples: Option<u64>, runs: usize, seed: u64, 
             pct(chi2_rejected, n),
             median(rs.iter().map(|x| x.tau_min_s).collect()),
             pct(count(&|x| x.outliers), n),
+            pct(count(&|x| x.rejected == Some(true)), n),
         );
         if cfg.dump {
             for x in &rs {
                 let b = |a0: f64| (a0.max(0.0) / a0_of_b(1.0)).sqrt();
                 eprintln!(
-                    "    N {:.4} (a1 {:.4e} ± {:.2e} res {}) B {:.3} (a0 {:.4e} ± {:.2e} res {}) K {:.3} res {} chi2/dof {:.2} dof {} tau_min {} ({:.1} s)",
+                    "    N {:.4} (a1 {:.4e} ± {:.2e} res {}) B {:.3} (a0 {:.4e} ± {:.2e} res {}) K {:.3} res {} chi2/dof {:.2} dof {} tau_min {} rejected {:?} outliers {} ({:.1} s)",
                     x.a1.0.max(0.0).sqrt(), x.a1.0, x.a1.1, x.a1.2,
                     b(x.a0.0), x.a0.0, x.a0.1, x.a0.2,
                     (3.0 * x.a3.0.max(0.0)).sqrt(), x.a3.1,
-                    x.reduced_chi2, x.dof, x.tau_min_s, x.seconds
+                    x.reduced_chi2, x.dof, x.tau_min_s, x.rejected, x.outliers, x.seconds
                 );
             }
         }
