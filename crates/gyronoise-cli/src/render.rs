@@ -1,7 +1,8 @@
 //! Renderers: each result as a readable table, CSV or JSON. Every renderer returns the
 //! bytes to write; nothing here prints.
 
-use gyronoise::model::{ModelFit, NoiseTerm, Term};
+use gyronoise::model::{FitWarning, ModelFit, NoiseTerm, Term};
+use gyronoise::outliers::{OutlierPolicy, OutlierReport};
 use gyronoise::sweep::CampaignFit;
 use gyronoise::theory::Arw;
 use gyronoise::{Curve, SeriesUnit};
@@ -209,8 +210,36 @@ fn variance_unit(u: SeriesUnit) -> String {
     }
 }
 
-/// The Allan curve.
-pub fn allan(curve: &Curve, source: &str, style: Style) -> String {
+/// The outliers of a screened record and what was done with them.
+pub type Screened<'a> = Option<(&'a OutlierReport, OutlierPolicy)>;
+
+/// What the outliers of a screened record mean for its curve (`None` without outliers).
+pub fn allan_outlier_note(screened: Screened) -> Option<String> {
+    let (r, policy) = screened.filter(|(r, _)| r.any())?;
+    Some(match policy {
+        OutlierPolicy::Remove => format!(
+            "{r}; the curve is computed with them replaced by the line between their neighbours"
+        ),
+        _ => format!(
+            "{r}; the curve includes them (--outliers remove computes it without them, and a fit of a record with them resolves no coefficient unless --outliers keep)"
+        ),
+    })
+}
+
+/// The JSON member `outliers` (present only when some were found): the report and the
+/// policy.
+fn outliers_json(screened: Screened) -> Option<Value> {
+    let (r, policy) = screened?;
+    r.any().then(|| {
+        let mut v = json!(r);
+        v["policy"] = json!(policy.name());
+        v
+    })
+}
+
+/// The Allan curve; `outliers`, when some were found, is said in the table's header and
+/// in JSON.
+pub fn allan(curve: &Curve, outliers: Screened, source: &str, style: Style) -> String {
     let has_ci = curve.points.iter().any(|p| p.edf.is_some());
     let mut headers = vec!["m", "tau_s", "variance", "deviation", "n_terms"];
     if has_ci {
@@ -265,6 +294,9 @@ pub fn allan(curve: &Curve, source: &str, style: Style) -> String {
                 curve.tau0_s,
                 deviation_unit(curve)
             );
+            if let Some(note) = allan_outlier_note(outliers) {
+                let _ = writeln!(s, "# warning: {note}");
+            }
             s.push_str(&table_of_cells(&headers, &blocks));
             s
         }
@@ -313,7 +345,7 @@ pub fn allan(curve: &Curve, source: &str, style: Style) -> String {
             }
             out
         }
-        Style::Json => allan_json_string(curve),
+        Style::Json => allan_json_string(curve, outliers),
     }
 }
 
@@ -349,21 +381,24 @@ impl serde::Serialize for SortedPoint<'_> {
 }
 
 /// [`allan_json`] printed, with the points serialised straight from the curve.
-fn allan_json_string(curve: &Curve) -> String {
+fn allan_json_string(curve: &Curve, outliers: Screened) -> String {
     #[derive(serde::Serialize)]
     struct Doc<'a> {
         // Alphabetical, as the map of `allan_json` prints.
         estimator: &'a str,
         n_samples: usize,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        outliers: Option<Value>,
         points: Vec<SortedPoint<'a>>,
         schema_version: u32,
         tau0_s: f64,
         units: Value,
     }
-    let head = allan_json_head(curve);
+    let mut head = allan_json_head(curve, outliers);
     let doc = Doc {
         estimator: curve.estimator.name(),
         n_samples: curve.n_samples,
+        outliers: head.get_mut("outliers").map(Value::take),
         points: curve.points.iter().map(SortedPoint).collect(),
         schema_version: JSON_SCHEMA_VERSION,
         tau0_s: curve.tau0_s,
@@ -389,21 +424,21 @@ fn deviation_unit(curve: &Curve) -> String {
 /// The Allan curve as a JSON value: the reference that [`allan_json_string`] prints
 /// without building it.
 #[cfg(test)]
-fn allan_json(curve: &Curve) -> Value {
-    let mut v = allan_json_head(curve);
+fn allan_json(curve: &Curve, outliers: Screened) -> Value {
+    let mut v = allan_json_head(curve, outliers);
     v["points"] = json!(curve.points);
     v
 }
 
 /// Everything of [`allan_json`] but the points.
-fn allan_json_head(curve: &Curve) -> Value {
+fn allan_json_head(curve: &Curve, outliers: Screened) -> Value {
     let dev = deviation_unit(curve);
     let var = if dev == rate_unit(curve.unit) {
         variance_unit(curve.unit)
     } else {
         format!("({dev})^2")
     };
-    json!({
+    let mut v = json!({
         "schema_version": JSON_SCHEMA_VERSION,
         "estimator": curve.estimator.name(),
         "tau0_s": curve.tau0_s,
@@ -415,7 +450,11 @@ fn allan_json_head(curve: &Curve) -> Value {
             "ci_low": dev,
             "ci_high": dev,
         },
-    })
+    });
+    if let Some(o) = outliers_json(outliers) {
+        v["outliers"] = o;
+    }
+    v
 }
 
 /// The IEEE terms in the order of the tables.
@@ -570,7 +609,7 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
         );
     }
     let (a1, a1se) = f.a1_paper_units();
-    json!({
+    let mut v = json!({
         "schema_version": JSON_SCHEMA_VERSION,
         "estimator": curve.estimator.name(),
         "tau0_s": curve.tau0_s,
@@ -604,7 +643,16 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
             "quantization_deg": "deg", "rate_random_walk_deg_per_h_per_sqrt_h": "deg/h/sqrt(h)",
             "rate_ramp_deg_per_h2": "deg/h^2", "a1_1e8_deg2_per_h": "1e-8 deg^2/h",
         },
-    })
+    });
+    // The typed outlier report, found by its variant (never by the warning's text).
+    let screened = f.warnings.iter().find_map(|w| match w {
+        FitWarning::Outliers { report, policy } => Some((report, *policy)),
+        _ => None,
+    });
+    if let Some(o) = outliers_json(screened) {
+        v["outliers"] = o;
+    }
+    v
 }
 
 /// Per-run details of a manifest sweep, shown beside the campaign fits.

@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! cargo run --release -p gyronoise --example calibration -- --runs 200 --sweeps 100
-//!     [--seed S] [--regimes a,b1,b4,b16,c,short] [--replicates B] [--samples N]
+//!     [--seed S] [--regimes a,b1,b4,b16,c,short,d,e,f] [--replicates B] [--samples N]
 //!     [--weighting gls|uncertainty|none] [--terms a0,a1,...] [--dump]
 //! ```
 //!
@@ -26,6 +26,31 @@
 //!   K = 0.001 deg/h/sqrt(h), fine readout; N = 2^17 (ARW dominates to about 0.4 h).
 //! - `short`: regime b1 with N = 2^12 (68 min): a1 cannot be resolved; the column
 //!   `resolv%` must be near 0 %.
+//! - `f` (only when named in `--regimes`): regime a with N = 2^24 (194 days), the a1
+//!   coverage at large N; above 2^22 samples `fit` skips the bootstrap, so this regime
+//!   measures the fit's non-bootstrap errors (run it alone: `--regimes f --sweeps 0`).
+//!
+//! Sensor-like regimes (issue 11), in a second table (`sensor_study`): records the eq. 1
+//! simulator cannot make, through [`gyronoise::sim::SensorStages`]:
+//!
+//! - `d`: MEMS-like, 1e6 samples at 100 Hz (2.8 h): N = 0.3 deg/sqrt(h), B = 5 deg/h,
+//!   K = 10 deg/h/sqrt(h), simulated at 400 Hz, first-order low-pass at 25 Hz (a quarter
+//!   of the output rate), a boxcar of 4 and decimation by 4, LSB 0.15 of the output's
+//!   per-sample noise (11.9 deg/h); read as a rate. The true a1 is the white level seen
+//!   at tau well above the filter, N^2 plus the rounding's q^2 tau0 / 12 (0.03 %).
+//! - `e`: regime c plus a Gauss–Markov bump (q_c = 0.046 deg/h/sqrt(h), T_c = 100 s)
+//!   and a 10-minute sinusoid (3e-3 deg/h), each about the level of c's curve where it
+//!   peaks; read as counts.
+//!
+//! Its columns: for N (a1) and B (a0), coverage of the 95 % interval (an unresolved term
+//! counts as `[0, inf)`), the share resolved, the share resolved **and** wrong (truth
+//! outside the interval), the mean of the estimate over the truth; median se over the
+//! spread of a1, var(a1) over `2 a1^2 / N` (a scale, not a bound, here), the share of
+//! fits whose GLS chi-squared is above its 95 % point (the current fit has no adequacy
+//! test: it resolves terms regardless), the median start of the fit range, and the share
+//! of records the outlier screening flags (`outl%`; these records have no outliers, so
+//! each is a false alarm, and the fit then resolves nothing, as `gyronoise fit` does), and
+//! the share whose model the fit's adequacy test rejects (`rej%`, `ModelFit::adequacy`).
 //!
 //! Columns: coverage of the nominal 95 % interval a1 ± 1.96 se with the fit under test
 //! (`cov`, the bootstrap se by default), with the least-squares se of the `uncertainty`
@@ -634,6 +659,10 @@ struct SensorResult {
     dof: usize,
     tau_min_s: f64,
     seconds: f64,
+    /// The outlier screening flagged the record (a false alarm: these records have none).
+    outliers: bool,
+    /// The model adequacy test's verdict (`None` when the fit made none).
+    rejected: Option<bool>,
 }
 
 fn analyse_sensor(r: &SensorRegime, seed: u64, cfg: &Config) -> SensorResult {
@@ -662,7 +691,10 @@ fn analyse_sensor(r: &SensorRegime, seed: u64, cfg: &Config) -> SensorResult {
     if cfg.replicates == 0 {
         o.uncertainty = UncertaintyMethod::Independent;
     }
-    let f = fit(&c, &o).expect("fit");
+    let mut f = fit(&c, &o).expect("fit");
+    // As `gyronoise fit` does by default: screen for outliers, resolve nothing if found.
+    let screened = gyronoise::outliers::detect(&s);
+    gyronoise::fit::apply_outliers(&mut f, &screened, gyronoise::outliers::OutlierPolicy::Flag);
     let coef = |j: usize| {
         let k = f.coefficients[j];
         (
@@ -684,6 +716,10 @@ fn analyse_sensor(r: &SensorRegime, seed: u64, cfg: &Config) -> SensorResult {
         dof: f.n_points.saturating_sub(free),
         tau_min_s: f.tau_range_s.0,
         seconds: t0.elapsed().as_secs_f64(),
+        outliers: screened.any(),
+        rejected: f
+            .adequacy
+            .map(|a| a.verdict == gyronoise::model::Verdict::Rejected),
     }
 }
 
@@ -709,7 +745,7 @@ fn sensor_study(names: &[String], samples: Option<u64>, runs: usize, seed: u64, 
     }
     println!();
     println!(
-        "{:<6} {:>8} {:>6} {:>6} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>7} {:>6} {:>8} {:>8} {:>8}",
+        "{:<6} {:>8} {:>6} {:>6} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>7} {:>6} {:>8} {:>8} {:>8} {:>6} {:>6}",
         "regime",
         "N",
         "Ncov%",
@@ -724,7 +760,9 @@ fn sensor_study(names: &[String], samples: Option<u64>, runs: usize, seed: u64, 
         "Kres%",
         "var/CRB",
         "chi2rej%",
-        "tau_min"
+        "tau_min",
+        "outl%",
+        "rej%"
     );
     for r in chosen {
         let t0 = Instant::now();
@@ -767,7 +805,7 @@ fn sensor_study(names: &[String], samples: Option<u64>, runs: usize, seed: u64, 
                 .collect::<Vec<_>>(),
         ) / ta0.sqrt();
         println!(
-            "{:<6} {:>8} {:>6.1} {:>6.1} {:>7.1} {:>7.3} {:>6.2} {:>6.1} {:>6.1} {:>7.1} {:>7.3} {:>6.1} {:>8.2} {:>8.1} {:>8.3}",
+            "{:<6} {:>8} {:>6.1} {:>6.1} {:>7.1} {:>7.3} {:>6.2} {:>6.1} {:>6.1} {:>7.1} {:>7.3} {:>6.1} {:>8.2} {:>8.1} {:>8.3} {:>6.1} {:>6.1}",
             r.name,
             r.base.n_samples,
             pct(count(&|x| inside95(x.a1, ta1)), n),
@@ -783,16 +821,18 @@ fn sensor_study(names: &[String], samples: Option<u64>, runs: usize, seed: u64, 
             v / crb,
             pct(chi2_rejected, n),
             median(rs.iter().map(|x| x.tau_min_s).collect()),
+            pct(count(&|x| x.outliers), n),
+            pct(count(&|x| x.rejected == Some(true)), n),
         );
         if cfg.dump {
             for x in &rs {
                 let b = |a0: f64| (a0.max(0.0) / a0_of_b(1.0)).sqrt();
                 eprintln!(
-                    "    N {:.4} (a1 {:.4e} ± {:.2e} res {}) B {:.3} (a0 {:.4e} ± {:.2e} res {}) K {:.3} res {} chi2/dof {:.2} dof {} tau_min {} ({:.1} s)",
+                    "    N {:.4} (a1 {:.4e} ± {:.2e} res {}) B {:.3} (a0 {:.4e} ± {:.2e} res {}) K {:.3} res {} chi2/dof {:.2} dof {} tau_min {} rejected {:?} outliers {} ({:.1} s)",
                     x.a1.0.max(0.0).sqrt(), x.a1.0, x.a1.1, x.a1.2,
                     b(x.a0.0), x.a0.0, x.a0.1, x.a0.2,
                     (3.0 * x.a3.0.max(0.0)).sqrt(), x.a3.1,
-                    x.reduced_chi2, x.dof, x.tau_min_s, x.seconds
+                    x.reduced_chi2, x.dof, x.tau_min_s, x.rejected, x.outliers, x.seconds
                 );
             }
         }
