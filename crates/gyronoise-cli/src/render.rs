@@ -914,8 +914,8 @@ mod tests {
                 gyronoise::confidence::annotate(&mut curve, &series, kind, 0.95).unwrap();
             }
             assert_eq!(
-                allan_json_string(&curve),
-                json_string(&allan_json(&curve)),
+                allan_json_string(&curve, None),
+                json_string(&allan_json(&curve, None)),
                 "{estimator:?}"
             );
         }
