@@ -33,18 +33,111 @@
 //! non-zero at nine lags at most and summed directly. Checked against the trace formula
 //! on explicit matrices and against a Monte Carlo in the tests.
 //!
-//! ## Other noise types: diagonal
+//! ## Every term: [`oavar_covariance`]
 //!
-//! For bias instability (flicker FM), rate random walk and ramp the covariance has no
-//! such cheap form. Their contribution is added on the diagonal only, from the Greenhall
-//! & Riley (2003) edf of the overlapping Allan variance for the term's own noise type
-//! (flicker FM, `alpha = -1`, for a0; random walk FM, `alpha = -2`, for a3 and a4):
-//! `2 o^2 / edf_o + 4 w o / sqrt(edf_w edf_o)` for other-noise model value `o` and white
-//! model value `w` (the second term bounds the white/other cross term of the trace
-//! formula by Cauchy–Schwarz). The matrix is a *working* covariance: the GLS estimate
-//! stays unbiased for any positive-definite choice; the closer it is to the truth the
-//! more efficient the fit. The reported intervals come from the bootstrap
-//! ([`crate::uncertainty`]), which does not rely on it.
+//! The same identity holds for any Gaussian noise and, with cross terms, for a
+//! deterministic part. [`oavar_covariance`] evaluates it for the terms of
+//! [`Component`] (white FM, white PM, flicker FM, random walk FM, first-order
+//! Gauss–Markov, sinusoid, ramp — IEEE Std 952-1997 Annex C / IEEE Std 647-2006
+//! Annex J), added independently; it reduces to [`oavar_cov_white`] bit for bit when
+//! only the two white terms are present. (`crate::model`'s working covariance still
+//! adds its own diagonal approximation for the other terms; the fit layer replaces it
+//! with this function.)
+//!
+//! **Sampling.** A rate sample is the average of the rate over its interval `tau0` and
+//! the angle is their running sum (an integrating gyro; the project's simulator, see
+//! [`crate::sim`]). Then `d_i` depends only on the angle at the sample times, every
+//! closed form of [`Component`] holds exactly at `tau = m tau0` ([`oavar_expected`]),
+//! and the covariance below is exact for the discrete record, with no
+//! continuous-time approximation. Where a sensor point-samples its rate instead, the
+//! Allan variance differs at `tau ~ tau0`: a Gauss–Markov rate sampled as the AR(1)
+//! `y_{k+1} = phi y_k + w_k` (variance `s2`) has `AVAR(tau0) = s2 (1 - phi)`, not the
+//! integrated process's closed form, which is smaller at `tau0 ~ T_c`; a point-sampled
+//! sinusoid lacks the factor `sinc^2(pi f tau0)` of the averaged one; the two agree
+//! once `tau >> tau0` and `T_c >> tau0`. The simulator's flicker (a sum of Gauss–Markov
+//! poles, [`crate::sim`]) matches the plateau `a0` to 1.5 % at its ends.
+//!
+//! **The terms as covariances of the angle.** With `X_k = theta(k tau0) / tau0` (the
+//! running sum of the rate), `d_i = X_{i+2m} - 2 X_{i+m} + X_i`: taps `(1, -2, 1)` at
+//! `(0, m, 2m)`, of zero sum and zero first moment. So
+//!
+//! `R(l) = Cov(d_i(m1), d_{i+l}(m2)) = sum_{s,t} w1_s w2_t G(l + t - s)`,
+//!
+//! a nine-term combination of the angle's *generalized covariance* `G` (Matheron,
+//! Adv. Appl. Prob. 5, 1973: any `G` with `Var(sum w_k X_k) = sum w_j w_k G(j - k)` for
+//! such taps; `G` is fixed up to an even polynomial of degree 2, which the taps
+//! annihilate together with every polynomial of degree 3 in the lag). In sample units:
+//!
+//! | term | `G(k)` | from |
+//! |---|---|---|
+//! | white FM `a1` | `-(a1/tau0) abs(k) / 2` | random-walk angle |
+//! | white PM `a2` | `a2/(3 tau0^2) delta_k` | independent angle errors |
+//! | random walk FM `a3` | `(a3 tau0 / 4) abs(k)^3` | integrated Brownian rate, `K^2 = 3 a3` |
+//! | flicker FM `a0` | `a0/(4 ln 2) k^2 ln abs(k)` | angle spectrum `~ f^-3`; `-8 G(m) + 2 G(2m) = 8 m^2 C ln 2` gives `AVAR = a0` at every `m` |
+//! | Gauss–Markov `q_c, T_c` | `s2 (-T abs(k) + T^2 (1 - e^{-abs(k)/T}))`, `s2 = q_c^2 T_c / 2`, `T = T_c/tau0` | structure function of the integrated Ornstein–Uhlenbeck rate |
+//! | sinusoid `Omega_0, f` | `Omega_0^2/(2 nu^2) cos(nu k)`, `nu = 2 pi f tau0` | phase average, see below |
+//!
+//! Each reproduces its [`Component`] closed form through `AVAR(m) = R(0)/(2 m^2)`
+//! (tested). **Flicker** is the exact `1/f` process rather than the simulator's sum of
+//! Gauss–Markov poles: it is what the fitted `a0` means (a plateau at every `tau`), it
+//! needs no pole layout tied to `N` and `tau0`, and its `R` has the closed form above;
+//! records drawn from it exactly (Cholesky of the rate's first differences) confirm it
+//! in the tests.
+//!
+//! **Deterministic parts.** With `d_i = n_i + s_i` (`s_i` deterministic),
+//! `Cov(sum (n + s)^2, sum (n' + s')^2) = sum_{i,k} [2 R(k-i)^2 + 4 s_i s'_k R(k-i)]`. A
+//! ramp has `s_i = slope m^2 tau0` for every `i` (`a4 = slope^2 / 2`). A sinusoid of fixed
+//! unknown phase is deterministic: its own square has no variance, and averaging the
+//! cross term over the phase turns `s_i s'_k` into the random-phase covariance
+//! `R_s(k - i) = 16 A sin^2(nu m1/2) sin^2(nu m2/2) cos(nu (k - i + m2 - m1))`. Treating
+//! the sinusoid as a Gaussian random-phase process instead would add `2 sum c R_s^2`, a
+//! variance that does not fall with `N` (a record's sinusoid power does not fluctuate
+//! like noise power), so it would be wrong by a term that dominates long records. The
+//! covariance returned is the phase average of the covariance given the phase; given the
+//! phase, the OAVAR's mean also moves by the sinusoid's `O(1 / (M sin nu))` end effect,
+//! which is not a variance and is not included (the tests remove it record by record).
+//!
+//! So `Cov(OAVAR(m1), OAVAR(m2)) = 2 / (4 m1^2 m2^2 M1 M2) sum_l c(l) [R(l)^2 +
+//! 2 R(l) R_det(l)]` with `R` the sum over the Gaussian terms and `R_det` the ramp's
+//! `d(m1) d(m2)` plus each sinusoid's `R_s`.
+//!
+//! **Evaluating `R` without cancellation.** At a lag `x0` far from the taps the nine
+//! values of `G` are huge and nearly cancel (`k^2 ln k` at `k = 1e7` against a result
+//! of order `m^4 / k^2`). `R` is computed as the outer second difference (factor
+//! `max(m1, m2)`) of the inner centred one (factor `min`), each in a form exact for its
+//! regime: random walk `6 a^2 abs(x)` and zero once all nine lags share a sign; Markov
+//! `-T^2 e^{-(abs(x) - a)/T} (1 - e^{-a/T})^2` in a product form, with the even
+//! quadratic removed from `G` so that `T >> m` loses nothing; flicker
+//! `2 a^2 ln abs(x) + 3 a^2 + x^2 psi(a/x)` with `psi` by its series
+//! `-2 sum_{k>=2} u^{2k} / (k (2k-1)(2k-2))`, and the outer log part as
+//! `2 a^2 ln1p(-(b/x0)^2)`; the sinusoid in closed form.
+//!
+//! **The lag sum in O(log N).** `c(l)` is piecewise linear (kinks at `0`, `M2 - M1`, ends
+//! `-(M1 - 1)`, `M2 - 1`) and `R` is analytic between its nine kinks `l + t - s = 0`. On
+//! each stretch between consecutive kinks the sum is: the 16 lags next to each end
+//! directly; the rest by the Euler–Maclaurin formula (Abramowitz & Stegun 23.1.30) up to
+//! the third-derivative term, with the integral by composite 12-point Gauss–Legendre on
+//! panels graded so that each panel's centre is three half-widths from the nearest kink
+//! (error below `(3 + sqrt 8)^-24`, 4e-19, relative to the panel), and the end
+//! derivatives by five-point differences. The first neglected Euler–Maclaurin term is
+//! the fifth derivative over 30240 at 16 lags from a kink, for the log kinks of flicker
+//! about `1e-9` of the adjacent terms, far below the sum. A sinusoid's cross term
+//! `sum g(l) cos(nu l)` with a period under 64 samples, or over more than 200 quarter
+//! periods, is summed by repeated summation by parts,
+//! `sum_{l>=a} g(l) z^l = z^a/(1-z) sum_k (z/(1-z))^k Delta^k g(a)` (exact for the
+//! polynomial `g` of white FM and random walk; asymptotic, truncated at its smallest
+//! term, for flicker and Markov), after summing directly or by panels the
+//! `20 / abs(1 - z)` lags next to each kink. So a pair of points costs a few thousand
+//! evaluations of `R` whatever `N` and `m` are. The test
+//! `fast_sum_matches_the_direct_lag_sum` holds the fast sum to `1e-9` of
+//! `sqrt(C_ii C_jj)` against the lag-by-lag sum ([`oavar_covariance_naive`]) over
+//! factors 1 to `N/2` for every term and mix; measured agreement and timings are in
+//! `docs/covariance.md`.
+//!
+//! **Validation.** `tests/covariance_mc.rs` simulates each term alone and four mixes
+//! exactly (independently of this code) and compares the sample covariance of the
+//! OAVAR octaves with the formula within 4.5 Monte Carlo standard errors, and the means
+//! with [`oavar_expected`].
 
 /// Overlap length of `[a, a + p)` and `[b + l, b + l + q)`.
 fn overlap(a: i64, p: i64, b: i64, q: i64, l: i64) -> i64 {
