@@ -172,9 +172,11 @@ pub struct FitFlags {
     #[arg(long, default_value = "oavar")]
     pub estimator: String,
     /// Standard errors: bootstrap (default; a seeded parametric bootstrap of the whole
-    /// fit, calibrated) or independent (the fit's least-squares covariance: fast; with
-    /// --weighting gls it includes the white-noise covariance of the Allan points, with
-    /// uncertainty it takes them as independent and understates the error).
+    /// fit, calibrated; above --bootstrap-max-work the analytic errors), analytic (from
+    /// the covariance of the Allan points at the fitted model, every term included: fast
+    /// at any length) or independent (the fit's least-squares covariance; with
+    /// --weighting gls it includes only the white-noise covariance of the Allan points,
+    /// with uncertainty it takes them as independent and understates the error).
     #[arg(long, default_value = "bootstrap")]
     pub uncertainty: String,
     /// Bootstrap replicates.
@@ -184,7 +186,7 @@ pub struct FitFlags {
     #[arg(long, default_value_t = gyronoise::uncertainty::DEFAULT_SEED)]
     pub bootstrap_seed: u64,
     /// Bootstrap work limit, replicates x samples x (points + 2); above it the
-    /// replicates are reduced (to 30 at least), then the bootstrap is skipped with a warning.
+    /// replicates are reduced (to 30 at least), then the analytic errors are used.
     #[arg(long, default_value_t = gyronoise::uncertainty::DEFAULT_MAX_WORK)]
     pub bootstrap_max_work: u64,
 }

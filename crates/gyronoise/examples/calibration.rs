@@ -5,6 +5,7 @@
 //! cargo run --release -p gyronoise --example calibration -- --runs 200 --sweeps 100
 //!     [--seed S] [--regimes a,b1,b4,b16,c,short] [--replicates B] [--samples N]
 //!     [--weighting gls|uncertainty|none] [--terms a0,a1,...] [--dump]
+//!     [--uncertainty bootstrap|analytic|independent]
 //! ```
 //!
 //! For each regime, `--runs` records are simulated with [`gyronoise::sim`] (seeded), read
@@ -24,6 +25,9 @@
 //!   N = 2^18 (73 h), so that the fit range reaches 9 h.
 //! - `c`: ARW with bias instability B = 0.001 deg/h and rate random walk
 //!   K = 0.001 deg/h/sqrt(h), fine readout; N = 2^17 (ARW dominates to about 0.4 h).
+//! - `f`, `g`: regimes a and c at N = 2^24 (194 days): over the bootstrap's work limit,
+//!   so the default fit's errors are the analytic ones (`--uncertainty analytic` asks
+//!   for them in any regime); the table is in docs/calibration.md.
 //! - `short`: regime b1 with N = 2^12 (68 min): a1 cannot be resolved; the column
 //!   `resolv%` must be near 0 %.
 //!
@@ -151,6 +155,16 @@ fn regimes(samples: Option<u64>) -> Vec<Regime> {
             },
         },
         Regime {
+            name: "g",
+            what: "regime c at 2^24 samples (194 days)",
+            base: GyroParams {
+                bias_instability_deg_per_h: 0.001,
+                rrw_deg_per_h_per_sqrt_h: 0.001,
+                n_samples: samples.unwrap_or(1 << 24),
+                ..base.clone()
+            },
+        },
+        Regime {
             name: "short",
             what: "paper's gyro, 1/pulse, 2^12 s",
             base: GyroParams {
@@ -211,6 +225,9 @@ fn default_fit(c: &Curve, k: Counting, cfg: &Config, seed: u64) -> ModelFit {
     o.bootstrap.seed = seed;
     if cfg.replicates == 0 {
         o.uncertainty = UncertaintyMethod::Independent;
+    }
+    if let Some(u) = cfg.uncertainty {
+        o.uncertainty = u;
     }
     fit(c, &o).expect("fit")
 }
@@ -371,6 +388,8 @@ struct Config {
     replicates: usize,
     weighting: Option<Weighting>,
     terms: Option<TermSet>,
+    /// `--uncertainty`: the method of the fit under test (default: the library's).
+    uncertainty: Option<UncertaintyMethod>,
     dump: bool,
 }
 
@@ -382,6 +401,7 @@ fn main() {
         replicates: gyronoise::uncertainty::DEFAULT_REPLICATES,
         weighting: None,
         terms: None,
+        uncertainty: None,
         dump: false,
     };
     let mut samples: Option<u64> = None;
@@ -403,6 +423,7 @@ fn main() {
                 i += 1;
                 continue;
             }
+            "--uncertainty" => cfg.uncertainty = Some(v.parse().expect("--uncertainty M")),
             "--terms" => cfg.terms = Some(v.parse().expect("--terms a0,a1,...")),
             "--samples" => samples = Some(v.parse::<f64>().expect("--samples N") as u64),
             "--regimes" => names = v.split(',').map(String::from).collect(),
@@ -661,6 +682,9 @@ fn analyse_sensor(r: &SensorRegime, seed: u64, cfg: &Config) -> SensorResult {
     o.bootstrap.seed = seed ^ 0x5eed;
     if cfg.replicates == 0 {
         o.uncertainty = UncertaintyMethod::Independent;
+    }
+    if let Some(u) = cfg.uncertainty {
+        o.uncertainty = u;
     }
     let f = fit(&c, &o).expect("fit");
     let coef = |j: usize| {

@@ -7,11 +7,13 @@ use crate::model::{
     fit_least_squares, force_unresolved_a1, judge, noise_terms, FitOptions, FitWarning, ModelFit,
     Term, UncertaintyMethod, MIN_REPLICATES,
 };
+use crate::uncertainty::analytic::apply_analytic;
 use crate::uncertainty::{affordable_replicates, bootstrap};
 use crate::variance::Curve;
 
 /// Fits eq. 1 to `curve`, with the standard errors `opts.uncertainty` asks for (by
-/// default the parametric bootstrap).
+/// default the parametric bootstrap where its work limit allows it, else the analytic
+/// covariance of [`crate::uncertainty::analytic`]).
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for an empty term set or a bad tau range,
@@ -41,16 +43,39 @@ use crate::variance::Curve;
 /// ```
 pub fn fit(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
     let mut f = fit_least_squares(curve, opts)?;
-    if opts.uncertainty == UncertaintyMethod::Bootstrap {
-        apply_bootstrap(curve, opts, &mut f);
+    match opts.uncertainty {
+        UncertaintyMethod::Bootstrap => apply_bootstrap(curve, opts, &mut f),
+        UncertaintyMethod::Analytic => analytic_or_warn(curve, opts, &mut f),
+        UncertaintyMethod::Independent => {}
     }
     Ok(f)
+}
+
+/// The analytic errors, or the least-squares ones with a warning saying why not.
+fn analytic_or_warn(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
+    if let Err(e) = apply_analytic(curve, opts, f) {
+        f.warnings.push(FitWarning::BootstrapFailed {
+            error: format!("analytic covariance: {e}"),
+            weighting: f.weighting,
+        });
+        return;
+    }
+    if let Some(m) = f.counting.filter(|m| !m.resolvable) {
+        force_unresolved_a1(f, &m);
+    }
 }
 
 /// Replaces the least-squares errors of `f` by the bootstrap's (see
 /// [`crate::uncertainty`]), or says why not.
 fn apply_bootstrap(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
     let Some(b) = affordable_replicates(curve, f, &opts.bootstrap) else {
+        // Too long to simulate: the analytic covariance needs no record.
+        if apply_analytic(curve, opts, f).is_ok() {
+            if let Some(m) = f.counting.filter(|m| !m.resolvable) {
+                force_unresolved_a1(f, &m);
+            }
+            return;
+        }
         f.warnings.push(FitWarning::BootstrapSkipped {
             n_samples: curve.n_samples,
             n_points: f.n_points,
@@ -85,10 +110,18 @@ fn apply_bootstrap(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
     // Bootstrap bias correction (Efron & Tibshirani 1993, §10.6): with a counting
     // readout the counting error is not the white `a2 / tau^2` of eq. 1, and the fit
     // moves part of it into a1; replicates of the fitted model carry the same bias, so
-    // `2 v - mean(v*)` removes it to first order. Applied when the bias exceeds a
-    // quarter of the standard error (below that it is lost in the noise), and kept
-    // non-negative.
+    // `2 v - mean(v*)` removes it to first order. Applied only where that mechanism
+    // exists (the replicates simulated the counting readout; the calibration study's
+    // regimes b1-b16 are measured with it) and the model describes the data (the
+    // bootstrap's lack-of-fit factor is 1): under a model the data reject, the
+    // replicates' bias is that of the wrong model, and on real sensor records (issue
+    // 11) the correction doubled a0 and a3. Applied when the bias exceeds a quarter of
+    // the standard error (below that it is lost in the noise), kept non-negative; the
+    // corrected value carries the Monte Carlo error of `mean(v*)`, `se^2 / B`, in its
+    // standard error.
+    let may_correct = bs.info.counting_simulated && k <= 1.0;
     let mut corrected = Vec::new();
+    let mut corrected_index = [false; 5];
     let values: Vec<(usize, Option<f64>)> = (0..5)
         .filter(|&j| f.coefficients[j].value.is_some() && !f.coefficients[j].fixed)
         .map(|j| {
@@ -96,8 +129,9 @@ fn apply_bootstrap(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
             let v = c.value.unwrap_or(0.0);
             let bias = bs.info.replicate_mean[j].unwrap_or(v) - v;
             let se = covariance[j][j].max(0.0).sqrt();
-            let v = if !c.at_bound && bias.abs() > 0.25 * se && v - bias >= 0.0 {
+            let v = if may_correct && !c.at_bound && bias.abs() > 0.25 * se && v - bias >= 0.0 {
                 corrected.push((Term::from_index(j), -bias));
+                corrected_index[j] = true;
                 v - bias
             } else {
                 v
@@ -105,6 +139,12 @@ fn apply_bootstrap(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
             (j, (!c.at_bound).then_some(v))
         })
         .collect();
+    let replicates = bs.info.replicates.max(1) as f64;
+    for j in 0..5 {
+        if corrected_index[j] {
+            covariance[j][j] *= 1.0 + 1.0 / replicates;
+        }
+    }
     // A coefficient held at the bound was simulated as zero, so its replicates say
     // little about how large it could be: keep the larger of the bootstrap error and
     // its marginal least-squares error in the fit with every requested term.

@@ -47,12 +47,16 @@
 //! One replicate costs about one simulation plus one Allan variance per fitted point,
 //! `N * (n_points + 2)` operations. When `B * N * (n_points + 2)` exceeds
 //! [`BootstrapOptions::max_work`] the number of replicates is lowered, down to
-//! [`MIN_REPLICATES`]; above that the fit falls back to the independent-point
-//! covariance and **says so in a warning** (the error is then understated). The default
-//! limit, [`DEFAULT_MAX_WORK`], lets a 2^20-sample record on an octave grid use the full
+//! [`MIN_REPLICATES`]; above that the standard errors come from the analytic
+//! covariance of the Allan points at the fitted model ([`analytic`], which needs no
+//! simulation; `UncertaintyInfo::method` says `analytic`), and only if that fails does
+//! the fit fall back to the least-squares errors with a warning. The default limit,
+//! [`DEFAULT_MAX_WORK`], lets a 2^20-sample record on an octave grid use the full
 //! [`DEFAULT_REPLICATES`] (a few seconds), a 2^22-sample one 30 replicates; beyond about
-//! 2^22.5 samples the bootstrap is skipped with a warning (raise the limit with
+//! 2^22.5 samples the analytic errors are used (raise the limit with
 //! `--bootstrap-max-work`).
+
+pub mod analytic;
 
 use crate::error::{Error, Result};
 use crate::model::{ModelFit, Term};
@@ -306,6 +310,14 @@ pub fn describe(info: &UncertaintyInfo) -> String {
                 ""
             }
         ),
+        UncertaintyMethod::Analytic => format!(
+            "standard errors from the analytic covariance of the Allan points at the fitted model (no bootstrap){}",
+            if info.chi2_inflation > 1.0 {
+                format!(", scaled by {:.2} for lack of fit", info.chi2_inflation)
+            } else {
+                String::new()
+            }
+        ),
         UncertaintyMethod::Independent => {
             "standard errors from the least-squares covariance of the fit (no bootstrap)".into()
         }
@@ -439,8 +451,9 @@ mod tests {
         let mut o = FitOptions::new();
         o.bootstrap.max_work = 1000;
         let f = fit(&c, &o).unwrap();
-        assert_eq!(f.uncertainty.method, UncertaintyMethod::Independent);
-        assert!(f
+        // Over the limit the errors come from the analytic covariance, not a warning.
+        assert_eq!(f.uncertainty.method, UncertaintyMethod::Analytic);
+        assert!(!f
             .warnings
             .iter()
             .any(|w| matches!(w, FitWarning::BootstrapSkipped { .. })));

@@ -27,9 +27,14 @@ pub const DEFAULT_SEED: u64 = 0x6779_726f;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum UncertaintyMethod {
-    /// Parametric bootstrap of the whole estimator (the default; calibrated).
+    /// Parametric bootstrap of the whole estimator (the default; calibrated), where its
+    /// work limit allows; above it, [`UncertaintyMethod::Analytic`].
     #[default]
     Bootstrap,
+    /// The sandwich covariance of the fit with the analytic covariance of the Allan
+    /// points at the fitted model, every term included ([`crate::uncertainty::analytic`]):
+    /// no record simulated, cost independent of the record length.
+    Analytic,
     /// The least-squares covariance of the fit (fast): with GLS weighting it includes the
     /// white-noise covariance of the Allan points; with the `uncertainty` weighting it
     /// treats them as independent and understates the error of overlapping estimates.
@@ -41,6 +46,7 @@ impl UncertaintyMethod {
     pub fn name(self) -> &'static str {
         match self {
             UncertaintyMethod::Bootstrap => "bootstrap",
+            UncertaintyMethod::Analytic => "analytic",
             UncertaintyMethod::Independent => "independent",
         }
     }
@@ -51,11 +57,12 @@ impl FromStr for UncertaintyMethod {
     fn from_str(s: &str) -> Result<Self> {
         match s {
             "bootstrap" => Ok(UncertaintyMethod::Bootstrap),
+            "analytic" => Ok(UncertaintyMethod::Analytic),
             "independent" => Ok(UncertaintyMethod::Independent),
             _ => Err(Error::invalid(
                 "--uncertainty",
                 s,
-                "methods are bootstrap and independent",
+                "methods are bootstrap, analytic and independent",
             )),
         }
     }

@@ -86,6 +86,7 @@ pub mod warnings;
 mod weighted;
 
 pub(crate) use counting::force_unresolved_a1;
+pub(crate) use gls::{points_covariance, OtherEdf};
 pub(crate) use lsq::judge;
 pub use method::{
     BootstrapOptions, Counting, UncertaintyInfo, UncertaintyMethod, DEFAULT_MAX_WORK,
