@@ -273,7 +273,7 @@ pub(crate) fn apply_analytic(curve: &Curve, opts: &FitOptions, f: &mut ModelFit)
         .iter()
         .map(|&j| {
             let c = f.coefficients[j];
-            (j, (!c.at_bound).then(|| c.value.unwrap_or(0.0)))
+            (j, (!c.at_bound).then_some(c.value.unwrap_or(0.0)))
         })
         .collect();
     let stderr: Vec<Option<f64>> = free.iter().map(|&j| an.stderr[j]).collect();
