@@ -89,6 +89,7 @@ mod weighted;
 
 pub use adequacy::{Adequacy, Reference, Verdict, ADEQUACY_LEVEL};
 pub(crate) use counting::force_unresolved_a1;
+pub(crate) use gls::{points_covariance, OtherEdf};
 pub(crate) use lsq::judge;
 pub use method::{
     BootstrapOptions, Counting, UncertaintyInfo, UncertaintyMethod, DEFAULT_MAX_WORK,
