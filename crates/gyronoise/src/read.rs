@@ -812,7 +812,7 @@ fn detect_delim(line: &[u8], decimal_comma: bool) -> Delim {
         }
     }
     // `0 1,5`: white space inside a comma-separated cell means the commas are decimal.
-    let spaced = |c: &[u8]| c.trim_ascii().iter().any(|b| *b == b' ');
+    let spaced = |c: &[u8]| c.trim_ascii().contains(&b' ');
     if !decimal_comma && line.contains(&b',') && !line.split(|&b| b == b',').any(spaced) {
         return Delim::Byte(b',');
     }
