@@ -54,7 +54,11 @@ pub fn text_reader(dir: &Path, data: &[u8]) -> Vec<String> {
         0 => vec![Column::Index(1)],
         1 => vec![Column::Index(2)],
         2 => vec![Column::Name("rate".into())],
-        _ => vec![Column::Index(1), Column::Name("gy".into()), Column::Index(3)],
+        _ => vec![
+            Column::Index(1),
+            Column::Name("gy".into()),
+            Column::Index(3),
+        ],
     };
     let opts = ReadOptions {
         format,
@@ -101,7 +105,8 @@ pub fn manifest(dir: &Path, data: &[u8]) -> Vec<String> {
     }
 }
 
-/// The sweep table (CSV of a1 per run) and the fit it feeds, weighted and not.
+/// The sweep table (CSV of a1 per run) and the fit it feeds (weighted too when every
+/// run has its a1_stderr).
 pub fn sweep_csv(dir: &Path, data: &[u8]) -> Vec<String> {
     let p = write(dir, "sweep.csv", data);
     let runs = match read_sweep_csv(&p) {
@@ -110,7 +115,9 @@ pub fn sweep_csv(dir: &Path, data: &[u8]) -> Vec<String> {
     };
     assert!(!runs.is_empty());
     let mut errors = Vec::new();
-    for weight in [false, true] {
+    // Weighting needs every a1_stderr; without them the refusal is by design.
+    let all_stderr = runs.iter().all(|r| r.a1_stderr.is_some());
+    for weight in [false, all_stderr] {
         let opts = SweepOptions {
             weight_by_a1_uncertainty: weight,
         };
@@ -153,7 +160,11 @@ pub fn timestamps(dir: &Path, data: &[u8]) -> Vec<String> {
         Ok(tb) => tb,
         Err(e) => return vec![e.to_string()],
     };
-    assert!(tb.tau0_s > 0.0 && tb.tau0_s.is_finite(), "tau0 {}", tb.tau0_s);
+    assert!(
+        tb.tau0_s > 0.0 && tb.tau0_s.is_finite(),
+        "tau0 {}",
+        tb.tau0_s
+    );
     let mut errors = Vec::new();
     if let Err(e) = tb.refuse_gaps("totdev", "fuzz", &name) {
         errors.push(e.to_string());

@@ -17,10 +17,19 @@ pub const TOPIC: &str = "/imu/data";
 
 fn check_log(log: &ImuLog) {
     assert_eq!(log.t_s.len(), log.gyro[0].len());
-    assert!(log.gyro.iter().chain(&log.accel).all(|a| a.len() == log.len()));
+    assert!(log
+        .gyro
+        .iter()
+        .chain(&log.accel)
+        .all(|a| a.len() == log.len()));
 }
 
-fn bag(dir: &Path, name: &str, data: &[u8], direct: fn(&Path, &mut ImuLog) -> gyronoise_imu::Result<()>) -> Vec<String> {
+fn bag(
+    dir: &Path,
+    name: &str,
+    data: &[u8],
+    direct: fn(&Path, &mut ImuLog) -> gyronoise_imu::Result<()>,
+) -> Vec<String> {
     let p = dir.join(name);
     std::fs::write(&p, data).expect("write the fuzz input");
     let mut errors = Vec::new();

@@ -17,11 +17,9 @@ pub fn scratch() -> &'static Path {
     static DIR: OnceLock<tempfile::TempDir> = OnceLock::new();
     DIR.get_or_init(|| {
         let shm = Path::new("/dev/shm");
-        let b = tempfile::Builder::new().prefix("gyronoise-fuzz-").tempdir_in(if shm.is_dir() {
-            shm
-        } else {
-            Path::new("/tmp")
-        });
+        let b = tempfile::Builder::new()
+            .prefix("gyronoise-fuzz-")
+            .tempdir_in(if shm.is_dir() { shm } else { Path::new("/tmp") });
         b.expect("scratch folder")
     })
     .path()

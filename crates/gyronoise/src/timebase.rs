@@ -28,6 +28,11 @@ pub const GAP_FACTOR: f64 = 1.5;
 /// 24 h, 400 Hz log needs no copy of its 3.5e7 steps.
 const MEDIAN_SAMPLE: usize = 1 << 20;
 
+/// The grid may hold at most this many missing samples per timestamp. Beyond it the
+/// record is over 99 % gap: no estimator resolves anything from it, and a stray stamp
+/// (a year instead of 2.5 ms) would otherwise ask for a grid of 1e13 samples.
+pub const MAX_MISSING_PER_SAMPLE: u64 = 100;
+
 /// One gap of the sampling clock.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gap {
@@ -113,6 +118,15 @@ impl TimeBase {
                     ),
                 ));
             }
+            if !(w[1] - w[0]).is_finite() {
+                return Err(bad(
+                    k + 1,
+                    format!(
+                        "time {:e} s is too far from time {:e} s: the step overflows",
+                        w[1], w[0]
+                    ),
+                ));
+            }
         }
         let n_steps = t_s.len() - 1;
         let stride = n_steps.div_ceil(MEDIAN_SAMPLE);
@@ -124,14 +138,32 @@ impl TimeBase {
         let median = *sample.select_nth_unstable_by(mid, |a, b| a.total_cmp(b)).1;
         let (mut sum, mut sum2, mut n_reg) = (0.0, 0.0, 0usize);
         let mut gaps = Vec::new();
+        let max_missing = MAX_MISSING_PER_SAMPLE.saturating_mul(t_s.len() as u64);
+        let mut missing_total = 0u64;
         for (k, w) in t_s.windows(2).enumerate() {
             let step = w[1] - w[0];
             if step > GAP_FACTOR * median {
+                // `as` saturates: an infinite step (times of opposite signs near f64::MAX)
+                // is u64::MAX samples, refused below like any too-long gap.
+                let missing = ((step / median).round() as u64).saturating_sub(1).max(1);
+                missing_total = missing_total.saturating_add(missing);
+                if missing_total > max_missing {
+                    return Err(bad(
+                        k + 1,
+                        format!(
+                            "a gap of {step:e} s after time {} s is {missing} missing samples \
+                             of the median step {median:e} s; the gaps would leave more than \
+                             {MAX_MISSING_PER_SAMPLE} missing samples per timestamp (check \
+                             the time column and its unit)",
+                            w[0] - t_s[0]
+                        ),
+                    ));
+                }
                 gaps.push(Gap {
                     index: k + 1,
                     t_before_s: w[0] - t_s[0],
                     step_s: step,
-                    missing: ((step / median).round() as u64).saturating_sub(1).max(1),
+                    missing,
                 });
             } else {
                 let d = step - median;
@@ -273,5 +305,31 @@ mod tests {
         );
         t[6] = f64::NAN;
         assert!(TimeBase::from_times(&t, "f.csv", &line).is_err());
+    }
+
+    /// Found by the `timestamps` fuzz target: a stray stamp asked for a grid of 1e300
+    /// samples (the gap counts overflowed their u64 sum) and an infinite step gave an
+    /// infinite tau0; both are refused naming the sample.
+    #[test]
+    fn absurd_gaps_and_overflowing_steps_are_refused() {
+        let t = [0.0, 1e-3, 2e-3, 3e-3, 1e300, 2e300];
+        let e = TimeBase::from_times(&t, "f.csv", &line)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("line 6") && e.contains("missing samples per"),
+            "{e}"
+        );
+        // Exactly at the bound is accepted: 4 times, 400 missing samples.
+        let t = [0.0, 1.0, 2.0, 403.0];
+        let tb = TimeBase::from_times(&t, "f.csv", &line).unwrap();
+        assert_eq!(tb.n_missing(), 400);
+        let t = [0.0, 1.0, 2.0, 404.0];
+        assert!(TimeBase::from_times(&t, "f.csv", &line).is_err());
+        let t = [-1.5e308, 1.5e308, 1.6e308];
+        let e = TimeBase::from_times(&t, "f.csv", &line)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("line 3") && e.contains("overflows"), "{e}");
     }
 }
