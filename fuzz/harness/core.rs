@@ -30,8 +30,8 @@ fn write(dir: &Path, name: &str, body: &[u8]) -> std::path::PathBuf {
 
 /// The text and binary sample reader (`read_columns`, as `read_series` and the CLI call
 /// it) and the table reader of IMU logs (`read_table`). Control byte: bits 0-2 the format
-/// (0-3 text, then f64, f32, i32, i64), bits 3-4 the input kind, bit 5 gaps allowed,
-/// bits 6-7 the columns.
+/// (0-3 text, then f64, f32, i32, i64; text 1 and 3 read with a decimal comma), bits 3-4
+/// the input kind, bit 5 gaps allowed, bits 6-7 the columns.
 pub fn text_reader(dir: &Path, data: &[u8]) -> Vec<String> {
     let (ctl, body) = split(data);
     let p = write(dir, "input.dat", body);
@@ -66,6 +66,7 @@ pub fn text_reader(dir: &Path, data: &[u8]) -> Vec<String> {
         tau0_s: 0.01,
         column: columns[0].clone(),
         allow_gaps: ctl & 0x20 != 0,
+        decimal_comma: ctl & 7 < 4 && ctl & 1 == 1,
     };
     let mut errors = Vec::new();
     match read_columns(&p, &opts, &columns, None) {

@@ -61,6 +61,7 @@ fn main() {
         tau0_s: tau0,
         column: Column::Index(1),
         allow_gaps: false,
+        decimal_comma: false,
     };
     let allan = || {
         let s = read_series(&path, &ro).expect("read");
