@@ -104,7 +104,11 @@ fn fit_recovers_a1_with_uncertainty() {
         a1["value"].as_f64().unwrap(),
         a1["stderr"].as_f64().unwrap(),
     );
-    assert!(a1["resolved"].as_bool().unwrap());
+    assert!(
+        a1["resolved"].as_bool().unwrap(),
+        "a1 not resolved: {}",
+        serde_json::to_string_pretty(&v).unwrap()
+    );
     assert!((val - 20e-8).abs() < 4.0 * se, "a1 = {val} ± {se}");
     assert!(se < 0.1 * val);
     let arw = v["terms"]["arw_deg_per_sqrt_h"]["value"].as_f64().unwrap();
@@ -267,11 +271,11 @@ fn bad_non_numeric_cell() {
 #[test]
 fn bad_missing_column() {
     let d = tempfile::tempdir().unwrap();
-    file(d.path(), "a.txt", "1 2\n3 4\n5\n");
+    file(d.path(), "a.txt", "1\n3\n5\n");
     bad(
         &["allan", "a.txt", "--column", "2"],
         d.path(),
-        &["a.txt:3", "no column 2"],
+        &["a.txt:1", "no column 2"],
     );
     file(d.path(), "h.csv", "x,y\n1,2\n");
     bad(
@@ -797,7 +801,14 @@ fn outliers_are_flagged_removed_or_kept() {
     );
     let k = fit(&spiky, &["--outliers", "keep"]);
     assert_eq!(k["outliers"]["policy"], "keep");
-    assert!(a1(&k) > 1.2 * a1(&c), "the spikes raise the white level");
+    // Spikes of size s with probability p per sample add white rate noise of level
+    // p s^2 tau0 (deg^2/h) to a1: 1e-3 x 1800^2 x 0.01 s = 9.0e-3.
+    let added = 1e-3 * 1800f64.powi(2) * 0.01 / 3600.0;
+    let raised = a1(&k) - a1(&c);
+    assert!(
+        raised > 0.5 * added && raised < 1.5 * added,
+        "the spikes raise the white level by {raised}, expected about {added}"
+    );
     gyronoise()
         .arg("allan")
         .arg(&spiky)

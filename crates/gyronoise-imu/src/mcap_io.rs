@@ -35,22 +35,44 @@ fn stream(
     let f = File::open(path).map_err(io)?;
     let len = f.metadata().map_err(io)?.len();
     let mut r = BufReader::with_capacity(1 << 20, f);
-    let mut reader = LinearReader::new();
+    // No record is longer than the file: a damaged length is refused by the reader
+    // before it allocates.
+    let limit = usize::try_from(len).unwrap_or(usize::MAX);
+    let mut reader = LinearReader::new_with_options(
+        mcap::sans_io::linear_reader::LinearReaderOptions::default()
+            .with_record_length_limit(limit),
+    );
+    // The mcap reader (0.24) trusts a record length inside a chunk that exceeds the chunk
+    // and then subtracts past zero (a panic in debug builds): a damaged file must be an
+    // error naming it, never a crash, so the pass runs under `catch_unwind`. `done` is
+    // read afterwards to say where.
     let mut done = 0u64;
-    let mut last = 0u64;
-    while let Some(event) = reader.next_event() {
-        match event.map_err(|e| fmt_err(path, e))? {
-            LinearReadEvent::ReadRequest(need) => {
-                let n = r.read(reader.insert(need)).map_err(io)?;
-                reader.notify_read(n);
-                done += n as u64;
-                if done - last > 1 << 22 {
-                    progress(done, len);
-                    last = done;
+    let pass = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| -> Result<()> {
+        let mut last = 0u64;
+        while let Some(event) = reader.next_event() {
+            match event.map_err(|e| fmt_err(path, e))? {
+                LinearReadEvent::ReadRequest(need) => {
+                    // A damaged length field asks for more than the file holds: offer no
+                    // more than is left (at most 16 MiB at a time), so the reader meets the
+                    // end of the file and says so instead of allocating the claimed size.
+                    let left = usize::try_from(len.saturating_sub(done)).unwrap_or(usize::MAX);
+                    let want = need.min(left.max(1)).min(1 << 24);
+                    let n = r.read(reader.insert(want)).map_err(io)?;
+                    reader.notify_read(n);
+                    done += n as u64;
+                    if done - last > 1 << 22 {
+                        progress(done, len);
+                        last = done;
+                    }
                 }
+                LinearReadEvent::Record { opcode, data } => on_record(opcode, data)?,
             }
-            LinearReadEvent::Record { opcode, data } => on_record(opcode, data)?,
         }
+        Ok(())
+    }));
+    match pass {
+        Ok(r) => r?,
+        Err(_) => return Err(fmt_err(path, format!("damaged record before byte {done}"))),
     }
     progress(len, len);
     Ok(())

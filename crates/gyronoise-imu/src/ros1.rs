@@ -129,8 +129,13 @@ fn read_record<R: Read>(
                 format!("a record of {n} bytes: the bag is damaged"),
             ));
         }
-        buf.resize(n as usize, 0);
-        r.read_exact(buf)?;
+        // Grown as the bytes arrive (not sized from the claimed length): a damaged length
+        // then costs the bytes the file really holds, not a zeroed gigabyte.
+        buf.clear();
+        let got = r.by_ref().take(u64::from(n)).read_to_end(buf)?;
+        if got != n as usize {
+            return Err(std::io::ErrorKind::UnexpectedEof.into());
+        }
     }
     Ok(true)
 }

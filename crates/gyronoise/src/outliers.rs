@@ -187,10 +187,23 @@ pub fn detect_rates(y: &[f64], tau0_s: f64) -> OutlierReport {
     if d.len() < 3 {
         return report;
     }
+    // Rates rebuilt from an integrated angle (every input is held as one) differ by
+    // rounding, about 1e-16 of their size, where the readout gave equal values: such a
+    // difference is no step of the readout, so steps are counted from a billionth of the
+    // rates' typical size up.
+    let typical = {
+        let mut a: Vec<f64> = y
+            .iter()
+            .filter(|v| v.is_finite())
+            .map(|v| v.abs())
+            .collect();
+        median_in_place(&mut a)
+    };
+    let rounding = 1e-9 * typical;
     let smallest_step = d
         .iter()
         .map(|v| v.abs())
-        .filter(|&v| v > 0.0)
+        .filter(|&v| v > rounding)
         .fold(f64::INFINITY, f64::min);
     if !smallest_step.is_finite() {
         // A constant record: no noise to judge against.
@@ -307,7 +320,10 @@ impl fmt::Display for OutlierReport {
             if i > 0 {
                 write!(f, ", ")?;
             }
-            write!(f, "sample {} (t = {} s", o.index, o.time_s)?;
+            // index x tau0 in binary is rarely the decimal time (2849 x 0.01 prints as
+            // 28.490000000000002): 12 significant digits say it without the noise.
+            let t: f64 = format!("{:.11e}", o.time_s).parse().unwrap_or(o.time_s);
+            write!(f, "sample {} (t = {} s", o.index, t)?;
             if o.len > 1 {
                 write!(f, ", {} samples", o.len)?;
             }
@@ -388,6 +404,27 @@ mod tests {
         let r = detect_rates(&z, 1.0);
         assert_eq!(r.outliers.len(), 1);
         assert_eq!(r.outliers[0].index, 500);
+    }
+
+    #[test]
+    fn quantized_rates_rebuilt_from_an_angle_are_judged_against_their_step() {
+        // Counts of 0 or 1 on an offset, integrated to an angle and differenced back (as
+        // a Series holds them): equal counts give rates differing by rounding only, which
+        // must not set the scale (it flagged about a fifth of such a record).
+        let (q, offset) = (0.046_7, 1234.567_8);
+        let mut angle = vec![0.0f64];
+        for k in 0..20_000u64 {
+            let n = ((k * 2_654_435_761) >> 7) % 5 == 0;
+            let last = *angle.last().unwrap();
+            angle.push(last + offset + if n { q } else { 0.0 });
+        }
+        let y: Vec<f64> = angle.windows(2).map(|w| w[1] - w[0]).collect();
+        assert!(y
+            .windows(2)
+            .any(|w| w[0] != w[1] && (w[0] - w[1]).abs() < 1e-6));
+        let r = detect_rates(&y, 1.0);
+        assert!(!r.any(), "{r}");
+        assert!(r.sigma_diff > 0.5 * q, "{}", r.sigma_diff);
     }
 
     #[test]
