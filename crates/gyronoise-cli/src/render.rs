@@ -172,25 +172,21 @@ pub fn table_of_cells(headers: &[&str], blocks: &[Cells]) -> String {
     out
 }
 
+/// A CSV table through the `csv` crate: cells quoted where RFC 4180 needs it, and those
+/// holding `#` too, so that a reader taking `#` lines as comments (the sweep table's)
+/// reads every row back.
 fn csv(headers: &[&str], rows: &[Vec<String>]) -> String {
-    let mut out = headers.join(",");
-    out.push('\n');
+    let mut w = csv::WriterBuilder::new()
+        .comment(Some(b'#'))
+        .flexible(true)
+        .from_writer(Vec::new());
+    let io = "writing CSV to memory cannot fail";
+    w.write_record(headers).expect(io);
     for r in rows {
-        let cells: Vec<String> = r
-            .iter()
-            .map(|c| {
-                let c = clean(c);
-                if c.contains(',') || c.contains('"') {
-                    format!("\"{}\"", c.replace('"', "\"\""))
-                } else {
-                    c.into_owned()
-                }
-            })
-            .collect();
-        out.push_str(&cells.join(","));
-        out.push('\n');
+        w.write_record(r.iter().map(|c| clean(c).into_owned()))
+            .expect(io);
     }
-    out
+    String::from_utf8(w.into_inner().expect(io)).expect("CSV of strings is UTF-8")
 }
 
 fn json_string(v: &Value) -> String {

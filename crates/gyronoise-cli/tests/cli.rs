@@ -389,6 +389,34 @@ fn bad_sweep_too_few_runs() {
     );
 }
 
+/// `sweep --csv` writes a table that the sweep reader takes back: a campaign with a comma,
+/// a quote and a `#` is quoted (a `#` cell too, since the reader skips `#` lines).
+#[test]
+fn sweep_csv_output_reads_back_as_a_sweep_table() {
+    let d = tempfile::tempdir().unwrap();
+    file(
+        d.path(),
+        "s.csv",
+        "campaign,current_ma,intensity,a1\n\"#1, \"\"a\"\"\",0.4,0.3,25\n\"#1, \"\"a\"\"\",0.6,0.5,21\n\"#1, \"\"a\"\"\",0.8,0.7,20\n",
+    );
+    let out = gyronoise()
+        .current_dir(d.path())
+        .args(["sweep", "s.csv", "--csv"])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let text = String::from_utf8(out).unwrap();
+    assert!(text.contains("\n\"#1, \"\"a\"\"\",0.4,"), "{text}");
+    std::fs::write(d.path().join("back.csv"), &text).unwrap();
+    let runs = gyronoise::sweep::read_sweep_csv(&d.path().join("back.csv")).unwrap();
+    assert_eq!(runs.len(), 3);
+    assert!(runs.iter().all(|r| r.campaign == "#1, \"a\""));
+    let a1: Vec<f64> = runs.iter().map(|r| r.a1).collect();
+    assert_eq!(a1, [25.0, 21.0, 20.0]);
+}
+
 #[test]
 fn bad_sweep_intensity() {
     let d = tempfile::tempdir().unwrap();

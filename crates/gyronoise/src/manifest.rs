@@ -42,67 +42,157 @@ use crate::tau::TauGrid;
 use crate::theory::{frequency_from_wavelength_nm, Cavity, Losses};
 use crate::uncertainty::Counting;
 use crate::variance::{compute, Curve, Estimator};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ReadKeys {
-    input: Option<String>,
-    scale_factor: Option<f64>,
-    unit: Option<String>,
-    tau0_s: Option<f64>,
-    format: Option<String>,
-    column: Option<Column>,
-    decimal_comma: Option<bool>,
-}
-
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RunKeys {
-    campaign: String,
-    current_ma: f64,
-    intensity: f64,
-    file: PathBuf,
-    input: Option<String>,
-    scale_factor: Option<f64>,
-    unit: Option<String>,
-    tau0_s: Option<f64>,
-    format: Option<String>,
-    column: Option<Column>,
-    decimal_comma: Option<bool>,
-}
-
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct CavityKeys {
-    modes: u32,
-    scale_factor: f64,
-    path_length_m: f64,
-    loss: Option<f64>,
-    q_factor: Option<f64>,
-    power_w: f64,
-    frequency_hz: Option<f64>,
-    wavelength_nm: Option<f64>,
-}
-
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct CampaignKeys {
-    gyro: Option<String>,
-    date: Option<String>,
-    note: Option<String>,
-}
-
-#[derive(Debug, Clone, Deserialize)]
-struct ManifestKeys {
+/// The manifest file as written: the one schema that [`Manifest::load`] reads and the
+/// simulator's sweep writer ([`crate::sim::write_sweep`]) writes (`toml::to_string` of
+/// this type). Keys of `[defaults]`, `[[run]]`, `[campaign.NAME]` and `[cavity]` are
+/// checked on reading; `[truth]` is carried as written and not interpreted; any other
+/// top-level table is ignored.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ManifestFile {
+    /// `[defaults]`: read options for every run.
     #[serde(default)]
-    defaults: ReadKeys,
+    pub defaults: ReadKeys,
+    /// `[[run]]`: the runs, in file order.
     #[serde(default)]
-    run: Vec<RunKeys>,
-    cavity: Option<CavityKeys>,
-    #[serde(default)]
-    campaign: std::collections::BTreeMap<String, CampaignKeys>,
+    pub run: Vec<RunKeys>,
+    /// `[cavity]`: parameters for the quantum-limit comparison.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cavity: Option<CavityKeys>,
+    /// `[campaign.NAME]`: what the results store keeps of each campaign.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub campaign: BTreeMap<String, CampaignKeys>,
+    /// `[truth]`: a simulator's true parameters ([`crate::sim::SweepTruth`]); readers
+    /// ignore it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub truth: Option<toml::Table>,
+}
+
+/// The read options of `[defaults]` (every key optional; a run may override each).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReadKeys {
+    /// `counts`, `rate` or `angle` (default `counts`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub input: Option<String>,
+    /// Pulses per radian, for counts.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scale_factor: Option<f64>,
+    /// The rate or angle unit (refused for counts).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
+    /// The sample interval, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tau0_s: Option<f64>,
+    /// `text`, `f64`, `f32`, `i32` or `i64` (default `text`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub format: Option<String>,
+    /// The column of a text file, 1-based index or header name (default 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub column: Option<Column>,
+    /// Text cells use a decimal comma.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub decimal_comma: Option<bool>,
+}
+
+/// One `[[run]]`: the run's identity and file, and any read option of [`ReadKeys`] that
+/// overrides `[defaults]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunKeys {
+    /// Campaign name.
+    pub campaign: String,
+    /// Discharge current, mA.
+    pub current_ma: f64,
+    /// Detected intensity P, V.
+    pub intensity: f64,
+    /// The data file, relative to the manifest.
+    pub file: PathBuf,
+    /// As [`ReadKeys::input`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub input: Option<String>,
+    /// As [`ReadKeys::scale_factor`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scale_factor: Option<f64>,
+    /// As [`ReadKeys::unit`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
+    /// As [`ReadKeys::tau0_s`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tau0_s: Option<f64>,
+    /// As [`ReadKeys::format`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub format: Option<String>,
+    /// As [`ReadKeys::column`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub column: Option<Column>,
+    /// As [`ReadKeys::decimal_comma`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub decimal_comma: Option<bool>,
+}
+
+impl RunKeys {
+    /// A run with no read option of its own (all from `[defaults]`).
+    pub fn new(campaign: &str, current_ma: f64, intensity: f64, file: impl Into<PathBuf>) -> Self {
+        RunKeys {
+            campaign: campaign.to_string(),
+            current_ma,
+            intensity,
+            file: file.into(),
+            input: None,
+            scale_factor: None,
+            unit: None,
+            tau0_s: None,
+            format: None,
+            column: None,
+            decimal_comma: None,
+        }
+    }
+}
+
+/// `[cavity]`, as written: exactly one of `loss` and `q_factor`, and of `frequency_hz`
+/// and `wavelength_nm` (checked by [`Manifest::load`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CavityKeys {
+    /// Number of modes.
+    pub modes: u32,
+    /// Scale factor, pulses per radian.
+    pub scale_factor: f64,
+    /// Optical path length, m.
+    pub path_length_m: f64,
+    /// Round-trip loss (fraction).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub loss: Option<f64>,
+    /// Quality factor.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub q_factor: Option<f64>,
+    /// Output power, W.
+    pub power_w: f64,
+    /// Optical frequency, Hz.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frequency_hz: Option<f64>,
+    /// Wavelength, nm.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wavelength_nm: Option<f64>,
+}
+
+/// `[campaign.NAME]`, as written.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CampaignKeys {
+    /// The gyro's serial.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gyro: Option<String>,
+    /// The campaign's date, `YYYY-MM-DD`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub date: Option<String>,
+    /// A free-text note.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
 }
 
 /// A calendar date, `YYYY-MM-DD` (proleptic Gregorian, years 1000 to 9999): the date of
@@ -228,7 +318,7 @@ impl Manifest {
             file: path.to_path_buf(),
             message,
         };
-        let keys: ManifestKeys = toml::from_str(&text).map_err(|e| err(e.to_string()))?;
+        let keys: ManifestFile = toml::from_str(&text).map_err(|e| err(e.to_string()))?;
         if keys.run.is_empty() {
             return Err(err("no [[run]] entries".into()));
         }

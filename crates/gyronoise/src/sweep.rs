@@ -394,30 +394,54 @@ fn fit_campaign(name: &str, runs: &[&SweepRun], opts: SweepOptions) -> Result<Ca
 /// The columns of a sweep table.
 pub const CSV_HEADER: [&str; 4] = ["campaign", "current_ma", "intensity", "a1"];
 
-/// Reads a sweep table: a CSV with the header `campaign,current_ma,intensity,a1` (any
-/// order, extra columns ignored; an optional `a1_stderr` column is used), a1 in
-/// 1e-8 deg^2/h, `#` comments.
+/// Reads a sweep table: a CSV (RFC 4180, through the `csv` crate: a cell may be quoted,
+/// `"exp, 2"`) with the header `campaign,current_ma,intensity,a1` (any order, any case,
+/// extra columns ignored; an optional `a1_stderr` column is used), a1 in 1e-8 deg^2/h.
+/// Lines whose first non-blank character is `#` are comments; blank lines are skipped;
+/// cells are trimmed. A `#` after data on a line is part of the cell (so a trailing
+/// comment in a number column is an error naming its line and column, never a silently
+/// shortened row).
 ///
 /// # Errors
-/// [`Error::Io`]; [`Error::Manifest`] for a missing header column; [`Error::NotANumber`]
-/// / [`Error::NonFinite`] / [`Error::MissingColumn`] naming line and column;
-/// [`Error::Empty`] for a table without runs.
+/// [`Error::Io`]; [`Error::Manifest`] for a missing header column or a line that is not
+/// CSV (naming the line); [`Error::NotANumber`] / [`Error::NonFinite`] /
+/// [`Error::MissingColumn`] naming line and column; [`Error::Empty`] for a table without
+/// runs.
 pub fn read_sweep_csv(path: &Path) -> Result<Vec<SweepRun>> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(&bytes[..]);
     let mut header: Option<Vec<String>> = None;
     let mut idx = [0usize; 4];
     let mut stderr_idx = None;
     let mut runs = Vec::new();
-    for (k, raw) in text.lines().enumerate() {
-        let line_no = k as u64 + 1;
-        let line = raw.split('#').next().unwrap_or("").trim();
-        if line.is_empty() {
+    let mut record = csv::StringRecord::new();
+    loop {
+        match reader.read_record(&mut record) {
+            Ok(true) => {}
+            Ok(false) => break,
+            Err(e) => return Err(csv_error(path, e)),
+        }
+        let (line_no, start) = record
+            .position()
+            .map_or((0, 0), |p| (p.line(), p.byte() as usize));
+        let cells: Vec<&str> = record.iter().collect();
+        // Comments are found here, not by the csv reader's own marker, which applies only
+        // at a line's first byte and misplaces the position of the record after it. The
+        // raw line, not the parsed cell, decides, so a quoted "#1" is a campaign name.
+        let comment = bytes[start.min(bytes.len())..]
+            .iter()
+            .find(|b| !matches!(b, b' ' | b'\t'))
+            == Some(&b'#');
+        if cells.iter().all(|c| c.is_empty()) || comment {
             continue;
         }
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
         let Some(h) = &header else {
             let h: Vec<String> = cells.iter().map(|c| c.to_ascii_lowercase()).collect();
             for (j, want) in CSV_HEADER.iter().enumerate() {
@@ -427,8 +451,9 @@ pub fn read_sweep_csv(path: &Path) -> Result<Vec<SweepRun>> {
                     .ok_or_else(|| Error::Manifest {
                         file: path.to_path_buf(),
                         message: format!(
-                            "line {line_no}: the header must name the columns {} (found: {line})",
-                            CSV_HEADER.join(",")
+                            "line {line_no}: the header must name the columns {} (found: {})",
+                            CSV_HEADER.join(","),
+                            cells.join(",")
                         ),
                     })?;
             }
@@ -487,6 +512,31 @@ pub fn read_sweep_csv(path: &Path) -> Result<Vec<SweepRun>> {
         });
     }
     Ok(runs)
+}
+
+/// A `csv` reading error as the library's: I/O stays [`Error::Io`]; a line that is not
+/// UTF-8 or not CSV is an [`Error::Manifest`] naming the line.
+fn csv_error(path: &Path, e: csv::Error) -> Error {
+    let line = e.position().map(|p| p.line());
+    match e.into_kind() {
+        csv::ErrorKind::Io(source) => Error::Io {
+            path: path.to_path_buf(),
+            source,
+        },
+        kind => {
+            let what = match kind {
+                csv::ErrorKind::Utf8 { err, .. } => format!("not UTF-8 ({err})"),
+                other => format!("not CSV ({other:?})"),
+            };
+            Error::Manifest {
+                file: path.to_path_buf(),
+                message: match line {
+                    Some(l) => format!("line {l}: {what}"),
+                    None => what,
+                },
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -692,5 +742,63 @@ mod tests {
         }
         let cov = inside as f64 / sweeps as f64;
         assert!((0.93..=0.965).contains(&cov), "coverage {cov}");
+    }
+
+    fn read_table(text: &str) -> Result<Vec<SweepRun>> {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("t.csv");
+        std::fs::write(&p, text).unwrap();
+        read_sweep_csv(&p)
+    }
+
+    #[test]
+    fn sweep_table_reads_quoted_cells_comments_and_any_column_order() {
+        let runs = read_table(
+            "# a comment\n\n  # an indented comment\nA1, Intensity ,campaign,current_ma,a1_stderr,note\n\
+             25,0.3,\"exp, \"\"2\"\"\",0.4,1.5,\"x # y\"\n21,0.5, e ,0.6,,\n20,0.7,\"#3\",0.8\n",
+        )
+        .unwrap();
+        assert_eq!(runs.len(), 3);
+        assert_eq!(runs[2].campaign, "#3");
+        assert_eq!(runs[0].campaign, "exp, \"2\"");
+        assert_eq!((runs[0].current_ma, runs[0].intensity, runs[0].a1), (0.4, 0.3, 25.0));
+        assert_eq!(runs[0].a1_stderr, Some(1.5));
+        assert_eq!(runs[1].campaign, "e");
+        assert_eq!(runs[1].a1_stderr, None);
+    }
+
+    #[test]
+    fn sweep_table_errors_name_file_line_and_column() {
+        let e = read_table("campaign,current_ma,intensity,a1\n# c\nx,0.4,0.3,2x5\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.ends_with("t.csv:3: column 4: not a number: \"2x5\""), "{e}");
+        // A trailing comment is part of the cell, so it is refused, not read as 25.
+        let e = read_table("campaign,current_ma,intensity,a1\nx,0.4,0.3,25 # note\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(":2: column 4: not a number"), "{e}");
+        let e = read_table("campaign,current_ma,intensity,a1\nx,0.4\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(":2: column 3: no column intensity"), "{e}");
+        let e = read_table("campaign,current,intensity,a1\n").unwrap_err().to_string();
+        assert!(e.contains("line 1: the header must name"), "{e}");
+        let e = read_table("campaign,current_ma,intensity,a1\nx,0.4,inf,25\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(":2: column 3: non-finite"), "{e}");
+        // An unclosed quote runs to the end of the file: one cell, so columns are missing.
+        let e = read_table("campaign,current_ma,intensity,a1\n\"x,0.4,0.3,25\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(":2: column 2: no column current_ma"), "{e}");
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("t.csv");
+        std::fs::write(&p, b"campaign,current_ma,intensity,a1\nx\xff,0.4,0.3,25\n").unwrap();
+        let e = read_sweep_csv(&p).unwrap_err().to_string();
+        assert!(e.contains("line 2: not UTF-8"), "{e}");
+        let e = read_table("# only\ncampaign,current_ma,intensity,a1\n").unwrap_err();
+        assert!(matches!(e, Error::Empty { .. }), "{e}");
     }
 }

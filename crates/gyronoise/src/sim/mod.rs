@@ -104,8 +104,8 @@ use std::str::FromStr;
 
 pub use write::{
     run_seed, write_run, write_run_with_progress, write_samples, write_samples_with_progress,
-    write_sensor_run_with_progress, write_sweep, RunSummary, SampleFormat, SimRun, SweepConfig,
-    SweepSummary,
+    write_sensor_run_with_progress, write_sweep, RunSummary, RunTruth, SampleFormat, SimRun,
+    SweepConfig, SweepSummary, SweepTruth, TomlU64, TruthPhase,
 };
 
 /// The scale factor of the paper's four-mode gyro, pulses per radian (SPEC §2).

@@ -8,19 +8,22 @@
 //!
 //! ## The sweep manifest
 //!
-//! `DIR/manifest.toml` has the reader's schema — `[defaults]` (`input`, `scale_factor` in
+//! `DIR/manifest.toml` is `toml::to_string` of the reader's own schema,
+//! [`ManifestFile`] ([`sweep_manifest`]): `[defaults]` (`input`, `scale_factor` in
 //! counts per radian as the reader must use them, i.e. `K * resolution`; `unit =
 //! "deg/h"` only for a rate, since the reader refuses a unit on counts; `tau0_s`,
 //! `format`, `column`) and one `[[run]]` per file (`campaign`, `current_ma`,
 //! `intensity`, `file` relative to the manifest) — and, for people and for tests, a
-//! `[truth]` table with the simulated parameters and a `[[truth.run]]` per run (file,
-//! seed, true a1). A reader ignores the `truth` key; `[defaults]` and `[[run]]` hold
-//! only the reader's keys.
+//! `[truth]` table ([`SweepTruth`]) with the simulated parameters and a `[[truth.run]]`
+//! per run (file, seed, true a1). A reader ignores `[truth]`. Floats are written as
+//! `toml` writes them (shortest digits that read back exactly, no exponent).
 
 use super::{GyroParams, OutputKind, SensorStages, Simulator, WhiteRate};
 use crate::error::{Error, Result};
+use crate::manifest::{ManifestFile, ReadKeys, RunKeys};
 use crate::output::SafeFile;
-use std::fmt::Write as _;
+use crate::read::Column;
+use serde::{Deserialize, Serialize};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
@@ -508,217 +511,246 @@ pub struct SweepSummary {
     pub runs: Vec<RunSummary>,
 }
 
-/// A TOML basic string.
-fn toml_str(s: &str) -> String {
-    let mut out = String::with_capacity(s.len() + 2);
-    out.push('"');
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            '\t' => out.push_str("\\t"),
-            '\r' => out.push_str("\\r"),
-            c if c.is_control() => {
-                let _ = write!(out, "\\u{:04X}", c as u32);
-            }
-            c => out.push(c),
+/// A TOML integer, or a string for values beyond i64 (TOML integers are 64-bit signed).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TomlU64(pub u64);
+
+impl Serialize for TomlU64 {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match i64::try_from(self.0) {
+            Ok(v) => s.serialize_i64(v),
+            Err(_) => s.serialize_str(&self.0.to_string()),
         }
     }
-    out.push('"');
-    out
 }
 
-/// A TOML float (always with a `.` or an exponent, so it never reads as an integer).
-fn toml_f64(v: f64) -> String {
-    format!("{v:?}")
-}
-
-/// A TOML integer, or a string for values beyond i64.
-fn toml_u64(v: u64) -> String {
-    if v <= i64::MAX as u64 {
-        v.to_string()
-    } else {
-        toml_str(&v.to_string())
+impl<'de> Deserialize<'de> for TomlU64 {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Repr {
+            Int(u64),
+            Text(String),
+        }
+        match Repr::deserialize(d)? {
+            Repr::Int(v) => Ok(TomlU64(v)),
+            Repr::Text(t) => t.parse().map(TomlU64).map_err(serde::de::Error::custom),
+        }
     }
 }
 
-/// The manifest text for `cfg` with run files `names` (see the module docs).
-pub fn manifest_text(cfg: &SweepConfig, names: &[String]) -> String {
+/// A sine's phase in `[truth]`: degrees, or `"random"` when drawn from the seed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum TruthPhase {
+    /// The phase at the start of the record, degrees.
+    Deg(f64),
+    /// Drawn from the seed; written as the string `"random"`.
+    Random(String),
+}
+
+/// The `[truth]` table of a simulated sweep's manifest: the simulation's true parameters
+/// (model coefficients with rate in deg/h and tau in h), for people and for tests.
+/// Readers of the manifest ignore it. The sensor-stage keys are written only when the
+/// sweep has stages.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepTruth {
+    /// `gyronoise VERSION sim`.
+    pub generator: String,
+    /// What the runs hold (`counts`, `rate`, `ideal-rate`).
+    pub output: String,
+    /// b0, 1e-8 deg^2/h.
+    pub b0_1e8_deg2_per_h: f64,
+    /// b1, 1e-8 deg^2/h times volts.
+    pub b1_1e8_deg2_per_h_v: f64,
+    /// Bias instability B, deg/h.
+    pub bias_instability_deg_per_h: f64,
+    /// Rate random walk K, deg/h/sqrt(h).
+    pub rrw_deg_per_h_per_sqrt_h: f64,
+    /// Rate ramp R, deg/h^2.
+    pub ramp_deg_per_h2: f64,
+    /// Constant bias, deg/h.
+    pub bias_deg_per_h: f64,
+    /// The gyro's scale factor K, pulses per radian.
+    pub scale_factor_pulses_per_rad: f64,
+    /// Counts per pulse.
+    pub resolution: u32,
+    /// Counts per radian, `K * resolution` (the manifest's `scale_factor`).
+    pub counts_per_rad: f64,
+    /// The sample interval, s.
+    pub tau0_s: f64,
+    /// Samples per run.
+    pub n_samples: TomlU64,
+    /// The sweep's seed.
+    pub seed: TomlU64,
+    /// a0 = (2 ln 2 / pi) B^2, (deg/h)^2.
+    pub a0_deg2_per_h2: f64,
+    /// a2 = 3 Q^2 of the counting, Q = q / sqrt(12), deg^2.
+    pub a2_deg2: f64,
+    /// a3 = K^2 / 3, (deg/h)^2/h.
+    pub a3_deg2_per_h3: f64,
+    /// a4 = R^2 / 2, (deg/h)^2/h^2.
+    pub a4_deg2_per_h4: f64,
+    /// Gauss-Markov amplitudes q_c, deg/h/sqrt(h).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub markov_qc_deg_per_h_per_sqrt_h: Option<Vec<f64>>,
+    /// Gauss-Markov correlation times T_c, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub markov_tc_s: Option<Vec<f64>>,
+    /// Sine amplitudes, deg/h.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sine_amplitude_deg_per_h: Option<Vec<f64>>,
+    /// Sine frequencies, Hz.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sine_frequency_hz: Option<Vec<f64>>,
+    /// Sine phases.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sine_phase_deg: Option<Vec<TruthPhase>>,
+    /// The low-pass's -3 dB bandwidth, Hz.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lowpass_bandwidth_hz: Option<f64>,
+    /// Taps of the moving average (with any stage).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub moving_average_taps: Option<u32>,
+    /// The decimation factor (with any stage).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub decimation: Option<u32>,
+    /// The output's LSB, deg/h.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lsb_deg_per_h: Option<f64>,
+    /// Spike size, deg/h.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spike_size_deg_per_h: Option<f64>,
+    /// Spike probability per output sample.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spike_probability: Option<f64>,
+    /// `[[truth.run]]`: one per run, in order.
+    pub run: Vec<RunTruth>,
+}
+
+/// One `[[truth.run]]`: a run's file, seed and white noise.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunTruth {
+    /// The run's file, as in its `[[run]]`.
+    pub file: String,
+    /// The run's seed ([`run_seed`]).
+    pub seed: TomlU64,
+    /// The true a1, 1e-8 deg^2/h.
+    pub a1_1e8_deg2_per_h: f64,
+    /// The true angle random walk, deg/sqrt(h).
+    pub arw_deg_per_sqrt_h: f64,
+    /// The angle random walk per sample, counts.
+    pub white_sigma_counts: f64,
+}
+
+/// The `[truth]` of `cfg` with run files `names`.
+pub fn sweep_truth(cfg: &SweepConfig, names: &[String]) -> SweepTruth {
+    let b = &cfg.base;
+    let t = b.model_truth();
+    let st = &cfg.stages;
+    let staged = !st.is_empty();
+    let nonempty = |v: Vec<f64>| (!v.is_empty()).then_some(v);
+    SweepTruth {
+        generator: format!("gyronoise {} sim", env!("CARGO_PKG_VERSION")),
+        output: cfg.output.name().to_string(),
+        b0_1e8_deg2_per_h: cfg.b0_1e8_deg2_per_h,
+        b1_1e8_deg2_per_h_v: cfg.b1_1e8_deg2_per_h_v,
+        bias_instability_deg_per_h: b.bias_instability_deg_per_h,
+        rrw_deg_per_h_per_sqrt_h: b.rrw_deg_per_h_per_sqrt_h,
+        ramp_deg_per_h2: b.ramp_deg_per_h2,
+        bias_deg_per_h: b.bias_deg_per_h,
+        scale_factor_pulses_per_rad: b.scale_factor_pulses_per_rad,
+        resolution: b.resolution,
+        counts_per_rad: b.counts_per_rad(),
+        tau0_s: b.tau0_s,
+        n_samples: TomlU64(b.n_samples),
+        seed: TomlU64(b.seed),
+        a0_deg2_per_h2: t.a0,
+        a2_deg2: t.a2,
+        a3_deg2_per_h3: t.a3,
+        a4_deg2_per_h4: t.a4,
+        markov_qc_deg_per_h_per_sqrt_h: nonempty(
+            st.markov.iter().map(|c| c.qc_deg_per_h_per_sqrt_h).collect(),
+        ),
+        markov_tc_s: nonempty(st.markov.iter().map(|c| c.tc_s).collect()),
+        sine_amplitude_deg_per_h: nonempty(
+            st.sines.iter().map(|c| c.amplitude_deg_per_h).collect(),
+        ),
+        sine_frequency_hz: nonempty(st.sines.iter().map(|c| c.frequency_hz).collect()),
+        sine_phase_deg: (!st.sines.is_empty()).then(|| {
+            st.sines
+                .iter()
+                .map(|c| c.phase_deg.map_or(TruthPhase::Random("random".into()), TruthPhase::Deg))
+                .collect()
+        }),
+        lowpass_bandwidth_hz: st.lowpass_bandwidth_hz,
+        moving_average_taps: staged.then(|| st.taps()),
+        decimation: staged.then(|| st.decimation()),
+        lsb_deg_per_h: st.lsb_deg_per_h,
+        spike_size_deg_per_h: st.spikes.map(|s| s.size_deg_per_h),
+        spike_probability: st.spikes.map(|s| s.probability),
+        run: names
+            .iter()
+            .enumerate()
+            .map(|(j, name)| {
+                let p = cfg.run_params(j);
+                RunTruth {
+                    file: name.clone(),
+                    seed: TomlU64(p.seed),
+                    a1_1e8_deg2_per_h: p.white.a1_deg2_per_h()
+                        / crate::units::A1_PAPER_UNIT_DEG2_PER_H,
+                    arw_deg_per_sqrt_h: p.white.arw_deg_per_sqrt_h(),
+                    white_sigma_counts: p.white_sigma_counts(),
+                }
+            })
+            .collect(),
+    }
+}
+
+/// The manifest of `cfg` with run files `names`, in the reader's schema
+/// ([`ManifestFile`]): counts carry their scale factor in counts per radian and no unit
+/// (the reader refuses one), a rate is in deg/h; `[truth]` is [`sweep_truth`].
+pub fn sweep_manifest(cfg: &SweepConfig, names: &[String]) -> ManifestFile {
     let b = &cfg.base;
     let counts = cfg.output == OutputKind::Counts;
-    let mut m = String::new();
-    let _ = writeln!(
-        m,
-        "# Simulated sweep written by gyronoise {} (gyronoise::sim).",
-        env!("CARGO_PKG_VERSION")
-    );
-    let _ = writeln!(
-        m,
-        "# True parameters are in [truth] at the end; readers ignore that table."
-    );
-    m.push_str("\n[defaults]\n");
-    let _ = writeln!(
-        m,
-        "input = {}",
-        toml_str(if counts { "counts" } else { "rate" })
-    );
-    if counts {
-        let _ = writeln!(
-            m,
-            "scale_factor = {}   # counts per radian = K {} pulses/rad * resolution {}",
-            toml_f64(b.counts_per_rad()),
-            toml_f64(b.scale_factor_pulses_per_rad),
-            b.resolution
-        );
+    let truth = toml::Table::try_from(sweep_truth(cfg, names))
+        .expect("the truth table holds only TOML values");
+    ManifestFile {
+        defaults: ReadKeys {
+            input: Some(if counts { "counts" } else { "rate" }.to_string()),
+            scale_factor: counts.then(|| b.counts_per_rad()),
+            unit: (!counts).then(|| "deg/h".to_string()),
+            tau0_s: Some(b.tau0_s),
+            format: Some(cfg.format.name().to_string()),
+            column: Some(Column::Index(1)),
+            decimal_comma: None,
+        },
+        run: cfg
+            .runs
+            .iter()
+            .zip(names)
+            .map(|(r, name)| RunKeys::new(&r.campaign, r.current_ma, r.intensity_v, name))
+            .collect(),
+        cavity: None,
+        campaign: Default::default(),
+        truth: Some(truth),
     }
-    if !counts {
-        // Counts take no unit (the reader refuses one); a rate is in deg/h.
-        let _ = writeln!(m, "unit = \"deg/h\"");
-    }
-    let _ = writeln!(m, "tau0_s = {}", toml_f64(b.tau0_s));
-    let _ = writeln!(m, "format = {}", toml_str(cfg.format.name()));
-    let _ = writeln!(m, "column = 1");
-    for (r, name) in cfg.runs.iter().zip(names) {
-        m.push_str("\n[[run]]\n");
-        let _ = writeln!(m, "campaign = {}", toml_str(&r.campaign));
-        let _ = writeln!(m, "current_ma = {}", toml_f64(r.current_ma));
-        let _ = writeln!(m, "intensity = {}", toml_f64(r.intensity_v));
-        let _ = writeln!(m, "file = {}", toml_str(name));
-    }
-    let t = b.model_truth();
-    m.push_str(
-        "\n# The simulation's true parameters (model coefficients: rate in deg/h, tau in h).\n",
-    );
-    m.push_str("[truth]\n");
-    let _ = writeln!(
-        m,
-        "generator = {}",
-        toml_str(&format!("gyronoise {} sim", env!("CARGO_PKG_VERSION")))
-    );
-    let _ = writeln!(m, "output = {}", toml_str(cfg.output.name()));
-    let _ = writeln!(m, "b0_1e8_deg2_per_h = {}", toml_f64(cfg.b0_1e8_deg2_per_h));
-    let _ = writeln!(
-        m,
-        "b1_1e8_deg2_per_h_v = {}",
-        toml_f64(cfg.b1_1e8_deg2_per_h_v)
-    );
-    let _ = writeln!(
-        m,
-        "bias_instability_deg_per_h = {}",
-        toml_f64(b.bias_instability_deg_per_h)
-    );
-    let _ = writeln!(
-        m,
-        "rrw_deg_per_h_per_sqrt_h = {}",
-        toml_f64(b.rrw_deg_per_h_per_sqrt_h)
-    );
-    let _ = writeln!(m, "ramp_deg_per_h2 = {}", toml_f64(b.ramp_deg_per_h2));
-    let _ = writeln!(m, "bias_deg_per_h = {}", toml_f64(b.bias_deg_per_h));
-    let _ = writeln!(
-        m,
-        "scale_factor_pulses_per_rad = {}",
-        toml_f64(b.scale_factor_pulses_per_rad)
-    );
-    let _ = writeln!(m, "resolution = {}", b.resolution);
-    let _ = writeln!(m, "counts_per_rad = {}", toml_f64(b.counts_per_rad()));
-    let _ = writeln!(m, "tau0_s = {}", toml_f64(b.tau0_s));
-    let _ = writeln!(m, "n_samples = {}", toml_u64(b.n_samples));
-    let _ = writeln!(m, "seed = {}", toml_u64(b.seed));
-    let _ = writeln!(
-        m,
-        "a0_deg2_per_h2 = {}   # (2 ln 2 / pi) B^2",
-        toml_f64(t.a0)
-    );
-    let _ = writeln!(
-        m,
-        "a2_deg2 = {}   # 3 Q^2 of the counting, Q = q / sqrt(12)",
-        toml_f64(t.a2)
-    );
-    let _ = writeln!(m, "a3_deg2_per_h3 = {}   # K^2 / 3", toml_f64(t.a3));
-    let _ = writeln!(m, "a4_deg2_per_h4 = {}   # R^2 / 2", toml_f64(t.a4));
-    if !cfg.stages.is_empty() {
-        stages_truth(&mut m, &cfg.stages);
-    }
-    for (j, name) in names.iter().enumerate() {
-        let p = cfg.run_params(j);
-        m.push_str("\n[[truth.run]]\n");
-        let _ = writeln!(m, "file = {}", toml_str(name));
-        let _ = writeln!(m, "seed = {}", toml_u64(p.seed));
-        let _ = writeln!(
-            m,
-            "a1_1e8_deg2_per_h = {}",
-            toml_f64(p.white.a1_deg2_per_h() / crate::units::A1_PAPER_UNIT_DEG2_PER_H)
-        );
-        let _ = writeln!(
-            m,
-            "arw_deg_per_sqrt_h = {}",
-            toml_f64(p.white.arw_deg_per_sqrt_h())
-        );
-        let _ = writeln!(
-            m,
-            "white_sigma_counts = {}   # ARW per sample, in counts",
-            toml_f64(p.white_sigma_counts())
-        );
-    }
-    m
 }
 
-/// The sensor stages' lines of `[truth]` (written only when there are any, so that a
-/// plain sweep's manifest is unchanged).
-fn stages_truth(m: &mut String, st: &SensorStages) {
-    let list = |v: Vec<f64>| {
-        let items: Vec<String> = v.into_iter().map(toml_f64).collect();
-        format!("[{}]", items.join(", "))
-    };
-    m.push_str("# Sensor stages: physical rate -> low-pass -> moving average and decimation -> LSB -> spikes.\n");
-    if !st.markov.is_empty() {
-        let _ = writeln!(
-            m,
-            "markov_qc_deg_per_h_per_sqrt_h = {}",
-            list(
-                st.markov
-                    .iter()
-                    .map(|c| c.qc_deg_per_h_per_sqrt_h)
-                    .collect()
-            )
-        );
-        let _ = writeln!(
-            m,
-            "markov_tc_s = {}",
-            list(st.markov.iter().map(|c| c.tc_s).collect())
-        );
-    }
-    if !st.sines.is_empty() {
-        let _ = writeln!(
-            m,
-            "sine_amplitude_deg_per_h = {}",
-            list(st.sines.iter().map(|c| c.amplitude_deg_per_h).collect())
-        );
-        let _ = writeln!(
-            m,
-            "sine_frequency_hz = {}",
-            list(st.sines.iter().map(|c| c.frequency_hz).collect())
-        );
-        let phases: Vec<String> = st
-            .sines
-            .iter()
-            .map(|c| c.phase_deg.map_or(toml_str("random"), toml_f64))
-            .collect();
-        let _ = writeln!(m, "sine_phase_deg = [{}]", phases.join(", "));
-    }
-    if let Some(f) = st.lowpass_bandwidth_hz {
-        let _ = writeln!(m, "lowpass_bandwidth_hz = {}", toml_f64(f));
-    }
-    let _ = writeln!(m, "moving_average_taps = {}", st.taps());
-    let _ = writeln!(m, "decimation = {}", st.decimation());
-    if let Some(q) = st.lsb_deg_per_h {
-        let _ = writeln!(m, "lsb_deg_per_h = {}", toml_f64(q));
-    }
-    if let Some(sp) = st.spikes {
-        let _ = writeln!(m, "spike_size_deg_per_h = {}", toml_f64(sp.size_deg_per_h));
-        let _ = writeln!(m, "spike_probability = {}", toml_f64(sp.probability));
-    }
+/// The manifest text for `cfg` with run files `names`: a header comment, then
+/// `toml::to_string` of [`sweep_manifest`] (see the module docs).
+pub fn manifest_text(cfg: &SweepConfig, names: &[String]) -> String {
+    let body = toml::to_string(&sweep_manifest(cfg, names))
+        .expect("a manifest of finite numbers and strings serialises");
+    format!(
+        "# Simulated sweep written by gyronoise {} (gyronoise::sim).\n\
+         # True parameters are in [truth] at the end (model coefficients: rate in deg/h, tau in h;\n\
+         # a0 = (2 ln 2 / pi) B^2, a2 = 3 Q^2 of the counting with Q = q / sqrt(12), a3 = K^2 / 3,\n\
+         # a4 = R^2 / 2); readers ignore that table.\n\n{body}",
+        env!("CARGO_PKG_VERSION")
+    )
 }
 
 /// Simulates a sweep into `dir` (created if missing): one file per run and
@@ -782,7 +814,6 @@ pub fn write_sweep(dir: &Path, cfg: &SweepConfig) -> Result<SweepSummary> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use serde::Deserialize;
 
     fn params(n: u64) -> GyroParams {
         GyroParams {
@@ -924,33 +955,11 @@ mod tests {
         .is_err());
     }
 
-    /// The reader's manifest schema (as `crate::manifest` on main parses it), strict:
-    /// `[defaults]` and `[[run]]` hold only the reader's keys, counts take no `unit`;
-    /// `truth` is the one extra top-level table.
-    #[derive(Debug, Deserialize)]
-    #[serde(deny_unknown_fields)]
-    struct Manifest {
-        defaults: Defaults,
-        run: Vec<Run>,
-        truth: toml::Table,
-    }
-    #[derive(Debug, Deserialize)]
-    #[serde(deny_unknown_fields)]
-    struct Defaults {
-        input: String,
-        scale_factor: f64,
-        unit: Option<String>,
-        tau0_s: f64,
-        format: String,
-        column: usize,
-    }
-    #[derive(Debug, Deserialize)]
-    #[serde(deny_unknown_fields)]
-    struct Run {
-        campaign: String,
-        current_ma: f64,
-        intensity: f64,
-        file: String,
+    /// The manifest as the reader's schema parses it, with its `[truth]` as the writer's.
+    fn read_manifest(text: &str) -> (ManifestFile, SweepTruth) {
+        let m: ManifestFile = toml::from_str(text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+        let truth: SweepTruth = m.truth.clone().unwrap().try_into().unwrap();
+        (m, truth)
     }
 
     #[test]
@@ -976,14 +985,18 @@ mod tests {
         };
         let s = write_sweep(&out, &cfg).unwrap();
         let text = std::fs::read_to_string(&s.manifest).unwrap();
-        let m: Manifest = toml::from_str(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
-        assert_eq!(m.defaults.input, "counts");
-        assert_eq!(m.defaults.scale_factor, 1.38e5 * 256.0);
-        assert_eq!(m.defaults.unit, None);
-        assert_eq!(m.defaults.tau0_s, 1.0);
-        assert_eq!(m.defaults.format, "text");
-        assert_eq!(m.defaults.column, 1);
-        let files: Vec<&str> = m.run.iter().map(|r| r.file.as_str()).collect();
+        let (m, truth) = read_manifest(&text);
+        // The reader's own types read it back to what was written.
+        assert_eq!(m, sweep_manifest(&cfg, &cfg.file_names()));
+        let d = &m.defaults;
+        assert_eq!(d.input.as_deref(), Some("counts"));
+        assert_eq!(d.scale_factor, Some(1.38e5 * 256.0));
+        assert_eq!(d.unit, None);
+        assert_eq!(d.tau0_s, Some(1.0));
+        assert_eq!(d.format.as_deref(), Some("text"));
+        assert_eq!(d.column, Some(Column::Index(1)));
+        assert!(m.run.iter().all(|r| r == &RunKeys::new(&r.campaign, r.current_ma, r.intensity, &r.file)));
+        let files: Vec<&str> = m.run.iter().map(|r| r.file.to_str().unwrap()).collect();
         assert_eq!(
             files,
             [
@@ -997,7 +1010,6 @@ mod tests {
         assert_eq!(m.run[1].current_ma, 0.5);
         assert_eq!(m.run[2].intensity, 0.44);
         // Every file holds its run, with that run's own seed.
-        let truth_runs = m.truth["run"].as_array().unwrap();
         for (j, r) in m.run.iter().enumerate() {
             let counts: Vec<i64> = std::fs::read_to_string(out.join(&r.file))
                 .unwrap()
@@ -1009,18 +1021,80 @@ mod tests {
                 .counts()
                 .collect();
             assert_eq!(counts, want);
-            let t = &truth_runs[j];
-            assert_eq!(t["file"].as_str().unwrap(), r.file);
-            assert_eq!(t["seed"].as_integer().unwrap() as u64, run_seed(11, j));
-            let a1 = t["a1_1e8_deg2_per_h"].as_float().unwrap();
-            assert!((a1 - (14.0 + 3.8 / r.intensity)).abs() < 1e-9);
+            let t = &truth.run[j];
+            assert_eq!(Path::new(&t.file), r.file);
+            assert_eq!(t.seed, TomlU64(run_seed(11, j)));
+            assert!((t.a1_1e8_deg2_per_h - (14.0 + 3.8 / r.intensity)).abs() < 1e-9);
         }
-        assert_eq!(m.truth["b0_1e8_deg2_per_h"].as_float(), Some(14.0));
-        assert_eq!(m.truth["resolution"].as_integer(), Some(256));
-        assert_eq!(m.truth["seed"].as_integer(), Some(11));
+        assert_eq!(truth.b0_1e8_deg2_per_h, 14.0);
+        assert_eq!(truth.resolution, 256);
+        assert_eq!(truth.seed, TomlU64(11));
+        assert_eq!(truth.markov_tc_s, None);
+        assert_eq!(truth.decimation, None);
+        // The manifest loads (the data files are there).
+        let loaded = crate::manifest::Manifest::load(&s.manifest).unwrap();
+        assert_eq!(loaded.runs.len(), 4);
+        assert_eq!(loaded.runs[3].campaign, "exp \"2\"");
         // Runs differ from one another.
         assert_ne!(run_seed(11, 0), run_seed(11, 1));
         assert_ne!(run_seed(11, 0), run_seed(12, 0));
+    }
+
+    /// A sweep with sensor stages and a seed beyond i64 writes every stage in `[truth]`
+    /// (a random phase as the string `"random"`, the seed as a string) and reads back.
+    #[test]
+    fn sweep_truth_with_stages_and_a_large_seed_round_trips() {
+        let dir = tempfile::tempdir().unwrap();
+        let stages = SensorStages {
+            markov: vec![crate::sim::MarkovComponent {
+                qc_deg_per_h_per_sqrt_h: 0.01,
+                tc_s: 30.0,
+            }],
+            sines: vec![
+                crate::sim::SineComponent {
+                    amplitude_deg_per_h: 0.1,
+                    frequency_hz: 0.01,
+                    phase_deg: None,
+                },
+                crate::sim::SineComponent {
+                    amplitude_deg_per_h: 0.2,
+                    frequency_hz: 0.02,
+                    phase_deg: Some(45.0),
+                },
+            ],
+            lsb_deg_per_h: Some(0.5),
+            ..SensorStages::default()
+        };
+        let cfg = SweepConfig {
+            base: GyroParams {
+                n_samples: 64,
+                seed: u64::MAX,
+                ..GyroParams::default()
+            },
+            b0_1e8_deg2_per_h: 14.0,
+            b1_1e8_deg2_per_h_v: 3.8,
+            runs: SimRun::campaign("e", &[0.2, 0.3], &[0.5, 0.6]).unwrap(),
+            format: SampleFormat::F64,
+            output: OutputKind::Rate,
+            stages,
+        };
+        let s = write_sweep(dir.path(), &cfg).unwrap();
+        let text = std::fs::read_to_string(&s.manifest).unwrap();
+        assert!(text.contains(&format!("seed = \"{}\"", u64::MAX)), "{text}");
+        assert!(text.contains(r#"sine_phase_deg = ["random", 45.0]"#), "{text}");
+        let (m, truth) = read_manifest(&text);
+        assert_eq!(truth, sweep_truth(&cfg, &cfg.file_names()));
+        assert_eq!(truth.seed, TomlU64(u64::MAX));
+        assert_eq!(truth.markov_tc_s, Some(vec![30.0]));
+        assert_eq!(truth.decimation, Some(1));
+        assert_eq!(truth.lsb_deg_per_h, Some(0.5));
+        assert_eq!(m.defaults.unit.as_deref(), Some("deg/h"));
+        assert_eq!(m.defaults.scale_factor, None);
+        let loaded = crate::manifest::Manifest::load(&s.manifest).unwrap();
+        assert_eq!(
+            loaded.runs[0].read.input,
+            crate::read::InputKind::Rate(crate::units::RateUnit::DegPerHour)
+        );
     }
 
     /// End to end through the files: the counts of each run, converted with the
@@ -1045,8 +1119,9 @@ mod tests {
             stages: SensorStages::none(),
         };
         let s = write_sweep(dir.path(), &cfg).unwrap();
-        let m: Manifest = toml::from_str(&std::fs::read_to_string(&s.manifest).unwrap()).unwrap();
-        let k = m.defaults.scale_factor;
+        let (m, _) = read_manifest(&std::fs::read_to_string(&s.manifest).unwrap());
+        let k = m.defaults.scale_factor.unwrap();
+        let tau0_s = m.defaults.tau0_s.unwrap();
         for r in &m.run {
             let bytes = std::fs::read(dir.path().join(&r.file)).unwrap();
             let rate: Vec<f64> = bytes
@@ -1054,11 +1129,11 @@ mod tests {
                 .map(|b| {
                     let n = i32::from_le_bytes(b.try_into().unwrap()) as f64;
                     // omega = n / (K tau0) rad/s, in deg/h.
-                    n / (k * m.defaults.tau0_s) * crate::units::DEG_PER_RAD * 3600.0
+                    n / (k * tau0_s) * crate::units::DEG_PER_RAD * 3600.0
                 })
                 .collect();
             let series =
-                crate::Series::from_rate(&rate, m.defaults.tau0_s, crate::SeriesUnit::DegPerHour)
+                crate::Series::from_rate(&rate, tau0_s, crate::SeriesUnit::DegPerHour)
                     .unwrap();
             let (v, _) = crate::variance::oavar(series.phase(), 1.0, 1).unwrap();
             let tau_h = 1.0 / 3600.0;
@@ -1070,7 +1145,7 @@ mod tests {
             assert!(
                 (a1_est / a1 - 1.0).abs() < 4.0 * sd,
                 "{}: a1 {a1_est:.3} vs {a1:.3}",
-                r.file
+                r.file.display()
             );
         }
         assert!(cfg.run_params(0).white_sigma_counts() > 5.0);
