@@ -4,6 +4,9 @@
 //! console error, no uncaught exception and no network request, that every figure is
 //! there, and that each figure's area, captured on its own, is not blank.
 //!
+//! The pipes are `os_pipe`'s (close-on-exec), placed at the child's fds 3 and 4 by
+//! `command-fds`; screenshots arrive as base64 (`base64`) PNG (`png`).
+//!
 //! Chromium is found as `$CHROMIUM` or `chromium` on the PATH. Without it the test is
 //! skipped with a note, except under CI (`CI` set and not `false`/`0`), where it fails:
 //! `.ci/run` installs Debian's chromium.
@@ -14,10 +17,9 @@ mod common;
 
 use assert_cmd::Command;
 use base64::Engine as _;
+use command_fds::{CommandFdExt, FdMapping};
 use serde_json::{json, Value};
 use std::io::{Read, Write};
-use std::os::fd::AsRawFd;
-use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Stdio};
 use std::sync::mpsc::{channel, Receiver};
@@ -48,29 +50,10 @@ fn in_ci() -> bool {
     std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "false" && v != "0")
 }
 
-/// A close-on-exec pipe: (read end, write end).
-fn pipe() -> (std::fs::File, std::fs::File) {
-    use std::os::fd::FromRawFd;
-    let mut fds: [libc::c_int; 2] = [-1, -1];
-    // SAFETY: pipe2 writes two new file descriptors into `fds`, which this function then
-    // owns (wrapped in `File`s that close them).
-    unsafe {
-        assert_eq!(
-            libc::pipe2(fds.as_mut_ptr(), libc::O_CLOEXEC),
-            0,
-            "pipe2 failed"
-        );
-        (
-            std::fs::File::from_raw_fd(fds[0]),
-            std::fs::File::from_raw_fd(fds[1]),
-        )
-    }
-}
-
 /// A Chromium driven over the DevTools pipe.
 struct Browser {
     child: Child,
-    to_browser: std::fs::File,
+    to_browser: os_pipe::PipeWriter,
     from_browser: Receiver<Value>,
     next_id: u64,
     /// Every event received so far.
@@ -80,8 +63,9 @@ struct Browser {
 
 impl Browser {
     fn launch(exe: &Path, work: &Path) -> Browser {
-        let (in_read, in_write) = pipe();
-        let (out_read, out_write) = pipe();
+        // Close-on-exec pipes; command-fds places the child's ends at 3 and 4.
+        let (in_read, in_write) = os_pipe::pipe().expect("pipe for chromium's input");
+        let (out_read, out_write) = os_pipe::pipe().expect("pipe for chromium's output");
         let profile = work.join("profile");
         std::fs::create_dir_all(&profile).unwrap();
         let stderr_log = work.join("chromium-stderr.log");
@@ -106,23 +90,20 @@ impl Browser {
         .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(std::fs::File::create(&stderr_log).unwrap());
-        let (r, w) = (in_read.as_raw_fd(), out_write.as_raw_fd());
-        // SAFETY: only async-signal-safe calls (fcntl, dup2) between fork and exec. The
-        // pipe ends are first moved above fd 9 so that placing them at 3 and 4 cannot
-        // overwrite one with the other; dup2 clears close-on-exec on the new fds.
-        unsafe {
-            cmd.pre_exec(move || {
-                let r = libc::fcntl(r, libc::F_DUPFD, 10);
-                let w = libc::fcntl(w, libc::F_DUPFD, 10);
-                if r < 0 || w < 0 || libc::dup2(r, 3) < 0 || libc::dup2(w, 4) < 0 {
-                    return Err(std::io::Error::last_os_error());
-                }
-                Ok(())
-            });
-        }
+        cmd.fd_mappings(vec![
+            FdMapping {
+                parent_fd: in_read.into(),
+                child_fd: 3,
+            },
+            FdMapping {
+                parent_fd: out_write.into(),
+                child_fd: 4,
+            },
+        ])
+        .expect("fds 3 and 4 are mapped once each");
+        // The parent's copies of the child's ends are owned by `cmd` and closed with it.
         let child = cmd.spawn().expect("start chromium");
-        drop(in_read);
-        drop(out_write);
+        drop(cmd);
         let (tx, rx) = channel();
         std::thread::spawn(move || {
             let mut out_read = out_read;
