@@ -2,6 +2,7 @@
 
 mod args;
 mod args_plot;
+mod flags;
 mod imu_cmd;
 mod plot_cmd;
 mod progress;
@@ -48,7 +49,9 @@ fn message(e: &anyhow::Error) -> String {
         }
         text.push_str(&c);
     }
-    text
+    // The library names parameters by what they are; the user typed flags.
+    e.chain()
+        .fold(text, |text, cause| flags::with_flags(text, cause))
 }
 
 /// An error message with control characters escaped ([`render::clean`]) but its line
@@ -85,10 +88,10 @@ fn check_outputs(
     inputs: &[&Path],
 ) -> Result<()> {
     if let Some(o) = &out.output {
-        gyronoise::output::check_output("--output", o, inputs)?;
+        gyronoise::output::check_output(gyronoise::Param::Output, o, inputs)?;
     }
     if let Some(t) = plot {
-        gyronoise::output::check_output("--plot", &t.path, inputs)?;
+        gyronoise::output::check_output(gyronoise::Param::Plot, &t.path, inputs)?;
         if let Some(o) = &out.output {
             if same_file(o, &t.path) {
                 return Err(gyronoise::Error::invalid(

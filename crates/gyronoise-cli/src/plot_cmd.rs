@@ -95,7 +95,7 @@ fn analyse_manifest(
         // The run files are inputs too: none of them may be the output.
         let mut inputs: Vec<&Path> = manifest.runs.iter().map(|r| r.file.as_path()).collect();
         inputs.push(path);
-        gyronoise::output::check_output("--output", out, &inputs)?;
+        gyronoise::output::check_output(gyronoise::Param::Output, out, &inputs)?;
     }
     let opts = AnalysisOptions {
         estimator: fit.estimator()?,
@@ -111,7 +111,7 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
     match cmd {
         PlotCommand::Allan(a) => {
             let t = a.fig.target()?;
-            gyronoise::output::check_output("--output", &t.path, &[&a.read.file])?;
+            gyronoise::output::check_output(gyronoise::Param::Output, &t.path, &[&a.read.file])?;
             let estimator = if a.fit {
                 a.fit_flags.estimator()?
             } else {
@@ -131,7 +131,7 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
         }
         PlotCommand::AllanSweep(a) => {
             let t = a.fig.target()?;
-            gyronoise::output::check_output("--output", &t.path, &[&a.manifest])?;
+            gyronoise::output::check_output(gyronoise::Param::Output, &t.path, &[&a.manifest])?;
             let (_, _, analyses) = analyse_manifest(&a.manifest, &a.tau, &a.fit, Some(&t.path))?;
             let runs: Vec<&RunAnalysis> = analyses
                 .iter()
@@ -154,7 +154,7 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
         }
         PlotCommand::Sweep(a) => {
             let t = a.fig.target()?;
-            gyronoise::output::check_output("--output", &t.path, &[&a.input])?;
+            gyronoise::output::check_output(gyronoise::Param::Output, &t.path, &[&a.input])?;
             let sopts = SweepOptions {
                 weight_by_a1_uncertainty: a.weight_by_a1,
             };
@@ -178,7 +178,7 @@ pub fn run_report(a: ReportArgs) -> Result<()> {
         weight_by_a1_uncertainty: a.weight_by_a1,
     };
     if let Some(p) = &a.output {
-        gyronoise::output::check_output("--output", p, &[&a.manifest])?;
+        gyronoise::output::check_output(gyronoise::Param::Output, p, &[&a.manifest])?;
     }
     // The store is read first: a wrong --store or --gyro costs no analysis.
     let trend = a

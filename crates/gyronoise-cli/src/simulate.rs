@@ -99,7 +99,7 @@ pub struct SensorArgs {
 }
 
 /// Splits `v` at `:` into numbers, `min..=max` of them, naming `flag` on error.
-fn fields(flag: &str, v: &str, min: usize, max: usize, form: &str) -> Result<Vec<f64>> {
+fn fields(flag: &'static str, v: &str, min: usize, max: usize, form: &str) -> Result<Vec<f64>> {
     let parts: Vec<&str> = v.split(':').collect();
     let bad = || Error::invalid(flag, v, &format!("expected {form}"));
     if parts.len() < min || parts.len() > max {

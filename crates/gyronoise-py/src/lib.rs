@@ -33,7 +33,14 @@ use std::path::PathBuf;
 /// `ValueError` (bad input, too few samples, a fit the data do not allow). The message
 /// is the library's, as the CLI prints it after `gyronoise: error:`.
 fn to_py_err(e: Error) -> PyErr {
-    let msg = e.to_string();
+    let msg = match &e {
+        Error::InvalidParameter {
+            param,
+            value,
+            reason,
+        } => format!("invalid {} = {value}: {reason}", keyword(*param)),
+        e => e.to_string(),
+    };
     match &e {
         Error::Io { source, .. } => match source.kind() {
             std::io::ErrorKind::NotFound => PyFileNotFoundError::new_err(msg),
@@ -41,6 +48,26 @@ fn to_py_err(e: Error) -> PyErr {
             _ => PyOSError::new_err(msg),
         },
         _ => PyValueError::new_err(msg),
+    }
+}
+
+/// The keyword argument of this module that sets `p` (`tau0`, `arw`), or the library's
+/// neutral name where the keyword is that name.
+fn keyword(p: gyronoise::Param) -> &'static str {
+    use gyronoise::Param::*;
+    match p {
+        Tau0 => "tau0",
+        Samples => "n_samples",
+        SimOutputKind => "output",
+        Arw => "arw",
+        B0 => "b0",
+        B1 => "b1",
+        Intensities => "intensity",
+        Bias => "bias",
+        BiasInstability => "bias_instability",
+        Rrw => "rrw",
+        Ramp => "ramp",
+        p => p.name(),
     }
 }
 

@@ -21,7 +21,9 @@ def test_unknown_estimator_has_the_cli_message(cli):
     msg = cli_error(cli, "allan", DATA / "phasedat" / "PHASE.DAT", "--estimator", "theo2")
     with pytest.raises(ValueError) as e:
         gyronoise.allan(np.ones(100), estimator="theo2")
-    assert str(e.value) == msg
+    # The same message, naming the keyword where the CLI names its flag.
+    assert msg.startswith("invalid --estimator = theo2")
+    assert str(e.value) == msg.replace("invalid --estimator", "invalid estimator", 1)
 
 
 def test_bad_taus_and_confidence_have_the_cli_messages(cli):
@@ -33,7 +35,9 @@ def test_bad_taus_and_confidence_have_the_cli_messages(cli):
         msg = cli_error(cli, "allan", f, flag, value)
         with pytest.raises(ValueError) as e:
             gyronoise.allan(x, **kw)
-        assert str(e.value) == msg, flag
+        # The same message, naming the keyword where the CLI names its flag.
+        assert f"invalid {flag} = " in msg, msg
+        assert str(e.value) == msg.replace(f"invalid {flag} = ", f"invalid {flag[2:]} = ", 1), flag
 
 
 def test_bad_file_line_names_line_and_column(cli, tmp_path):
@@ -88,13 +92,13 @@ def test_compat_argument_errors():
 def test_too_few_samples_and_bad_parameters():
     with pytest.raises(ValueError, match="too few samples"):
         gyronoise.allan([1.0, 2.0], estimator="hdev")
-    with pytest.raises(ValueError, match="invalid --tau0"):
+    with pytest.raises(ValueError, match="invalid tau0 "):
         gyronoise.allan(np.ones(100), tau0=-1.0)
-    with pytest.raises(ValueError, match="--scale-factor"):
+    with pytest.raises(ValueError, match="scale_factor"):
         gyronoise.series(np.ones(10), input="counts")
-    with pytest.raises(ValueError, match="invalid --estimator"):
+    with pytest.raises(ValueError, match="invalid estimator"):
         gyronoise.fit(np.ones(100), estimator="mdev")
-    with pytest.raises(ValueError, match="--arw"):
+    with pytest.raises(ValueError, match="invalid arw "):
         gyronoise.simulate(100, arw=-1.0)
     with pytest.raises(ValueError, match="same length"):
         gyronoise.sweep(campaign=["a", "b"], current_ma=[1.0], intensity=[1.0, 2.0], a1=[1.0, 2.0])

@@ -335,15 +335,11 @@ pub struct PointSpec {
     pub m: usize,
 }
 
-fn bad(name: &str, value: impl std::fmt::Display, reason: &str) -> Error {
-    Error::InvalidParameter {
-        name: name.to_string(),
-        value: value.to_string(),
-        reason: reason.to_string(),
-    }
+fn bad(name: &'static str, value: impl std::fmt::Display, reason: &str) -> Error {
+    Error::invalid(name, value, reason)
 }
 
-fn check_coef(name: &str, v: f64) -> Result<()> {
+fn check_coef(name: &'static str, v: f64) -> Result<()> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {

@@ -29,6 +29,229 @@ impl std::fmt::Display for Location {
     }
 }
 
+/// A parameter the library checks, named by what it is rather than by how a front end
+/// spells it: the CLI maps each to its flag, the manifest to its key, the Python binding
+/// to its keyword. [`Param::name`] is the neutral name (snake_case, units in the name,
+/// as a manifest or config file writes it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Param {
+    /// The sample interval tau0, s.
+    Tau0,
+    /// A counts input's scale factor K, pulses per radian (also the cavity's).
+    ScaleFactor,
+    /// The file format (text, f64, f32, i32, i64).
+    Format,
+    /// The rate or angle unit of the input.
+    Unit,
+    /// What the samples are (counts, rate, angle).
+    Input,
+    /// The column of a text file.
+    Column,
+    /// The columns of a multi-column table.
+    Columns,
+    /// Samples given in memory.
+    Data,
+    /// The variance estimator.
+    Estimator,
+    /// The confidence level of intervals.
+    Confidence,
+    /// The power-law noise exponent alpha.
+    Alpha,
+    /// The equivalent degrees of freedom.
+    Edf,
+    /// The tau grid.
+    Taus,
+    /// The outlier policy.
+    Outliers,
+    /// The sensor kind (gyro, accel).
+    Sensor,
+    /// The accelerometer unit.
+    AccelUnit,
+    /// The unit of the outputs.
+    OutputUnit,
+    /// The results file.
+    Output,
+    /// The figure file.
+    Plot,
+    /// The simulator's output file or folder.
+    SimOutput,
+    /// What the simulator writes (counts, rate, ideal rate).
+    SimOutputKind,
+    /// The number of samples.
+    Samples,
+    /// The sweep's runs.
+    Sweep,
+    /// A run's campaign name.
+    Campaign,
+    /// A run's discharge current, mA.
+    CurrentMa,
+    /// A run's detected intensity P, V.
+    Intensity,
+    /// A run's a1, 1e-8 deg^2/h.
+    A1,
+    /// A run's a1 standard error, 1e-8 deg^2/h.
+    A1Stderr,
+    /// The simulator's intensities, V (one run each).
+    Intensities,
+    /// The simulator's discharge currents, mA (one per intensity).
+    Currents,
+    /// The angle random walk, deg/sqrt(h).
+    Arw,
+    /// The non-quantum part b0 of a1, 1e-8 deg^2/h.
+    B0,
+    /// The quantum coefficient b1, 1e-8 deg^2/h V.
+    B1,
+    /// The constant bias, deg/h.
+    Bias,
+    /// The bias instability B, deg/h.
+    BiasInstability,
+    /// The rate random walk K, deg/h/sqrt(h).
+    Rrw,
+    /// The rate ramp R, deg/h^2.
+    Ramp,
+    /// Counts per pulse.
+    Resolution,
+    /// A Gauss-Markov rate component.
+    Markov,
+    /// A sinusoidal rate component.
+    Sine,
+    /// The low-pass bandwidth, Hz.
+    Bandwidth,
+    /// The moving average's taps.
+    MovingAverage,
+    /// The decimation factor.
+    Decimation,
+    /// The output's LSB, deg/h.
+    Lsb,
+    /// Outliers added by the simulator.
+    Spikes,
+    /// The cavity's number of modes.
+    Modes,
+    /// The cavity's optical path length, m.
+    PathLength,
+    /// The power per mode, W.
+    Power,
+    /// The laser frequency, Hz.
+    Frequency,
+    /// The cavity's round-trip loss.
+    Loss,
+    /// The cavity's quality factor.
+    QFactor,
+    /// The lock-in threshold, deg/s.
+    LockInThreshold,
+    /// The dither frequency, Hz.
+    DitherFrequency,
+    /// The dither rate amplitude, deg/s.
+    DitherAmplitude,
+    /// The crossing acceleration, deg/s^2.
+    CrossingAcceleration,
+    /// The fitted model's terms.
+    Terms,
+    /// The smallest tau of the fit, s.
+    TauMin,
+    /// The largest tau of the fit, s.
+    TauMax,
+    /// The fit range policy.
+    Range,
+    /// The fit's weighting.
+    Weighting,
+    /// The quantization model of the fit.
+    Quantization,
+    /// How the fit's standard errors are computed.
+    Uncertainty,
+    /// A parameter named by the caller: a field of the library's own types (the
+    /// covariance model's `t_c_s`), or, in the model and fit modules' sites not yet
+    /// typed, a front end's spelling; printed as given.
+    Named(&'static str),
+}
+
+impl Param {
+    /// The neutral name: snake_case with units, as a manifest or config file writes it
+    /// (`tau0_s`, `scale_factor`).
+    pub fn name(self) -> &'static str {
+        use Param::*;
+        match self {
+            Tau0 => "tau0_s",
+            ScaleFactor => "scale_factor",
+            Format => "format",
+            Unit => "unit",
+            Input => "input",
+            Column => "column",
+            Columns => "columns",
+            Data => "data",
+            Estimator => "estimator",
+            Confidence => "confidence",
+            Alpha => "alpha",
+            Edf => "edf",
+            Taus => "taus",
+            Outliers => "outliers",
+            Sensor => "sensor",
+            AccelUnit => "accel_unit",
+            OutputUnit => "output_unit",
+            Output => "output",
+            Plot => "plot",
+            SimOutput => "out",
+            SimOutputKind => "output_kind",
+            Samples => "n_samples",
+            Sweep => "sweep",
+            Campaign => "campaign",
+            CurrentMa => "current_ma",
+            Intensity => "intensity",
+            A1 => "a1",
+            A1Stderr => "a1_stderr",
+            Intensities => "intensities",
+            Currents => "currents",
+            Arw => "arw_deg_per_sqrt_h",
+            B0 => "b0_1e8_deg2_per_h",
+            B1 => "b1_1e8_deg2_per_h_v",
+            Bias => "bias_deg_per_h",
+            BiasInstability => "bias_instability_deg_per_h",
+            Rrw => "rrw_deg_per_h_per_sqrt_h",
+            Ramp => "ramp_deg_per_h2",
+            Resolution => "resolution",
+            Markov => "markov",
+            Sine => "sine",
+            Bandwidth => "lowpass_bandwidth_hz",
+            MovingAverage => "moving_average_taps",
+            Decimation => "decimation",
+            Lsb => "lsb_deg_per_h",
+            Spikes => "spikes",
+            Modes => "modes",
+            PathLength => "path_length_m",
+            Power => "power_w",
+            Frequency => "frequency_hz",
+            Loss => "loss",
+            QFactor => "q_factor",
+            LockInThreshold => "lock_in_threshold_deg_per_s",
+            DitherFrequency => "dither_frequency_hz",
+            DitherAmplitude => "dither_amplitude_deg_per_s",
+            CrossingAcceleration => "crossing_acceleration_deg_per_s2",
+            Terms => "terms",
+            TauMin => "tau_min_s",
+            TauMax => "tau_max_s",
+            Range => "range",
+            Weighting => "weighting",
+            Quantization => "quantization",
+            Uncertainty => "uncertainty",
+            Named(s) => s,
+        }
+    }
+}
+
+impl std::fmt::Display for Param {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A name kept as given ([`Param::Named`]).
+impl From<&'static str> for Param {
+    fn from(s: &'static str) -> Self {
+        Param::Named(s)
+    }
+}
+
 /// Errors of the gyronoise library.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -136,11 +359,12 @@ pub enum Error {
         /// Sample width in bytes.
         width: usize,
     },
-    /// A parameter outside its allowed range (names the parameter as the user spells it).
-    #[error("invalid {name} = {value}: {reason}")]
+    /// A parameter outside its allowed range. Displayed with the parameter's neutral name
+    /// ([`Param::name`]); a front end rewrites it in its own spelling.
+    #[error("invalid {param} = {value}: {reason}")]
     InvalidParameter {
-        /// The parameter (flag or key) name.
-        name: String,
+        /// The parameter.
+        param: Param,
         /// The value given.
         value: String,
         /// Why it is refused.
@@ -196,9 +420,9 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 impl Error {
     /// An [`Error::InvalidParameter`].
-    pub fn invalid(name: &str, value: impl std::fmt::Display, reason: &str) -> Self {
+    pub fn invalid(param: impl Into<Param>, value: impl std::fmt::Display, reason: &str) -> Self {
         Error::InvalidParameter {
-            name: name.to_string(),
+            param: param.into(),
             value: value.to_string(),
             reason: reason.to_string(),
         }

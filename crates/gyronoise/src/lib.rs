@@ -60,7 +60,7 @@ pub mod variance;
 #[cfg(test)]
 pub(crate) mod testutil;
 
-pub use error::{Error, Location, Result};
+pub use error::{Error, Location, Param, Result};
 pub use series::{PhaseBuilder, Series};
 pub use tau::TauGrid;
 pub use units::{AngleUnit, RateUnit, SeriesUnit};

@@ -332,14 +332,15 @@ impl Manifest {
                 r.campaign,
                 r.current_ma
             );
+            // A parameter's neutral name is its manifest key (`tau0_s`, `scale_factor`).
             let in_run = |e: Error| match e {
                 Error::InvalidParameter {
-                    name,
+                    param,
                     value,
                     reason,
                 } => err(format!(
                     "{ctx}: invalid {} = {value}: {reason}",
-                    flag_to_key(&name)
+                    param.name()
                 )),
                 e => err(format!("{ctx}: {e}")),
             };
@@ -468,14 +469,6 @@ impl Manifest {
             cavity,
             campaigns,
         })
-    }
-}
-
-/// `--scale-factor` -> `scale_factor`, `--tau0` -> `tau0_s`.
-fn flag_to_key(flag: &str) -> String {
-    match flag {
-        "--tau0" => "tau0_s".into(),
-        f => f.trim_start_matches("--").replace('-', "_"),
     }
 }
 

@@ -38,7 +38,7 @@
 //! by that share at most) and fits the cleaned record; `keep` fits the record as it is
 //! and resolves as usual (the user says the excursions are real motion).
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::series::Series;
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, Normal};
@@ -127,7 +127,7 @@ impl FromStr for OutlierPolicy {
             "remove" => Ok(OutlierPolicy::Remove),
             "keep" => Ok(OutlierPolicy::Keep),
             _ => Err(Error::invalid(
-                "--outliers",
+                Param::Outliers,
                 s,
                 "use flag (report them, resolve nothing), remove (replace them by the line between their neighbours) or keep (analyse the record as it is)",
             )),
@@ -488,7 +488,7 @@ mod tests {
             assert_eq!(p.name().parse::<OutlierPolicy>().unwrap(), p);
         }
         let e = "drop".parse::<OutlierPolicy>().unwrap_err().to_string();
-        assert!(e.contains("--outliers"), "{e}");
+        assert!(e.contains("invalid outliers"), "{e}");
     }
 
     #[test]

@@ -22,7 +22,7 @@
 //! handler empties on SIGINT/SIGTERM ([`install_signal_cleanup`], which only a program's
 //! `main` should call: a library embedded in another program leaves its signals alone).
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -83,7 +83,7 @@ fn resolve_links(path: &Path) -> Result<PathBuf> {
     ))
 }
 
-fn classify(flag: &str, path: &Path) -> Result<Target> {
+fn classify(flag: Param, path: &Path) -> Result<Target> {
     let text = path.as_os_str();
     if text == "/dev/stdout" || text == "/dev/fd/1" || text == "/proc/self/fd/1" {
         return Ok(Target::Stream(1));
@@ -136,7 +136,7 @@ fn identity(p: &Path) -> Option<PathBuf> {
 /// # Errors
 /// [`Error::InvalidParameter`] naming `flag` for a missing or read-only folder or a
 /// folder as output; [`Error::OutputIsInput`] when the output is an input.
-pub fn check_output(flag: &str, path: &Path, inputs: &[&Path]) -> Result<()> {
+pub fn check_output(flag: Param, path: &Path, inputs: &[&Path]) -> Result<()> {
     let target = classify(flag, path)?;
     let Target::Regular(real) = &target else {
         return Ok(());
@@ -226,7 +226,7 @@ pub fn free_bytes(folder: &Path) -> Option<u64> {
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] naming `flag`.
-pub fn check_free_space(flag: &str, folder: &Path, bytes: u64) -> Result<()> {
+pub fn check_free_space(flag: Param, folder: &Path, bytes: u64) -> Result<()> {
     match free_bytes(folder) {
         Some(free) if bytes > free => Err(Error::invalid(
             flag,
@@ -274,10 +274,10 @@ impl SafeFile {
     /// # Errors
     /// [`Error::Io`] naming `path` (never the temporary file) when the target cannot be
     /// opened or the temporary file cannot be created; [`Error::InvalidParameter`]
-    /// naming `--output` for a folder.
+    /// naming [`Param::Output`] for a folder.
     pub fn create(path: &Path) -> Result<SafeFile> {
         let io = |e| io_err(path, e);
-        let sink = match classify("--output", path)? {
+        let sink = match classify(Param::Output, path)? {
             Target::Stream(fd) => Sink::Stream(fd),
             Target::Direct(p) => Sink::Direct(
                 std::fs::OpenOptions::new()
@@ -590,25 +590,25 @@ mod tests {
     fn checks_refuse_missing_folder_folder_target_and_input() {
         let d = tempfile::tempdir().unwrap();
         let missing = d.path().join("nope").join("f.svg");
-        let e = check_output("--plot", &missing, &[]).unwrap_err();
-        assert!(matches!(e, Error::InvalidParameter { ref name, .. } if name == "--plot"));
-        let e = check_output("--output", d.path(), &[]).unwrap_err();
+        let e = check_output(Param::Plot, &missing, &[]).unwrap_err();
+        assert!(matches!(e, Error::InvalidParameter { param, .. } if param == Param::Plot));
+        let e = check_output(Param::Output, d.path(), &[]).unwrap_err();
         assert!(matches!(e, Error::InvalidParameter { .. }));
         let input = d.path().join("in.txt");
         std::fs::write(&input, "1\n").unwrap();
-        let e = check_output("--output", &input, &[&input]).unwrap_err();
+        let e = check_output(Param::Output, &input, &[&input]).unwrap_err();
         assert!(matches!(e, Error::OutputIsInput { .. }));
         #[cfg(unix)]
         {
             let link = d.path().join("alias");
             std::os::unix::fs::symlink(&input, &link).unwrap();
-            let e = check_output("--output", &link, &[&input]).unwrap_err();
+            let e = check_output(Param::Output, &link, &[&input]).unwrap_err();
             assert!(matches!(e, Error::OutputIsInput { .. }));
-            let e = check_output("--output", &input, &[&link]).unwrap_err();
+            let e = check_output(Param::Output, &input, &[&link]).unwrap_err();
             assert!(matches!(e, Error::OutputIsInput { .. }));
         }
-        check_output("--output", &d.path().join("new.csv"), &[&input]).unwrap();
-        check_output("--output", Path::new("/dev/null"), &[&input]).unwrap();
+        check_output(Param::Output, &d.path().join("new.csv"), &[&input]).unwrap();
+        check_output(Param::Output, Path::new("/dev/null"), &[&input]).unwrap();
     }
 
     #[test]

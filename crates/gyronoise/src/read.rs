@@ -19,7 +19,7 @@
 //! [`crate::series::PhaseBuilder::push_missing`]). A missing angle point marks both rate
 //! samples it bounds as missing.
 
-use crate::error::{Error, Location, Result};
+use crate::error::{Error, Location, Param, Result};
 use crate::series::{check_tau0, PhaseBuilder, Series};
 use crate::units::{AngleUnit, RateUnit, SeriesUnit, DEG_PER_RAD, S_PER_H};
 use serde::{Deserialize, Serialize};
@@ -86,7 +86,7 @@ impl FromStr for Format {
             "i64" => Format::I64,
             _ => {
                 return Err(Error::invalid(
-                    "--format",
+                    Param::Format,
                     s,
                     "formats are text, f64, f32, i32, i64",
                 ))
@@ -114,13 +114,13 @@ impl InputKind {
     /// `unit` defaults to deg/h for rates and deg for angles; counts need the scale factor.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] naming `--input`, `--unit` or `--scale-factor`.
+    /// [`Error::InvalidParameter`] naming [`Param::Input`], [`Param::Unit`] or [`Param::ScaleFactor`].
     pub fn from_parts(kind: &str, unit: Option<&str>, scale_factor: Option<f64>) -> Result<Self> {
         let k = match kind {
             "counts" => {
                 if let Some(u) = unit {
                     return Err(Error::invalid(
-                        "--unit",
+                        Param::Unit,
                         u,
                         "counts take no unit; give --scale-factor in pulses per radian",
                     ));
@@ -128,9 +128,9 @@ impl InputKind {
                 InputKind::Counts {
                     scale_factor_per_rad: scale_factor.ok_or_else(|| {
                         Error::invalid(
-                            "--scale-factor",
+                            Param::ScaleFactor,
                             "(missing)",
-                            "--input counts needs the scale factor K in pulses per radian",
+                            "counts need the scale factor K in pulses per radian",
                         )
                     })?,
                 }
@@ -139,7 +139,7 @@ impl InputKind {
             "angle" => InputKind::Angle(unit.unwrap_or("deg").parse()?),
             _ => {
                 return Err(Error::invalid(
-                    "--input",
+                    Param::Input,
                     kind,
                     "sample kinds are counts, rate and angle",
                 ))
@@ -160,7 +160,7 @@ impl InputKind {
     /// Checks the scale factor.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] naming `--scale-factor` for K <= 0 or not finite.
+    /// [`Error::InvalidParameter`] naming [`Param::ScaleFactor`] for K <= 0 or not finite.
     pub fn validate(self) -> Result<()> {
         if let InputKind::Counts {
             scale_factor_per_rad: k,
@@ -168,7 +168,7 @@ impl InputKind {
         {
             if !(k.is_finite() && k > 0.0) {
                 return Err(Error::invalid(
-                    "--scale-factor",
+                    Param::ScaleFactor,
                     k,
                     "the scale factor K must be a positive number of pulses per radian",
                 ));
@@ -213,13 +213,13 @@ impl FromStr for Column {
     fn from_str(s: &str) -> Result<Self> {
         match s.parse::<usize>() {
             Ok(0) => Err(Error::invalid(
-                "--column",
+                Param::Column,
                 s,
                 "columns are numbered from 1 (or give a header name)",
             )),
             Ok(i) => Ok(Column::Index(i)),
             Err(_) if !s.trim().is_empty() => Ok(Column::Name(s.trim().to_string())),
-            Err(_) => Err(Error::invalid("--column", s, "empty column name")),
+            Err(_) => Err(Error::invalid(Param::Column, s, "empty column name")),
         }
     }
 }
@@ -255,7 +255,7 @@ impl ReadOptions {
     /// Checks tau0 and the scale factor.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] naming the flag.
+    /// [`Error::InvalidParameter`] naming the parameter.
     pub fn validate(&self) -> Result<()> {
         check_tau0(self.tau0_s)?;
         self.input.validate()
@@ -311,7 +311,7 @@ pub fn read_series(path: &Path, opts: &ReadOptions) -> Result<Series> {
 /// standard input is streamed through a buffer.
 ///
 /// # Errors
-/// As [`read_series`]; [`Error::InvalidParameter`] naming `--column` for an empty column
+/// As [`read_series`]; [`Error::InvalidParameter`] naming [`Param::Column`] for an empty column
 /// list or several columns of a binary file.
 pub fn read_columns(
     path: &Path,
@@ -321,7 +321,11 @@ pub fn read_columns(
 ) -> Result<Vec<Series>> {
     opts.validate()?;
     if columns.is_empty() {
-        return Err(Error::invalid("--column", "", "name at least one column"));
+        return Err(Error::invalid(
+            Param::Column,
+            "",
+            "name at least one column",
+        ));
     }
     let io = |source| Error::Io {
         path: path.to_path_buf(),
@@ -353,7 +357,7 @@ pub fn read_columns(
         fmt => {
             if columns.len() > 1 {
                 return Err(Error::invalid(
-                    "--column",
+                    Param::Column,
                     columns.len(),
                     "binary files hold a single column",
                 ));
@@ -743,7 +747,7 @@ pub fn series_from_samples(samples: &[f64], opts: &ReadOptions) -> Result<Series
             } else {
                 "NaN and infinity are not allowed here"
             };
-            return Err(Error::invalid("data", format!("[{i}] = {v}"), why));
+            return Err(Error::invalid(Param::Data, format!("[{i}] = {v}"), why));
         }
     }
     sink.finish(Path::new("<array>"))
@@ -1101,7 +1105,11 @@ pub struct Table {
 /// [`Error::MissingColumn`] naming line and column, [`Error::UnknownColumnName`].
 pub fn read_table(path: &Path, columns: &[Column]) -> Result<Table> {
     if columns.is_empty() {
-        return Err(Error::invalid("--columns", "", "name at least one column"));
+        return Err(Error::invalid(
+            Param::Columns,
+            "",
+            "name at least one column",
+        ));
     }
     let io = |source| Error::Io {
         path: path.to_path_buf(),
@@ -1353,14 +1361,14 @@ mod tests {
         assert!(read_series(&p, &o)
             .unwrap_err()
             .to_string()
-            .contains("--tau0"));
+            .contains("invalid tau0_s"));
         let o = opts(InputKind::Counts {
             scale_factor_per_rad: -1.0,
         });
         assert!(read_series(&p, &o)
             .unwrap_err()
             .to_string()
-            .contains("--scale-factor"));
+            .contains("invalid scale_factor"));
     }
 
     #[test]

@@ -5,7 +5,7 @@
 //! estimator works on `x`: it is the one array of `N + 1` values a run costs in memory.
 //! Units: rate in [`SeriesUnit`] (deg/h for gyros), angle in that unit times seconds.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::units::SeriesUnit;
 
 /// One run of one gyro axis, ready for the estimators.
@@ -24,13 +24,13 @@ pub struct Series {
 /// Checks a sampling interval.
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] naming `--tau0` when `tau0_s` is not finite and positive.
+/// [`Error::InvalidParameter`] naming [`Param::Tau0`] when `tau0_s` is not finite and positive.
 pub fn check_tau0(tau0_s: f64) -> Result<()> {
     if tau0_s.is_finite() && tau0_s > 0.0 {
         Ok(())
     } else {
         Err(Error::invalid(
-            "--tau0",
+            Param::Tau0,
             tau0_s,
             "the sample interval must be a positive number of seconds",
         ))

@@ -27,7 +27,7 @@
 //! 1e-8 deg^2/h. P values (and b1) compare only within one campaign: the detection gain
 //! changes between campaigns; b0 compares across campaigns.
 
-use crate::error::{Error, Location, Result};
+use crate::error::{Error, Location, Param, Result};
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ChiSquared, ContinuousCDF, StudentsT};
 use std::path::Path;
@@ -142,7 +142,7 @@ pub fn fit_sweep(runs: &[SweepRun], opts: SweepOptions) -> Result<Vec<CampaignFi
     for r in runs {
         if !(r.intensity.is_finite() && r.intensity > 0.0) {
             return Err(Error::invalid(
-                "intensity",
+                Param::Intensity,
                 r.intensity,
                 &format!(
                     "campaign {:?}, current {} mA: the intensity P must be positive",
@@ -152,7 +152,7 @@ pub fn fit_sweep(runs: &[SweepRun], opts: SweepOptions) -> Result<Vec<CampaignFi
         }
         if !r.current_ma.is_finite() {
             return Err(Error::invalid(
-                "current_ma",
+                Param::CurrentMa,
                 r.current_ma,
                 &format!(
                     "campaign {:?}, intensity {} V: the current must be a finite number",
@@ -164,7 +164,7 @@ pub fn fit_sweep(runs: &[SweepRun], opts: SweepOptions) -> Result<Vec<CampaignFi
         // and a line through it would give a meaningless b0.
         if !(r.a1.is_finite() && r.a1 >= 0.0) {
             return Err(Error::invalid(
-                "a1",
+                Param::A1,
                 r.a1,
                 &format!(
                     "campaign {:?}, current {} mA: a1 must be finite and not negative",
@@ -177,7 +177,11 @@ pub fn fit_sweep(runs: &[SweepRun], opts: SweepOptions) -> Result<Vec<CampaignFi
         }
     }
     if names.is_empty() {
-        return Err(Error::invalid("sweep", "no runs", "a sweep needs runs"));
+        return Err(Error::invalid(
+            Param::Sweep,
+            "no runs",
+            "a sweep needs runs",
+        ));
     }
     names
         .iter()
@@ -192,7 +196,7 @@ fn fit_campaign(name: &str, runs: &[&SweepRun], opts: SweepOptions) -> Result<Ca
     let n = runs.len();
     if n < MIN_RUNS {
         return Err(Error::invalid(
-            "campaign",
+            Param::Campaign,
             format!("{name:?}"),
             &format!("has {n} run(s); fitting a1 = b0 + b1/P needs at least {MIN_RUNS} runs at different intensities"),
         ));
@@ -211,7 +215,7 @@ fn fit_campaign(name: &str, runs: &[&SweepRun], opts: SweepOptions) -> Result<Ca
     if ps.len() < MIN_RUNS {
         let listed: Vec<String> = dups.iter().map(|p| format!("{p} V")).collect();
         return Err(Error::invalid(
-            "campaign",
+            Param::Campaign,
             format!("{name:?}"),
             &format!(
                 "has {} distinct intensit{} among {n} runs (repeated: {}); fitting a1 = b0 + b1/P needs at least {MIN_RUNS} distinct intensities",
@@ -228,7 +232,7 @@ fn fit_campaign(name: &str, runs: &[&SweepRun], opts: SweepOptions) -> Result<Ca
             .map(|r| match r.a1_stderr {
                 Some(s) if s.is_finite() && s > 0.0 => Ok(1.0 / (s * s)),
                 other => Err(Error::invalid(
-                    "a1_stderr",
+                    Param::A1Stderr,
                     format!("{other:?}"),
                     &format!(
                         "campaign {name:?}, current {} mA: weighting by a1 uncertainty needs a positive a1 standard error for every run",
@@ -428,17 +432,20 @@ pub fn read_sweep_csv(path: &Path) -> Result<Vec<SweepRun>> {
             Ok(false) => break,
             Err(e) => return Err(csv_error(path, e)),
         }
-        let (line_no, start) = record
+        // The csv reader places a record after skipped empty lines at the first of them:
+        // step over those line ends to the record's own first byte and line.
+        let (mut line_no, mut start) = record
             .position()
             .map_or((0, 0), |p| (p.line(), p.byte() as usize));
+        while let Some(&b) = bytes.get(start).filter(|b| b.is_ascii_whitespace()) {
+            line_no += u64::from(b == b'\n');
+            start += 1;
+        }
         let cells: Vec<&str> = record.iter().collect();
         // Comments are found here, not by the csv reader's own marker, which applies only
         // at a line's first byte and misplaces the position of the record after it. The
         // raw line, not the parsed cell, decides, so a quoted "#1" is a campaign name.
-        let comment = bytes[start.min(bytes.len())..]
-            .iter()
-            .find(|b| !matches!(b, b' ' | b'\t'))
-            == Some(&b'#');
+        let comment = bytes.get(start) == Some(&b'#');
         if cells.iter().all(|c| c.is_empty()) || comment {
             continue;
         }
@@ -490,7 +497,7 @@ pub fn read_sweep_csv(path: &Path) -> Result<Vec<SweepRun>> {
         let intensity = num(idx[2])?;
         if intensity <= 0.0 {
             return Err(Error::InvalidParameter {
-                name: "intensity".into(),
+                param: Param::Intensity,
                 value: intensity.to_string(),
                 reason: format!("{}: the intensity P must be positive", at(idx[2])),
             });
@@ -761,7 +768,10 @@ mod tests {
         assert_eq!(runs.len(), 3);
         assert_eq!(runs[2].campaign, "#3");
         assert_eq!(runs[0].campaign, "exp, \"2\"");
-        assert_eq!((runs[0].current_ma, runs[0].intensity, runs[0].a1), (0.4, 0.3, 25.0));
+        assert_eq!(
+            (runs[0].current_ma, runs[0].intensity, runs[0].a1),
+            (0.4, 0.3, 25.0)
+        );
         assert_eq!(runs[0].a1_stderr, Some(1.5));
         assert_eq!(runs[1].campaign, "e");
         assert_eq!(runs[1].a1_stderr, None);
@@ -772,7 +782,10 @@ mod tests {
         let e = read_table("campaign,current_ma,intensity,a1\n# c\nx,0.4,0.3,2x5\n")
             .unwrap_err()
             .to_string();
-        assert!(e.ends_with("t.csv:3: column 4: not a number: \"2x5\""), "{e}");
+        assert!(
+            e.ends_with("t.csv:3: column 4: not a number: \"2x5\""),
+            "{e}"
+        );
         // A trailing comment is part of the cell, so it is refused, not read as 25.
         let e = read_table("campaign,current_ma,intensity,a1\nx,0.4,0.3,25 # note\n")
             .unwrap_err()
@@ -782,7 +795,9 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains(":2: column 3: no column intensity"), "{e}");
-        let e = read_table("campaign,current,intensity,a1\n").unwrap_err().to_string();
+        let e = read_table("campaign,current,intensity,a1\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("line 1: the header must name"), "{e}");
         let e = read_table("campaign,current_ma,intensity,a1\nx,0.4,inf,25\n")
             .unwrap_err()
@@ -792,7 +807,12 @@ mod tests {
         let e = read_table("campaign,current_ma,intensity,a1\n\"x,0.4,0.3,25\n")
             .unwrap_err()
             .to_string();
-        assert!(e.contains(":2: column 2: no column current_ma"), "{e}");
+        assert!(e.contains(":2: column 3: no column intensity"), "{e}");
+        // Lines are counted over blank lines and comments.
+        let e = read_table("\n# c\n\ncampaign,current_ma,intensity,a1\n\n\n  # d\n\nx,0.4,0.3,y\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(":9: column 4: not a number"), "{e}");
         let d = tempfile::tempdir().unwrap();
         let p = d.path().join("t.csv");
         std::fs::write(&p, b"campaign,current_ma,intensity,a1\nx\xff,0.4,0.3,25\n").unwrap();

@@ -1,6 +1,6 @@
 //! Averaging-time grids (SPEC §3): tau = m * tau0 with integer averaging factor m.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::prec::TAU_MULTIPLE_REL;
 use std::str::FromStr;
 
@@ -22,7 +22,7 @@ pub enum TauGrid {
 impl FromStr for TauGrid {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        let bad = |why: &str| Error::invalid("--taus", s, why);
+        let bad = |why: &str| Error::invalid(Param::Taus, s, why);
         Ok(match s {
             "octave" => TauGrid::Octave,
             "decade" => TauGrid::Decade,
@@ -106,7 +106,7 @@ impl TauGrid {
                     let m = mf.round();
                     if m < 1.0 || ((mf - m) / m).abs() > TAU_MULTIPLE_REL {
                         return Err(Error::invalid(
-                            "--taus",
+                            Param::Taus,
                             t,
                             &format!("tau must be a whole multiple of tau0 = {tau0_s} s"),
                         ));

@@ -4,7 +4,7 @@
 //! All formulas give sqrt(a1) in rad/sqrt(s); [`Arw`] converts to deg/sqrt(h) with the
 //! factor 10800/pi (eq. 9) and to a1 in the paper's unit 1e-8 deg^2/h.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::units::{A1_PAPER_UNIT_DEG2_PER_H, DEG_PER_RAD, PLANCK_J_S, SPEED_OF_LIGHT_M_PER_S};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -66,7 +66,7 @@ pub fn frequency_from_wavelength_nm(nm: f64) -> f64 {
     SPEED_OF_LIGHT_M_PER_S / (nm * 1e-9)
 }
 
-fn positive(name: &str, v: f64, what: &str) -> Result<()> {
+fn positive(name: Param, v: f64, what: &str) -> Result<()> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
@@ -82,7 +82,7 @@ fn positive(name: &str, v: f64, what: &str) -> Result<()> {
 /// `2 pi nu / Q = Gamma c / L`.
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] naming the flag for a non-positive parameter, a loss not
+/// [`Error::InvalidParameter`] naming the parameter for a non-positive parameter, a loss not
 /// in (0, 1), or modes other than 2 or 4.
 ///
 /// # Examples
@@ -94,10 +94,14 @@ fn positive(name: &str, v: f64, what: &str) -> Result<()> {
 /// assert!((arw.arw_deg_per_sqrt_h - 2.56e-4).abs() < 0.005e-4);
 /// ```
 pub fn quantum_arw(c: &Cavity) -> Result<Arw> {
-    positive("--scale-factor", c.scale_factor_per_rad, "the scale factor")?;
-    positive("--path-length", c.path_length_m, "the path length")?;
-    positive("--power", c.power_w, "the power per mode")?;
-    positive("--frequency", c.frequency_hz, "the laser frequency")?;
+    positive(
+        Param::ScaleFactor,
+        c.scale_factor_per_rad,
+        "the scale factor",
+    )?;
+    positive(Param::PathLength, c.path_length_m, "the path length")?;
+    positive(Param::Power, c.power_w, "the power per mode")?;
+    positive(Param::Frequency, c.frequency_hz, "the laser frequency")?;
     let (nu, l, k, p0) = (
         c.frequency_hz,
         c.path_length_m,
@@ -109,7 +113,7 @@ pub fn quantum_arw(c: &Cavity) -> Result<Arw> {
         Losses::Loss(g) => {
             if !(g.is_finite() && g > 0.0 && g < 1.0) {
                 return Err(Error::invalid(
-                    "--loss",
+                    Param::Loss,
                     g,
                     "the round-trip loss is a fraction between 0 and 1",
                 ));
@@ -117,7 +121,7 @@ pub fn quantum_arw(c: &Cavity) -> Result<Arw> {
             g
         }
         Losses::QFactor(q) => {
-            positive("--q-factor", q, "the quality factor")?;
+            positive(Param::QFactor, q, "the quality factor")?;
             2.0 * PI * nu * l / (q * cc)
         }
     };
@@ -127,7 +131,7 @@ pub fn quantum_arw(c: &Cavity) -> Result<Arw> {
         4 => 2f64.sqrt() * cc / (2.0 * PI * k * l) * (PLANCK_J_S * nu * gamma / p0).sqrt(),
         m => {
             return Err(Error::invalid(
-                "--modes",
+                Param::Modes,
                 m,
                 "the formulas are for two-mode (2) and four-mode (4) gyros",
             ))
@@ -158,7 +162,7 @@ pub enum Dither {
 /// or eq. 3', `sqrt(a1d) = Omega_L / sqrt(2 pi K Omega_D)`; angles in radians inside.
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] naming the flag for a non-positive parameter.
+/// [`Error::InvalidParameter`] naming the parameter for a non-positive parameter.
 ///
 /// # Examples
 /// ```
@@ -174,11 +178,11 @@ pub fn lock_in_arw(
     dither: Dither,
 ) -> Result<Arw> {
     positive(
-        "--lock-in-threshold",
+        Param::LockInThreshold,
         lock_in_threshold_deg_per_s,
         "the lock-in threshold",
     )?;
-    positive("--scale-factor", scale_factor_per_rad, "the scale factor")?;
+    positive(Param::ScaleFactor, scale_factor_per_rad, "the scale factor")?;
     let omega_l = lock_in_threshold_deg_per_s / DEG_PER_RAD;
     let k = scale_factor_per_rad;
     let v = match dither {
@@ -186,9 +190,9 @@ pub fn lock_in_arw(
             frequency_hz,
             crossing_acceleration_deg_per_s2,
         } => {
-            positive("--dither-frequency", frequency_hz, "the dither frequency")?;
+            positive(Param::DitherFrequency, frequency_hz, "the dither frequency")?;
             positive(
-                "--crossing-acceleration",
+                Param::CrossingAcceleration,
                 crossing_acceleration_deg_per_s2,
                 "the crossing acceleration",
             )?;
@@ -200,7 +204,7 @@ pub fn lock_in_arw(
             amplitude_deg_per_s,
         } => {
             positive(
-                "--dither-amplitude",
+                Param::DitherAmplitude,
                 amplitude_deg_per_s,
                 "the dither amplitude",
             )?;
@@ -259,14 +263,14 @@ mod tests {
         })
         .unwrap_err()
         .to_string();
-        assert!(e.contains("--loss"), "{e}");
+        assert!(e.contains("invalid loss"), "{e}");
         let e = quantum_arw(&Cavity {
             modes: 3,
             ..paper()
         })
         .unwrap_err()
         .to_string();
-        assert!(e.contains("--modes"), "{e}");
+        assert!(e.contains("invalid modes"), "{e}");
         let e = lock_in_arw(
             0.0,
             1.0,
@@ -276,6 +280,6 @@ mod tests {
         )
         .unwrap_err()
         .to_string();
-        assert!(e.contains("--lock-in-threshold"), "{e}");
+        assert!(e.contains("invalid lock_in_threshold_deg_per_s"), "{e}");
     }
 }

@@ -221,7 +221,7 @@ impl TimeBase {
     pub fn series(&self, values: &[f64], scale: f64, unit: SeriesUnit) -> Result<Series> {
         if values.len() != self.n_samples {
             return Err(Error::invalid(
-                "values",
+                crate::error::Param::Data,
                 values.len(),
                 "need one value per timestamp",
             ));

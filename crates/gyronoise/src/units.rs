@@ -5,7 +5,7 @@
 //! seconds (`tau_s`) everywhere except in the model fit of SPEC §4, whose coefficients
 //! follow the paper's convention of tau in hours.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use std::str::FromStr;
@@ -77,7 +77,7 @@ impl FromStr for RateUnit {
             "none" => RateUnit::None,
             _ => {
                 return Err(Error::invalid(
-                    "--unit",
+                    Param::Unit,
                     s,
                     "rate units are deg/h (deg/hr, dph), deg/s (dps, deg/sec), rad/s, mrad/s, \
                      arcsec/s, rpm or none",
@@ -126,7 +126,7 @@ impl FromStr for AngleUnit {
             "none" => AngleUnit::None,
             _ => {
                 return Err(Error::invalid(
-                    "--unit",
+                    Param::Unit,
                     s,
                     "angle units are deg, rad, arcsec or none",
                 ))
@@ -185,7 +185,11 @@ impl FromStr for Sensor {
         match s {
             "gyro" | "gyroscope" => Ok(Sensor::Gyro),
             "accel" | "accelerometer" => Ok(Sensor::Accel),
-            _ => Err(Error::invalid("--sensor", s, "sensors are gyro and accel")),
+            _ => Err(Error::invalid(
+                Param::Sensor,
+                s,
+                "sensors are gyro and accel",
+            )),
         }
     }
 }
@@ -241,7 +245,7 @@ impl FromStr for AccelUnit {
             "ug" | "µg" | "μg" | "micro-g" => AccelUnit::MicroG,
             _ => {
                 return Err(Error::invalid(
-                    "--accel-unit",
+                    Param::AccelUnit,
                     s,
                     "accelerometer units are m/s^2, g, mg or ug",
                 ))
@@ -280,7 +284,7 @@ impl FromStr for SensorUnit {
             return Ok(SensorUnit::Accel(u));
         }
         Err(Error::invalid(
-            "--output-unit",
+            Param::OutputUnit,
             s,
             "units are deg/h, deg/s, rad/s, mrad/s, rpm (gyro) or m/s^2, g, mg, ug (accel)",
         ))

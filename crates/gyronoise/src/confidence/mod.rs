@@ -44,7 +44,7 @@ pub mod total;
 pub use greenhall::edf_greenhall;
 pub use noise_id::{identify, identify_curve, NoiseId, NoiseInput, NoiseMethod};
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::series::Series;
 use crate::variance::Curve;
 use statrs::distribution::ContinuousCDF;
@@ -98,7 +98,7 @@ impl std::str::FromStr for EdfKind {
     /// caller can map an estimator to its edf family by name.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] naming `--estimator` for a statistic without an edf
+    /// [`Error::InvalidParameter`] naming [`Param::Estimator`] for a statistic without an edf
     /// here (e.g. `classical`, `mtie`, `tierms`).
     ///
     /// # Examples
@@ -122,7 +122,7 @@ impl std::str::FromStr for EdfKind {
             "theo1" => EdfKind::Theo1,
             _ => {
                 return Err(Error::invalid(
-                    "--estimator",
+                    Param::Estimator,
                     s,
                     "no confidence interval for this statistic (edf is defined for the \
                      Allan, modified, time, Hadamard and total families and Theo1)",
@@ -220,13 +220,13 @@ pub fn edf(kind: EdfKind, alpha: i32, m: usize, n_samples: usize) -> Option<f64>
 /// Checks a confidence level.
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] naming `--confidence` unless `0 < confidence < 1`.
+/// [`Error::InvalidParameter`] naming [`Param::Confidence`] unless `0 < confidence < 1`.
 pub fn check_confidence(confidence: f64) -> Result<()> {
     if confidence.is_finite() && confidence > 0.0 && confidence < 1.0 {
         Ok(())
     } else {
         Err(Error::invalid(
-            "--confidence",
+            Param::Confidence,
             confidence,
             "the confidence level must be strictly between 0 and 1 (e.g. 0.683, 0.95)",
         ))
@@ -280,7 +280,7 @@ impl Chi2Levels {
     fn bounds(&self, dev: f64, edf: f64) -> Result<(f64, f64)> {
         if !(edf.is_finite() && edf > 0.0) {
             return Err(Error::invalid(
-                "edf",
+                Param::Edf,
                 edf,
                 "degrees of freedom must be positive",
             ));
@@ -590,7 +590,7 @@ pub fn annotate_with(
     let levels = Chi2Levels::new(options.confidence)?;
     if options.alpha.is_none() && series.n_missing() > 0 {
         return Err(Error::invalid(
-            "--alpha",
+            Param::Alpha,
             "auto",
             "noise identification needs a series without gaps; state the noise exponent",
         ));

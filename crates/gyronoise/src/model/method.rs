@@ -117,7 +117,7 @@ impl BootstrapOptions {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] below the minimum.
-    pub fn check_replicates(name: &str, replicates: usize) -> Result<()> {
+    pub fn check_replicates(name: &'static str, replicates: usize) -> Result<()> {
         if replicates < MIN_REPLICATES {
             return Err(Error::invalid(
                 name,

@@ -92,7 +92,7 @@ mod tests;
 #[cfg(test)]
 mod tests_sensor;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::series::{PhaseBuilder, Series};
 use crate::units::{SeriesUnit, A1_PAPER_UNIT_DEG2_PER_H, DEG_PER_RAD, S_PER_H};
 use flicker::Flicker;
@@ -161,17 +161,17 @@ impl WhiteRate {
 
     fn validate(&self) -> Result<()> {
         match *self {
-            WhiteRate::Arw { arw_deg_per_sqrt_h } => non_negative("--arw", arw_deg_per_sqrt_h),
+            WhiteRate::Arw { arw_deg_per_sqrt_h } => non_negative(Param::Arw, arw_deg_per_sqrt_h),
             WhiteRate::Split {
                 b0_1e8_deg2_per_h,
                 b1_1e8_deg2_per_h_v,
                 intensity_v,
             } => {
-                non_negative("--b0", b0_1e8_deg2_per_h)?;
-                non_negative("--b1", b1_1e8_deg2_per_h_v)?;
+                non_negative(Param::B0, b0_1e8_deg2_per_h)?;
+                non_negative(Param::B1, b1_1e8_deg2_per_h_v)?;
                 if !(intensity_v.is_finite() && intensity_v > 0.0) {
                     return Err(Error::invalid(
-                        "--intensities",
+                        Param::Intensities,
                         intensity_v,
                         "every intensity P must be a positive number of volts",
                     ));
@@ -227,7 +227,7 @@ impl Default for GyroParams {
     }
 }
 
-fn non_negative(name: &str, v: f64) -> Result<()> {
+fn non_negative(name: Param, v: f64) -> Result<()> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
@@ -239,7 +239,7 @@ fn non_negative(name: &str, v: f64) -> Result<()> {
     }
 }
 
-fn finite(name: &str, v: f64) -> Result<()> {
+fn finite(name: Param, v: f64) -> Result<()> {
     if v.is_finite() {
         Ok(())
     } else {
@@ -277,28 +277,28 @@ impl ModelTruth {
 }
 
 impl GyroParams {
-    /// Checks every parameter, naming the offending one as the CLI spells it.
+    /// Checks every parameter, naming the offending one ([`Param`]).
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a negative or non-finite noise coefficient, a
     /// non-finite bias or ramp, `tau0 <= 0`, `K <= 0`, resolution 0 or 0 samples.
     pub fn validate(&self) -> Result<()> {
         self.white.validate()?;
-        non_negative("--bias-instability", self.bias_instability_deg_per_h)?;
-        non_negative("--rrw", self.rrw_deg_per_h_per_sqrt_h)?;
-        finite("--ramp", self.ramp_deg_per_h2)?;
-        finite("--bias", self.bias_deg_per_h)?;
+        non_negative(Param::BiasInstability, self.bias_instability_deg_per_h)?;
+        non_negative(Param::Rrw, self.rrw_deg_per_h_per_sqrt_h)?;
+        finite(Param::Ramp, self.ramp_deg_per_h2)?;
+        finite(Param::Bias, self.bias_deg_per_h)?;
         let k = self.scale_factor_pulses_per_rad;
         if !(k.is_finite() && k > 0.0) {
             return Err(Error::invalid(
-                "--scale-factor",
+                Param::ScaleFactor,
                 k,
                 "the scale factor K must be a positive number of pulses per radian",
             ));
         }
         if self.resolution == 0 {
             return Err(Error::invalid(
-                "--resolution",
+                Param::Resolution,
                 0,
                 "the readout resolution is a whole number of counts per pulse, >= 1",
             ));
@@ -306,7 +306,7 @@ impl GyroParams {
         crate::series::check_tau0(self.tau0_s)?;
         if self.n_samples == 0 {
             return Err(Error::invalid(
-                "--samples",
+                Param::Samples,
                 0,
                 "a run needs at least one sample",
             ));
@@ -314,10 +314,10 @@ impl GyroParams {
         // The accumulator's fraction must keep precision: refuse absurd counts.
         if self.white_sigma_counts() >= 1e12 {
             let (flag, value) = match self.white {
-                WhiteRate::Arw { arw_deg_per_sqrt_h } => ("--arw", arw_deg_per_sqrt_h),
+                WhiteRate::Arw { arw_deg_per_sqrt_h } => (Param::Arw, arw_deg_per_sqrt_h),
                 WhiteRate::Split {
                     b0_1e8_deg2_per_h, ..
-                } => ("--b0", b0_1e8_deg2_per_h),
+                } => (Param::B0, b0_1e8_deg2_per_h),
             };
             return Err(Error::invalid(
                 flag,
@@ -329,7 +329,7 @@ impl GyroParams {
         let per_sample = self.bias_deg_per_h.abs() * self.counts_per_deg_per_h();
         if per_sample.is_nan() || per_sample >= 1e12 {
             return Err(Error::invalid(
-                "--bias",
+                Param::Bias,
                 self.bias_deg_per_h,
                 "the bias gives more than 1e12 counts per sample; lower the bias, the \
                  resolution or tau0",
@@ -421,7 +421,7 @@ impl FromStr for OutputKind {
             "ideal-rate" => OutputKind::IdealRate,
             _ => {
                 return Err(Error::invalid(
-                    "--output",
+                    Param::SimOutputKind,
                     s,
                     "outputs are counts, rate or ideal-rate",
                 ))
@@ -584,7 +584,7 @@ impl Simulator {
     /// simulated at `tau0 / D`.
     ///
     /// # Errors
-    /// As [`GyroParams::validate`] and [`SensorStages::validate`], and naming `--samples`
+    /// As [`GyroParams::validate`] and [`SensorStages::validate`], and naming [`Param::Samples`]
     /// when `D` times the samples (plus the warm-up) overflows.
     pub fn with_stages(params: &GyroParams, stages: &SensorStages) -> Result<Simulator> {
         params.validate()?;
@@ -603,7 +603,7 @@ impl Simulator {
             .filter(|&n| n <= i64::MAX as u64)
             .ok_or_else(|| {
                 Error::invalid(
-                    "--samples",
+                    Param::Samples,
                     params.n_samples,
                     "too many samples for this decimation",
                 )

@@ -45,7 +45,7 @@
 //! component or stage the simulator is the plain eq. 1 simulator, output bit for bit.
 
 use super::{rng_for, stream};
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::units::S_PER_H;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -174,7 +174,7 @@ impl SensorStages {
             || self.spikes.is_some()
     }
 
-    /// Checks every value, naming the flag as the CLI spells it; `tau0_s` is the output
+    /// Checks every value, naming the parameter ([`Param`]); `tau0_s` is the output
     /// interval.
     ///
     /// # Errors
@@ -187,14 +187,14 @@ impl SensorStages {
             let v = format!("{}:{}", m.qc_deg_per_h_per_sqrt_h, m.tc_s);
             if !(m.qc_deg_per_h_per_sqrt_h.is_finite() && m.qc_deg_per_h_per_sqrt_h >= 0.0) {
                 return Err(Error::invalid(
-                    "--markov",
+                    Param::Markov,
                     v,
                     "the amplitude q_c must be a finite number >= 0 (deg/h/sqrt(h))",
                 ));
             }
             if !(m.tc_s.is_finite() && m.tc_s > 0.0) {
                 return Err(Error::invalid(
-                    "--markov",
+                    Param::Markov,
                     v,
                     "the correlation time T_c must be a positive number of seconds",
                 ));
@@ -209,29 +209,29 @@ impl SensorStages {
             );
             if !(s.amplitude_deg_per_h.is_finite() && s.amplitude_deg_per_h >= 0.0) {
                 return Err(Error::invalid(
-                    "--sine",
+                    Param::Sine,
                     v,
                     "the amplitude must be a finite number >= 0 (deg/h)",
                 ));
             }
             if !(s.frequency_hz.is_finite() && s.frequency_hz > 0.0) {
                 return Err(Error::invalid(
-                    "--sine",
+                    Param::Sine,
                     v,
                     "the frequency must be a positive number of Hz",
                 ));
             }
             if s.phase_deg.is_some_and(|p| !p.is_finite()) {
                 return Err(Error::invalid(
-                    "--sine",
+                    Param::Sine,
                     v,
                     "the phase must be a finite number of degrees",
                 ));
             }
         }
         for (flag, n) in [
-            ("--decimation", self.decimation()),
-            ("--moving-average", self.taps()),
+            (Param::Decimation, self.decimation()),
+            (Param::MovingAverage, self.taps()),
         ] {
             if n == 0 || n > MAX_TAPS {
                 return Err(Error::invalid(
@@ -244,7 +244,7 @@ impl SensorStages {
         if let Some(f) = self.lowpass_bandwidth_hz {
             if !(f.is_finite() && f > 0.0) {
                 return Err(Error::invalid(
-                    "--bandwidth",
+                    Param::Bandwidth,
                     f,
                     "the low-pass bandwidth must be a positive number of Hz",
                 ));
@@ -252,7 +252,7 @@ impl SensorStages {
             let h = tau0_s / self.decimation() as f64;
             if 1.0 / (2.0 * PI * f) / h > MAX_TC_OVER_H {
                 return Err(Error::invalid(
-                    "--bandwidth",
+                    Param::Bandwidth,
                     f,
                     &format!(
                         "the filter's time constant is more than {MAX_TC_OVER_H:e} internal \
@@ -264,7 +264,7 @@ impl SensorStages {
         if let Some(q) = self.lsb_deg_per_h {
             if !(q.is_finite() && q > 0.0) {
                 return Err(Error::invalid(
-                    "--lsb",
+                    Param::Lsb,
                     q,
                     "the LSB must be a positive number of deg/h",
                 ));
@@ -274,14 +274,14 @@ impl SensorStages {
             let v = format!("{}:{}", s.size_deg_per_h, s.probability);
             if !(s.size_deg_per_h.is_finite() && s.size_deg_per_h >= 0.0) {
                 return Err(Error::invalid(
-                    "--spikes",
+                    Param::Spikes,
                     v,
                     "the spike size must be a finite number >= 0 (deg/h)",
                 ));
             }
             if !(s.probability.is_finite() && (0.0..=1.0).contains(&s.probability)) {
                 return Err(Error::invalid(
-                    "--spikes",
+                    Param::Spikes,
                     v,
                     "the spike probability per sample must be in [0, 1]",
                 ));

@@ -520,7 +520,7 @@ fn counts_convert_with_k_times_resolution() {
 #[test]
 fn bad_parameters_name_their_flag() {
     let flag = |p: GyroParams| match Simulator::new(&p) {
-        Err(Error::InvalidParameter { name, .. }) => name,
+        Err(Error::InvalidParameter { param, .. }) => param,
         other => panic!("{other:?}"),
     };
     let b = base(100);
@@ -531,7 +531,7 @@ fn bad_parameters_name_their_flag() {
             },
             ..b.clone()
         }),
-        "--arw"
+        Param::Arw
     );
     assert_eq!(
         flag(GyroParams {
@@ -542,7 +542,7 @@ fn bad_parameters_name_their_flag() {
             },
             ..b.clone()
         }),
-        "--b0"
+        Param::B0
     );
     assert_eq!(
         flag(GyroParams {
@@ -553,7 +553,7 @@ fn bad_parameters_name_their_flag() {
             },
             ..b.clone()
         }),
-        "--b1"
+        Param::B1
     );
     assert_eq!(
         flag(GyroParams {
@@ -564,71 +564,71 @@ fn bad_parameters_name_their_flag() {
             },
             ..b.clone()
         }),
-        "--intensities"
+        Param::Intensities
     );
-    let cases: Vec<(GyroParams, &str)> = vec![
+    let cases: Vec<(GyroParams, Param)> = vec![
         (
             GyroParams {
                 bias_instability_deg_per_h: -0.1,
                 ..b.clone()
             },
-            "--bias-instability",
+            Param::BiasInstability,
         ),
         (
             GyroParams {
                 rrw_deg_per_h_per_sqrt_h: f64::INFINITY,
                 ..b.clone()
             },
-            "--rrw",
+            Param::Rrw,
         ),
         (
             GyroParams {
                 ramp_deg_per_h2: f64::NAN,
                 ..b.clone()
             },
-            "--ramp",
+            Param::Ramp,
         ),
         (
             GyroParams {
                 bias_deg_per_h: f64::NEG_INFINITY,
                 ..b.clone()
             },
-            "--bias",
+            Param::Bias,
         ),
         (
             GyroParams {
                 scale_factor_pulses_per_rad: 0.0,
                 ..b.clone()
             },
-            "--scale-factor",
+            Param::ScaleFactor,
         ),
         (
             GyroParams {
                 resolution: 0,
                 ..b.clone()
             },
-            "--resolution",
+            Param::Resolution,
         ),
         (
             GyroParams {
                 tau0_s: -1.0,
                 ..b.clone()
             },
-            "--tau0",
+            Param::Tau0,
         ),
         (
             GyroParams {
                 n_samples: 0,
                 ..b.clone()
             },
-            "--samples",
+            Param::Samples,
         ),
         (
             GyroParams {
                 bias_deg_per_h: 1e15,
                 ..b.clone()
             },
-            "--bias",
+            Param::Bias,
         ),
         (
             GyroParams {
@@ -637,7 +637,7 @@ fn bad_parameters_name_their_flag() {
                 },
                 ..b.clone()
             },
-            "--arw",
+            Param::Arw,
         ),
     ];
     for (p, name) in cases {
@@ -645,7 +645,7 @@ fn bad_parameters_name_their_flag() {
     }
     assert!(matches!(
         "bogus".parse::<OutputKind>(),
-        Err(Error::InvalidParameter { name, .. }) if name == "--output"
+        Err(Error::InvalidParameter { param, .. }) if param == Param::SimOutputKind
     ));
     assert_eq!("rate".parse::<OutputKind>().unwrap(), OutputKind::Rate);
 }

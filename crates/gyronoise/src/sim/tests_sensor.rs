@@ -444,7 +444,7 @@ fn full_chain_streams_and_is_reproducible() {
 #[test]
 fn bad_stage_values_name_their_flag() {
     let flag = |st: SensorStages| match Simulator::with_stages(&base(10), &st) {
-        Err(Error::InvalidParameter { name, .. }) => name,
+        Err(Error::InvalidParameter { param, .. }) => param,
         other => panic!("{other:?}"),
     };
     let m = |q, t| SensorStages {
@@ -454,8 +454,8 @@ fn bad_stage_values_name_their_flag() {
         }],
         ..SensorStages::none()
     };
-    assert_eq!(flag(m(-1.0, 1.0)), "--markov");
-    assert_eq!(flag(m(1.0, 0.0)), "--markov");
+    assert_eq!(flag(m(-1.0, 1.0)), Param::Markov);
+    assert_eq!(flag(m(1.0, 0.0)), Param::Markov);
     let sine = |a, f, ph| SensorStages {
         sines: vec![SineComponent {
             amplitude_deg_per_h: a,
@@ -464,34 +464,34 @@ fn bad_stage_values_name_their_flag() {
         }],
         ..SensorStages::none()
     };
-    assert_eq!(flag(sine(f64::NAN, 1.0, None)), "--sine");
-    assert_eq!(flag(sine(1.0, 0.0, None)), "--sine");
-    assert_eq!(flag(sine(1.0, 1.0, Some(f64::INFINITY))), "--sine");
+    assert_eq!(flag(sine(f64::NAN, 1.0, None)), Param::Sine);
+    assert_eq!(flag(sine(1.0, 0.0, None)), Param::Sine);
+    assert_eq!(flag(sine(1.0, 1.0, Some(f64::INFINITY))), Param::Sine);
     for bw in [0.0, -1.0, f64::NAN, 1e-12] {
         let st = SensorStages {
             lowpass_bandwidth_hz: Some(bw),
             ..SensorStages::none()
         };
-        assert_eq!(flag(st), "--bandwidth");
+        assert_eq!(flag(st), Param::Bandwidth);
     }
     let st = SensorStages {
         moving_average_taps: Some(0),
         ..SensorStages::none()
     };
-    assert_eq!(flag(st), "--moving-average");
+    assert_eq!(flag(st), Param::MovingAverage);
     for d in [0, MAX_TAPS_PLUS_ONE] {
         let st = SensorStages {
             decimation: d,
             ..SensorStages::none()
         };
-        assert_eq!(flag(st), "--decimation");
+        assert_eq!(flag(st), Param::Decimation);
     }
     for q in [0.0, -0.1, f64::INFINITY] {
         let st = SensorStages {
             lsb_deg_per_h: Some(q),
             ..SensorStages::none()
         };
-        assert_eq!(flag(st), "--lsb");
+        assert_eq!(flag(st), Param::Lsb);
     }
     for (s, pr) in [(-1.0, 0.1), (1.0, 1.5), (1.0, f64::NAN)] {
         let st = SensorStages {
@@ -501,14 +501,14 @@ fn bad_stage_values_name_their_flag() {
             }),
             ..SensorStages::none()
         };
-        assert_eq!(flag(st), "--spikes");
+        assert_eq!(flag(st), Param::Spikes);
     }
     let st = SensorStages {
         decimation: 1 << 20,
         ..SensorStages::none()
     };
     match Simulator::with_stages(&base(u64::MAX / 2), &st) {
-        Err(Error::InvalidParameter { name, .. }) => assert_eq!(name, "--samples"),
+        Err(Error::InvalidParameter { param, .. }) => assert_eq!(param, Param::Samples),
         other => panic!("{other:?}"),
     }
 }

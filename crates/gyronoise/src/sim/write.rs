@@ -19,7 +19,7 @@
 //! `toml` writes them (shortest digits that read back exactly, no exponent).
 
 use super::{GyroParams, OutputKind, SensorStages, Simulator, WhiteRate};
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::manifest::{ManifestFile, ReadKeys, RunKeys};
 use crate::output::SafeFile;
 use crate::read::Column;
@@ -50,7 +50,7 @@ pub struct RunSummary {
 fn check_combination(output: OutputKind, format: SampleFormat) -> Result<()> {
     if output != OutputKind::Counts && matches!(format, SampleFormat::I32 | SampleFormat::I64) {
         return Err(Error::invalid(
-            "--format",
+            Param::Format,
             format.name(),
             "integer formats hold counts; write a rate as text, f64 or f32",
         ));
@@ -82,7 +82,7 @@ fn push_i64(buf: &mut Vec<u8>, v: i64) {
 /// (the file, or `-` for standard output). Returns (samples, bytes, sum of counts).
 ///
 /// # Errors
-/// [`Error::Io`] on a write error; [`Error::InvalidParameter`] naming `--format` for a
+/// [`Error::Io`] on a write error; [`Error::InvalidParameter`] naming [`Param::Format`] for a
 /// rate in an integer format, a count beyond `i32` in `i32`, or a count beyond 2^24
 /// (not exact) in `f32`.
 pub fn write_samples<W: Write>(
@@ -121,7 +121,7 @@ pub fn write_samples_with_progress<W: Write>(
         total += block.counts.iter().map(|&c| c as i128).sum::<i128>();
         let bad_count = |j: usize, c: i64, why: &str| {
             Error::invalid(
-                "--format",
+                Param::Format,
                 format.name(),
                 &format!(
                     "sample {} has {c} counts, {why}; use i64 (or a lower --resolution)",
@@ -219,7 +219,7 @@ fn stage<T>(
         path: path.to_path_buf(),
         source,
     };
-    crate::output::check_output("--out", path, &[])?;
+    crate::output::check_output(Param::SimOutput, path, &[])?;
     let file = SafeFile::create(path)?;
     let mut w = BufWriter::with_capacity(1 << 20, file);
     let v = f(&mut w)?;
@@ -236,7 +236,7 @@ fn check_space(path: &Path, n_files: u64, n_samples: u64, format: SampleFormat) 
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    crate::output::check_free_space("--samples", folder, need)
+    crate::output::check_free_space(Param::Samples, folder, need)
 }
 
 /// Simulates `params` and writes the run to `path` as `output` in `format`.
@@ -351,7 +351,7 @@ impl SimRun {
     /// `--currents`, one current per intensity).
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] naming `--currents` when the lists differ in length,
+    /// [`Error::InvalidParameter`] naming [`Param::Currents`] when the lists differ in length,
     /// `--intensities` when there are none.
     pub fn campaign(
         campaign: &str,
@@ -360,14 +360,14 @@ impl SimRun {
     ) -> Result<Vec<SimRun>> {
         if intensities_v.is_empty() {
             return Err(Error::invalid(
-                "--intensities",
+                Param::Intensities,
                 "",
                 "a sweep needs at least one intensity",
             ));
         }
         if currents_ma.len() != intensities_v.len() {
             return Err(Error::invalid(
-                "--currents",
+                Param::Currents,
                 format!("{} values", currents_ma.len()),
                 &format!(
                     "give one current per intensity ({} intensities)",
@@ -466,14 +466,14 @@ impl SweepConfig {
     /// Checks the sweep.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] naming the flag: `--intensities` (none, or one not
+    /// [`Error::InvalidParameter`] naming the parameter: [`Param::Intensities`] (none, or one not
     /// positive), `--currents` (not positive), `--campaign` (empty), `--b0`/`--b1`
     /// (negative), `--format` (a rate in an integer format), and as
     /// [`GyroParams::validate`].
     pub fn validate(&self) -> Result<()> {
         if self.runs.is_empty() {
             return Err(Error::invalid(
-                "--intensities",
+                Param::Intensities,
                 "",
                 "a sweep needs at least one intensity",
             ));
@@ -482,7 +482,7 @@ impl SweepConfig {
             let r = &self.runs[j];
             if r.campaign.trim().is_empty() {
                 return Err(Error::invalid(
-                    "--campaign",
+                    Param::Campaign,
                     &r.campaign,
                     "a campaign needs a name",
                 ));
@@ -490,7 +490,7 @@ impl SweepConfig {
             let i = r.current_ma;
             if !(i.is_finite() && i > 0.0) {
                 return Err(Error::invalid(
-                    "--currents",
+                    Param::Currents,
                     i,
                     "every current must be a positive number of mA",
                 ));
@@ -672,7 +672,10 @@ pub fn sweep_truth(cfg: &SweepConfig, names: &[String]) -> SweepTruth {
         a3_deg2_per_h3: t.a3,
         a4_deg2_per_h4: t.a4,
         markov_qc_deg_per_h_per_sqrt_h: nonempty(
-            st.markov.iter().map(|c| c.qc_deg_per_h_per_sqrt_h).collect(),
+            st.markov
+                .iter()
+                .map(|c| c.qc_deg_per_h_per_sqrt_h)
+                .collect(),
         ),
         markov_tc_s: nonempty(st.markov.iter().map(|c| c.tc_s).collect()),
         sine_amplitude_deg_per_h: nonempty(
@@ -682,7 +685,10 @@ pub fn sweep_truth(cfg: &SweepConfig, names: &[String]) -> SweepTruth {
         sine_phase_deg: (!st.sines.is_empty()).then(|| {
             st.sines
                 .iter()
-                .map(|c| c.phase_deg.map_or(TruthPhase::Random("random".into()), TruthPhase::Deg))
+                .map(|c| {
+                    c.phase_deg
+                        .map_or(TruthPhase::Random("random".into()), TruthPhase::Deg)
+                })
                 .collect()
         }),
         lowpass_bandwidth_hz: st.lowpass_bandwidth_hz,
@@ -934,8 +940,8 @@ mod tests {
             ..GyroParams::default()
         };
         match write_run(&path, &p, OutputKind::Counts, SampleFormat::I32) {
-            Err(Error::InvalidParameter { name, reason, .. }) => {
-                assert_eq!(name, "--format");
+            Err(Error::InvalidParameter { param, reason, .. }) => {
+                assert_eq!(param, Param::Format);
                 assert!(reason.contains("sample 1 "), "{reason}");
             }
             other => panic!("{other:?}"),
@@ -995,7 +1001,10 @@ mod tests {
         assert_eq!(d.tau0_s, Some(1.0));
         assert_eq!(d.format.as_deref(), Some("text"));
         assert_eq!(d.column, Some(Column::Index(1)));
-        assert!(m.run.iter().all(|r| r == &RunKeys::new(&r.campaign, r.current_ma, r.intensity, &r.file)));
+        assert!(m
+            .run
+            .iter()
+            .all(|r| r == &RunKeys::new(&r.campaign, r.current_ma, r.intensity, &r.file)));
         let files: Vec<&str> = m.run.iter().map(|r| r.file.to_str().unwrap()).collect();
         assert_eq!(
             files,
@@ -1081,7 +1090,10 @@ mod tests {
         let s = write_sweep(dir.path(), &cfg).unwrap();
         let text = std::fs::read_to_string(&s.manifest).unwrap();
         assert!(text.contains(&format!("seed = \"{}\"", u64::MAX)), "{text}");
-        assert!(text.contains(r#"sine_phase_deg = ["random", 45.0]"#), "{text}");
+        assert!(
+            text.contains(r#"sine_phase_deg = ["random", 45.0]"#),
+            "{text}"
+        );
         let (m, truth) = read_manifest(&text);
         assert_eq!(truth, sweep_truth(&cfg, &cfg.file_names()));
         assert_eq!(truth.seed, TomlU64(u64::MAX));
@@ -1133,8 +1145,7 @@ mod tests {
                 })
                 .collect();
             let series =
-                crate::Series::from_rate(&rate, tau0_s, crate::SeriesUnit::DegPerHour)
-                    .unwrap();
+                crate::Series::from_rate(&rate, tau0_s, crate::SeriesUnit::DegPerHour).unwrap();
             let (v, _) = crate::variance::oavar(series.phase(), 1.0, 1).unwrap();
             let tau_h = 1.0 / 3600.0;
             let a2 = cfg.base.model_truth().a2;
@@ -1204,9 +1215,9 @@ mod tests {
     fn sweep_refuses_bad_lists_before_writing() {
         let dir = tempfile::tempdir().unwrap();
         let e = SimRun::campaign("a", &[0.2, 0.3], &[0.35]).unwrap_err();
-        assert!(matches!(e, Error::InvalidParameter { ref name, .. } if name == "--currents"));
+        assert!(matches!(e, Error::InvalidParameter { param, .. } if param == Param::Currents));
         let e = SimRun::campaign("a", &[], &[]).unwrap_err();
-        assert!(matches!(e, Error::InvalidParameter { ref name, .. } if name == "--intensities"));
+        assert!(matches!(e, Error::InvalidParameter { param, .. } if param == Param::Intensities));
         let cfg = SweepConfig {
             base: GyroParams::default(),
             b0_1e8_deg2_per_h: 14.0,
@@ -1217,7 +1228,7 @@ mod tests {
             stages: SensorStages::none(),
         };
         let e = write_sweep(&dir.path().join("x"), &cfg).unwrap_err();
-        assert!(matches!(e, Error::InvalidParameter { ref name, .. } if name == "--b1"));
+        assert!(matches!(e, Error::InvalidParameter { param, .. } if param == Param::B1));
         assert!(!dir.path().join("x").exists());
         let cfg = SweepConfig {
             b1_1e8_deg2_per_h_v: 3.8,
@@ -1229,7 +1240,7 @@ mod tests {
             ..cfg
         };
         let e = write_sweep(&dir.path().join("x"), &cfg).unwrap_err();
-        assert!(matches!(e, Error::InvalidParameter { ref name, .. } if name == "--currents"));
+        assert!(matches!(e, Error::InvalidParameter { param, .. } if param == Param::Currents));
         // Repeated currents get distinct files.
         let cfg = SweepConfig {
             runs: SimRun::campaign("a", &[0.2, 0.3], &[0.5, 0.5]).unwrap(),

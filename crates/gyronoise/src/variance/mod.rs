@@ -68,7 +68,7 @@ pub use theo::{theo1, theo1_valid_m};
 pub use tie::{mtie, tierms};
 pub use total::{htotvar, mtotvar, totvar, ttotvar};
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::series::Series;
 use crate::tau::TauGrid;
 use crate::units::SeriesUnit;
@@ -261,7 +261,7 @@ impl FromStr for Estimator {
             "tierms" | "tie-rms" | "tie_rms" => Estimator::Tierms,
             _ => {
                 return Err(Error::invalid(
-                    "--estimator",
+                    Param::Estimator,
                     s,
                     "known estimators: oavar, avar, classical, mdev, tdev, hdev, ohdev, \
                      totdev, mtotdev, ttotdev, htotdev, theo1, mtie, tierms",
@@ -442,7 +442,7 @@ pub fn compute(series: &Series, estimator: Estimator, grid: &TauGrid) -> Result<
                 .find(|t| (t / tau0).round() as usize == m)
                 .unwrap_or(m as f64 * tau0);
             return Err(Error::invalid(
-                "--taus",
+                Param::Taus,
                 t,
                 &format!(
                     "{} cannot use averaging factor m = {m} on {n} samples \
