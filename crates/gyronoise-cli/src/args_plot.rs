@@ -42,7 +42,7 @@ pub struct PlotTarget {
 
 impl PlotTarget {
     /// Checks the path's extension (naming `flag` on error) and parses the size.
-    pub fn new(path: &Path, flag: &str, size: Option<&str>) -> Result<Self> {
+    pub fn new(path: &Path, flag: &'static str, size: Option<&str>) -> Result<Self> {
         let format = Format::from_path(path).map_err(|_| {
             gyronoise::Error::invalid(
                 flag,
