@@ -44,7 +44,13 @@ use crate::variance::Curve;
 /// ```
 pub fn fit(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
     let mut f = fit_unjudged(curve, opts)?;
+    // The bootstrap's replicates would each need the profile over T_c / f_0 of
+    // crate::model::extra (tens of refits per replicate): fits with a Markov or
+    // sinusoidal term take the analytic errors, whose covariance of the Allan points
+    // includes both terms exactly.
+    let extra = f.markov.is_some() || f.sinusoid.is_some();
     match opts.uncertainty {
+        UncertaintyMethod::Bootstrap if extra => analytic_or_warn(curve, opts, &mut f),
         UncertaintyMethod::Bootstrap => apply_bootstrap(curve, opts, &mut f),
         UncertaintyMethod::Analytic => analytic_or_warn(curve, opts, &mut f),
         UncertaintyMethod::Independent => {}

@@ -20,8 +20,8 @@ const S_PER_H: f64 = crate::units::S_PER_H;
 pub(crate) fn counting_step_deg(curve: &Curve, opts: &FitOptions) -> Option<f64> {
     let k = opts.counting?;
     let applies = opts.quantization == Quantization::Counting
-        && opts.terms.0[1]
-        && opts.terms.0[2]
+        && opts.terms.power[1]
+        && opts.terms.power[2]
         && curve.unit == crate::units::SeriesUnit::DegPerHour
         && matches!(curve.estimator, Estimator::Oavar | Estimator::Avar)
         && k.counts_per_rad.is_finite()
@@ -57,7 +57,7 @@ pub(crate) fn fit_counting(curve: &Curve, opts: &FitOptions, q: f64) -> Result<M
     };
     let mut white_from = None;
     let mut fitted: Option<ModelFit> = None;
-    let free = (0..5).filter(|&j| j != 2 && opts.terms.0[j]).count();
+    let free = (0..5).filter(|&j| j != 2 && opts.terms.power[j]).count();
     for _ in 0..COUNTING_RANGE_STEPS {
         let Some(t) = start else {
             break;

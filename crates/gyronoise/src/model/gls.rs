@@ -71,12 +71,33 @@ pub(crate) fn points_covariance(
         let t = pts[i].tau_s / S_PER_H;
         let white = coef(Term::AngleRandomWalk) / t + coef(Term::Quantization) / (t * t);
         let flicker = coef(Term::BiasInstability);
-        let walk = coef(Term::RateRandomWalk) * t + coef(Term::RateRamp) * t * t;
-        let other = flicker + walk;
+        let mut walk = coef(Term::RateRandomWalk) * t + coef(Term::RateRamp) * t * t;
+        // A Markov term is a rate random walk at tau << T_c and white rate noise at
+        // tau >> T_c (IEEE Std 952-1997 Annex C.6); on this diagonal it takes the
+        // random-walk edf below T_c and the white-noise edf of the point above (its
+        // correlation between points is left out of the working covariance; the
+        // analytic errors use its exact covariance, crate::covariance). A sinusoid
+        // takes the flicker edf, the smallest of the others at long tau: its estimate
+        // varies with the phase and the noise it beats with, never less.
+        let mut markov_white = 0.0;
+        for m in &model.markov {
+            let v = m.avar(pts[i].tau_s);
+            if pts[i].tau_s < m.t_c_s {
+                walk += v;
+            } else {
+                markov_white += v;
+            }
+        }
+        let sine: f64 = model.sinusoids.iter().map(|s| s.avar(pts[i].tau_s)).sum();
+        let flicker = flicker + sine;
+        let other = flicker + walk + markov_white;
         let mut d = 0.0;
         if other > 0.0 {
-            // o^2 / edf_o with the two kinds weighted by their share of o.
-            let o2_over_edf = other * (flicker / oc.flicker[i] + walk / oc.random_walk[i]);
+            // o^2 / edf_o with the kinds weighted by their share of o.
+            let o2_over_edf = other
+                * (flicker / oc.flicker[i]
+                    + walk / oc.random_walk[i]
+                    + markov_white / point_edf(curve, pts[i]));
             let edf_o = other * other / o2_over_edf;
             d = 2.0 * o2_over_edf;
             if white > 0.0 && c[(i, i)] > 0.0 {

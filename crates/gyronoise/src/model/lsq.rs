@@ -17,11 +17,11 @@ pub(crate) struct Solution {
     pub(crate) coef: Vec<(usize, f64)>,
 }
 
-/// The whitened least-squares system `|b - A c|^2` over all five terms: rows of the
+/// The whitened least-squares system `|b - A c|^2` over every column of the design: rows of the
 /// design and the data multiplied by the square roots of the weights (diagonal
 /// weighting), or by the inverse Cholesky factor of the covariance (GLS).
 pub(crate) struct System {
-    /// Whitened design, n x 5.
+    /// Whitened design, n x (the design's columns).
     pub(crate) a: DMatrix<f64>,
     /// Whitened data.
     pub(crate) b: DVector<f64>,
@@ -32,7 +32,7 @@ impl System {
     pub(crate) fn diagonal(design: &DMatrix<f64>, y: &[f64], w: &[f64]) -> System {
         let n = y.len();
         System {
-            a: DMatrix::from_fn(n, 5, |i, j| design[(i, j)] * w[i].sqrt()),
+            a: DMatrix::from_fn(n, design.ncols(), |i, j| design[(i, j)] * w[i].sqrt()),
             b: DVector::from_iterator(n, (0..n).map(|i| y[i] * w[i].sqrt())),
         }
     }
@@ -55,7 +55,7 @@ impl System {
             k[(i, i)] += GLS_RIDGE;
         }
         let l = k.cholesky()?.l();
-        let a0 = DMatrix::from_fn(n, 5, |i, j| design[(i, j)] / sd[i]);
+        let a0 = DMatrix::from_fn(n, design.ncols(), |i, j| design[(i, j)] / sd[i]);
         let b0 = DVector::from_iterator(n, (0..n).map(|i| y[i] / sd[i]));
         let a = l.solve_lower_triangular(&a0)?;
         let b = l.solve_lower_triangular(&b0)?;
@@ -126,6 +126,15 @@ pub(crate) fn solve_constrained(
         return Ok(Solution {
             coef: requested.iter().copied().zip(c).collect(),
         });
+    }
+    // A feasible unconstrained optimum is the constrained one (the problem is convex);
+    // only otherwise are the subsets searched.
+    if let Ok((c, _)) = wls(requested, sys) {
+        if c.iter().all(|&v| v >= 0.0) {
+            return Ok(Solution {
+                coef: requested.iter().copied().zip(c).collect(),
+            });
+        }
     }
     let mut best: Option<(f64, Solution)> = None;
     for mask in 1u32..(1 << requested.len()) {

@@ -79,6 +79,7 @@
 
 pub mod adequacy;
 mod counting;
+pub mod extra;
 mod gls;
 mod lsq;
 mod method;
@@ -90,12 +91,14 @@ mod weighted;
 pub use adequacy::{Adequacy, Reference, Verdict, ADEQUACY_LEVEL};
 pub(crate) use counting::force_unresolved_a1;
 pub(crate) use gls::{points_covariance, OtherEdf};
+pub(crate) use extra::judge_extras;
 pub(crate) use lsq::judge;
 pub use method::{
     BootstrapOptions, Counting, UncertaintyInfo, UncertaintyMethod, DEFAULT_MAX_WORK,
     DEFAULT_REPLICATES, DEFAULT_SEED, MIN_REPLICATES,
 };
 pub use range::RangeChoice;
+pub use extra::{ExtraTerm, MarkovFit, SinusoidFit};
 pub use terms::{noise_terms, Markov, NoiseModel, Sinusoid, Term};
 pub use warnings::{FitWarning, ResidualRegion, Unresolved};
 
@@ -105,6 +108,9 @@ use counting::{counting_step_deg, fit_counting};
 use serde::{Deserialize, Serialize};
 use std::str::FromStr;
 use weighted::fit_on;
+pub(crate) use weighted::{
+    design as design_matrix, Nonlinear, MARKOV_COL, MARKOV_DLN_COL, SINE_COL, SINE_DLN_COL,
+};
 
 /// Two-sided 95 % normal quantile, for the "resolved" test.
 pub const RESOLVED_Z: f64 = 1.959_963_984_540_054;
@@ -204,31 +210,118 @@ impl FromStr for Weighting {
     }
 }
 
-/// Which terms to fit.
+/// Which terms to fit: any of the five power-law terms of eq. 1, at most one
+/// exponentially correlated (first-order Gauss–Markov) term and at most one sinusoid
+/// ([`extra`]: one of each is what a single bump or a single periodic disturbance
+/// needs, and every further nonlinear parameter multiplies the profile's cost).
+///
+/// Parsed from a comma list of `a0`..`a4`, `markov` and `sine`; `auto` is the default
+/// set, all five power-law terms plus the automatic model choice of [`extra::choose`]
+/// (a Markov and/or sinusoidal term added when the adequacy test rejects eq. 1). An
+/// explicit list fits exactly the terms it names.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct TermSet(pub [bool; 5]);
+pub struct TermSet {
+    /// a0..a4.
+    pub power: [bool; 5],
+    /// One exponentially correlated term (IEEE Std 952-1997 Annex C.6).
+    #[serde(default)]
+    pub markov: bool,
+    /// One sinusoidal term (IEEE Std 952-1997 Annex C.7).
+    #[serde(default)]
+    pub sinusoid: bool,
+    /// Add the Markov and sinusoidal terms when the data need them ([`extra::choose`]).
+    #[serde(default)]
+    pub auto: bool,
+}
 
 impl Default for TermSet {
+    /// All five power-law terms, with the automatic choice of the extra terms.
     fn default() -> Self {
-        TermSet([true; 5])
+        TermSet {
+            power: [true; 5],
+            markov: false,
+            sinusoid: false,
+            auto: true,
+        }
+    }
+}
+
+impl TermSet {
+    /// Exactly the power-law terms `power`, nothing added.
+    pub fn power_law(power: [bool; 5]) -> TermSet {
+        TermSet {
+            power,
+            markov: false,
+            sinusoid: false,
+            auto: false,
+        }
+    }
+
+    /// Whether `term` is fitted.
+    pub fn has(&self, term: Term) -> bool {
+        self.power[term.index()]
+    }
+
+    /// Whether any Markov or sinusoidal term is fitted.
+    pub fn has_extra(&self) -> bool {
+        self.markov || self.sinusoid
+    }
+
+    /// The number of parameters requested: one per power-law term, two (amplitude and
+    /// time or frequency) per extra term.
+    pub fn n_parameters(&self) -> usize {
+        self.power.iter().filter(|&&t| t).count()
+            + 2 * usize::from(self.markov)
+            + 2 * usize::from(self.sinusoid)
+    }
+
+    /// The names of the terms, as parsed (`a0,a1,markov`).
+    pub fn names(&self) -> Vec<&'static str> {
+        let mut v: Vec<&'static str> = Term::ALL
+            .iter()
+            .filter(|t| self.has(**t))
+            .map(|t| t.coefficient_name())
+            .collect();
+        if self.markov {
+            v.push(ExtraTerm::Markov.name());
+        }
+        if self.sinusoid {
+            v.push(ExtraTerm::Sinusoid.name());
+        }
+        v
     }
 }
 
 impl FromStr for TermSet {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        let mut set = [false; 5];
+        if s.trim() == "auto" {
+            return Ok(TermSet::default());
+        }
+        let mut set = TermSet::power_law([false; 5]);
         for part in s.split(',') {
             let p = part.trim();
+            if p == ExtraTerm::Markov.name() {
+                set.markov = true;
+                continue;
+            }
+            if p == ExtraTerm::Sinusoid.name() {
+                set.sinusoid = true;
+                continue;
+            }
             let i = Term::ALL
                 .iter()
                 .position(|t| t.coefficient_name() == p)
                 .ok_or_else(|| {
-                    Error::invalid("--terms", s, "give a comma list of a0, a1, a2, a3, a4")
+                    Error::invalid(
+                        "terms",
+                        s,
+                        "give auto or a comma list of a0, a1, a2, a3, a4, markov, sine (at most one of each)",
+                    )
                 })?;
-            set[i] = true;
+            set.power[i] = true;
         }
-        Ok(TermSet(set))
+        Ok(set)
     }
 }
 
@@ -401,6 +494,12 @@ pub struct ModelFit {
     /// variance only; `None` for other estimators or without a degree of freedom).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub adequacy: Option<Adequacy>,
+    /// The exponentially correlated term, when one was fitted ([`extra`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub markov: Option<MarkovFit>,
+    /// The sinusoidal term, when one was fitted ([`extra`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sinusoid: Option<SinusoidFit>,
     /// Warnings (unresolved terms, poor fit, bootstrap skipped); `Display` gives the text.
     pub warnings: Vec<FitWarning>,
 }
@@ -411,9 +510,30 @@ impl ModelFit {
         self.model().avar(tau_s)
     }
 
-    /// The fitted noise model (terms not fitted are zero).
+    /// The fitted noise model (terms not fitted are zero), with its Markov and
+    /// sinusoidal terms.
     pub fn model(&self) -> NoiseModel {
-        NoiseModel::from_coefficients(self.coefficients.map(|c| c.value.unwrap_or(0.0)))
+        self.model_with_extras()
+    }
+
+    /// The nonlinear parameters of its extra terms.
+    pub(crate) fn nonlinear(&self) -> Nonlinear {
+        Nonlinear {
+            t_c_s: self.markov.map(|k| k.t_c_s),
+            f_hz: self.sinusoid.map(|s| s.f_hz),
+        }
+    }
+
+    fn model_with_extras(&self) -> NoiseModel {
+        let mut m =
+            NoiseModel::from_coefficients(self.coefficients.map(|c| c.value.unwrap_or(0.0)));
+        if let Some(k) = self.markov.filter(|k| k.q_c_deg_per_h_per_sqrt_h > 0.0) {
+            m.markov.push(k.term());
+        }
+        if let Some(s) = self.sinusoid.filter(|s| s.amplitude_deg_per_h > 0.0) {
+            m.sinusoids.push(s.term());
+        }
+        m
     }
 
     /// a1 in the paper's unit, 1e-8 deg^2/h, with its standard error.
@@ -463,7 +583,7 @@ pub fn fit_least_squares(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
 /// (the bootstrap simulates the model as fitted, and judges the verdict afterwards).
 pub(crate) fn fit_unjudged(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
     check_options(opts)?;
-    range::choose(curve, opts, &fit_one_range)
+    extra::choose(curve, opts, &|c, o| range::choose(c, o, &fit_one_range))
 }
 
 /// The fit over the range of `opts` (no automatic choice).
@@ -485,6 +605,12 @@ pub(crate) fn apply_verdict(f: &mut ModelFit) {
     for c in f.coefficients.iter_mut() {
         c.resolved = false;
     }
+    if let Some(k) = f.markov.as_mut() {
+        k.resolved = false;
+    }
+    if let Some(s) = f.sinusoid.as_mut() {
+        s.resolved = false;
+    }
     f.warnings.push(FitWarning::ModelRejected {
         statistic: a.statistic,
         dof: a.dof,
@@ -494,8 +620,8 @@ pub(crate) fn apply_verdict(f: &mut ModelFit) {
 }
 
 pub(crate) fn check_options(opts: &FitOptions) -> Result<()> {
-    if !opts.terms.0.iter().any(|&t| t) {
-        return Err(Error::invalid("--terms", "", "at least one term is needed"));
+    if opts.terms.n_parameters() == 0 {
+        return Err(Error::invalid("terms", "", "at least one term is needed"));
     }
     for (name, v) in [("--tau-min", opts.tau_min_s), ("--tau-max", opts.tau_max_s)] {
         if let Some(t) = v {
@@ -543,3 +669,5 @@ pub(crate) fn fit_points<'a>(
 mod tests;
 #[cfg(test)]
 mod tests_adequacy;
+#[cfg(test)]
+mod tests_extra;

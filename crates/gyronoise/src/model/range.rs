@@ -79,7 +79,7 @@ pub(crate) fn choose(
         .iter()
         .map(|p| p.tau_s)
         .collect();
-    let n_terms = opts.terms.0.iter().filter(|&&t| t).count();
+    let n_terms = opts.terms.n_parameters();
     let allowed = |dropped: usize| {
         dropped < taus.len()
             && taus.len() - dropped >= MIN_POINTS_PER_TERM * n_terms

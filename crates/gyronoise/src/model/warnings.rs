@@ -1,7 +1,7 @@
 //! What a fit has to tell its reader: a typed [`FitWarning`] per case, shown through
 //! `Display`. Code decides on the variant, never on the text.
 
-use super::{Term, Weighting, RESOLVED_Z};
+use super::{ExtraTerm, Term, Weighting, RESOLVED_Z};
 use crate::outliers::{OutlierPolicy, OutlierReport};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -173,6 +173,23 @@ pub enum FitWarning {
         /// What the fit did: flag (nothing resolved), remove (fitted the cleaned
         /// record) or keep (fitted the record as it is).
         policy: OutlierPolicy,
+    },
+    /// The automatic model choice added Markov and/or sinusoidal terms to eq. 1
+    /// ([`super::extra::choose`]).
+    TermsAdded {
+        /// The terms added.
+        terms: Vec<ExtraTerm>,
+        /// The adequacy p-value of the fit without them.
+        p_value_without: f64,
+    },
+    /// A Markov or sinusoidal term the data do not resolve ([`super::extra`]).
+    ExtraUnresolved {
+        /// The term.
+        term: ExtraTerm,
+        /// Its amplitude is held at the non-negativity bound.
+        at_bound: bool,
+        /// Its time or frequency is at the end of its search range.
+        at_search_limit: bool,
     },
 }
 
@@ -369,6 +386,46 @@ impl fmt::Display for FitWarning {
                         f,
                         "kept: the fit describes the record with them (--outliers keep)"
                     ),
+                }
+            }
+            FitWarning::TermsAdded {
+                terms,
+                p_value_without,
+            } => {
+                let list: Vec<String> = terms
+                    .iter()
+                    .map(|t| format!("{} ({})", t.name(), t.meaning()))
+                    .collect();
+                write!(
+                    f,
+                    "terms added to eq. 1 by the automatic model choice: {}; without them the model is rejected (p = {p_value_without:.2e}); N and B remain the white and flicker levels of a1 and a0",
+                    list.join(", ")
+                )
+            }
+            FitWarning::ExtraUnresolved {
+                term,
+                at_bound,
+                at_search_limit,
+            } => {
+                write!(
+                    f,
+                    "the {} term ({}) is not resolved by the data: ",
+                    term.name(),
+                    term.meaning()
+                )?;
+                if *at_bound {
+                    write!(f, "its amplitude is held at the non-negativity bound (zero)")
+                } else if *at_search_limit {
+                    write!(
+                        f,
+                        "its {} is at the end of its search range, so the fitted points do not determine it",
+                        match term {
+                            ExtraTerm::Markov => "correlation time",
+                            ExtraTerm::Sinusoid => "frequency",
+                        }
+                    )
+                } else {
+                    write!(f, "the 95 % interval of its amplitude includes zero, or its time or frequency has no standard error")
                 }
             }
         }

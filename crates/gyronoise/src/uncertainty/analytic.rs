@@ -37,8 +37,9 @@
 use crate::covariance::{oavar_covariance, Component, PointSpec};
 use crate::error::{Error, Result};
 use crate::model::{
-    fit_points, judge, noise_terms, point_edf, points_covariance, FitOptions, FitWarning, ModelFit,
-    NoiseModel, OtherEdf, Term, Weighting,
+    design_matrix, fit_points, judge, judge_extras, noise_terms, point_edf, points_covariance,
+    FitOptions, FitWarning, MarkovFit, ModelFit, NoiseModel, OtherEdf, SinusoidFit, Term,
+    Weighting, MARKOV_COL, MARKOV_DLN_COL, SINE_COL, SINE_DLN_COL,
 };
 use crate::model::{UncertaintyInfo, UncertaintyMethod};
 use crate::units::S_PER_H;
@@ -61,6 +62,10 @@ pub struct Analytic {
     pub dof: usize,
     /// The lack-of-fit factor applied (1 when `chi2` is within the 95th percentile).
     pub chi2_inflation: f64,
+    /// The variances of the extra terms' parameters (squared amplitudes, and the
+    /// amplitude times `ln T_c`, `ln f_0`, see [`crate::model::extra`]), indexed from the
+    /// Markov amplitude's column; `None` where not fitted.
+    pub extra_variance: [Option<f64>; 4],
 }
 
 /// The terms of `model` as covariance components, in the series' rate unit and seconds
@@ -204,16 +209,39 @@ pub fn analytic_covariance(curve: &Curve, opts: &FitOptions, fit: &ModelFit) -> 
     let specs: Vec<PointSpec> = pts.iter().map(|p| PointSpec { m: p.m }).collect();
     let c = oavar_covariance(curve.n_samples, curve.tau0_s, &specs, &components(&model))?;
     let w = weights(curve, fit, &model, &pts)?;
-    let design = DMatrix::from_fn(n, 5, |i, j| {
-        (pts[i].tau_s / S_PER_H).powi(Term::from_index(j).power())
-    });
+    let design = design_matrix(&pts, fit.nonlinear());
     let free = |j: usize| fit.coefficients[j].value.is_some() && !fit.coefficients[j].fixed;
-    let requested: Vec<usize> = (0..5).filter(|&j| free(j)).collect();
-    let active: Vec<usize> = requested
+    let mut requested: Vec<usize> = (0..5).filter(|&j| free(j)).collect();
+    let mut active: Vec<usize> = requested
         .iter()
         .copied()
         .filter(|&j| !fit.coefficients[j].at_bound)
         .collect();
+    // The extra terms' amplitudes, and for an active one the derivative wrt its ln time
+    // or frequency (the linearised nonlinear parameter).
+    let mut derivatives = Vec::new();
+    for (present, at_bound, amp, dln) in [
+        (
+            fit.markov.is_some(),
+            fit.markov.is_some_and(|k| k.at_bound),
+            MARKOV_COL,
+            MARKOV_DLN_COL,
+        ),
+        (
+            fit.sinusoid.is_some(),
+            fit.sinusoid.is_some_and(|s| s.at_bound),
+            SINE_COL,
+            SINE_DLN_COL,
+        ),
+    ] {
+        if present {
+            requested.push(amp);
+            if !at_bound {
+                active.push(amp);
+                derivatives.push(dln);
+            }
+        }
+    }
 
     // Lack of fit against the model's own covariance.
     let r = DMatrix::from_fn(n, 1, |i, _| pts[i].variance - model.avar(pts[i].tau_s));
@@ -221,18 +249,31 @@ pub fn analytic_covariance(curve: &Curve, opts: &FitOptions, fit: &ModelFit) -> 
         Some(ch) => (r.transpose() * ch.solve(&r))[(0, 0)],
         None => f64::NAN,
     };
-    let dof = n.saturating_sub(active.len());
+    let dof = n.saturating_sub(active.len() + derivatives.len());
     let chi2_inflation = match ChiSquared::new(dof as f64) {
         Ok(d) if chi2.is_finite() && chi2 > d.inverse_cdf(0.95) => chi2 / dof as f64,
         _ => 1.0,
     };
 
     let mut covariance = [[0.0; 5]; 5];
+    let mut extra_variance = [None; 4];
     if !active.is_empty() {
-        let v = sandwich(&design, &active, &w, &c)?;
-        for (a, &ja) in active.iter().enumerate() {
-            for (b, &jb) in active.iter().enumerate() {
-                covariance[ja][jb] = v[(a, b)] * chi2_inflation;
+        let mut set = active.clone();
+        set.extend(&derivatives);
+        // A singular linearisation (a time or frequency the points do not determine)
+        // leaves the nonlinear parameters without an error.
+        let (set, v) = match sandwich(&design, &set, &w, &c) {
+            Ok(v) => (set, v),
+            Err(_) => (active.clone(), sandwich(&design, &active, &w, &c)?),
+        };
+        for (a, &ja) in set.iter().enumerate() {
+            for (b, &jb) in set.iter().enumerate() {
+                let x = v[(a, b)] * chi2_inflation;
+                if ja < 5 && jb < 5 {
+                    covariance[ja][jb] = x;
+                } else if ja == jb {
+                    extra_variance[ja - MARKOV_COL] = Some(x);
+                }
             }
         }
     }
@@ -243,12 +284,20 @@ pub fn analytic_covariance(curve: &Curve, opts: &FitOptions, fit: &ModelFit) -> 
     };
     let mut stderr = [None; 5];
     for (k, &j) in requested.iter().enumerate() {
-        stderr[j] = if fit.coefficients[j].at_bound {
+        let on_bound = !active.contains(&j);
+        let marginal = || {
             full.as_ref()
-                .map(|v| (v[(k, k)] * chi2_inflation).max(0.0).sqrt())
-        } else {
-            Some(covariance[j][j].max(0.0).sqrt())
+                .map(|v| (v[(k, k)] * chi2_inflation).max(0.0))
         };
+        if j < 5 {
+            stderr[j] = if on_bound {
+                marginal().map(f64::sqrt)
+            } else {
+                Some(covariance[j][j].max(0.0).sqrt())
+            };
+        } else if on_bound {
+            extra_variance[j - MARKOV_COL] = marginal();
+        }
     }
     Ok(Analytic {
         covariance,
@@ -256,6 +305,7 @@ pub fn analytic_covariance(curve: &Curve, opts: &FitOptions, fit: &ModelFit) -> 
         chi2,
         dof,
         chi2_inflation,
+        extra_variance,
     })
 }
 
@@ -293,6 +343,28 @@ pub(crate) fn apply_analytic(curve: &Curve, opts: &FitOptions, f: &mut ModelFit)
     f.coefficients = coefficients;
     f.terms = noise_terms(&f.coefficients);
     f.covariance = an.covariance;
+    let var = |col: usize| an.extra_variance[col - MARKOV_COL];
+    if let Some(k) = f.markov {
+        let q2 = (!k.at_bound).then_some(k.q_c_deg_per_h_per_sqrt_h.powi(2));
+        f.markov = Some(MarkovFit {
+            at_search_limit: k.at_search_limit,
+            added: k.added,
+            ..MarkovFit::from_fit(
+                k.t_c_s,
+                q2,
+                var(MARKOV_COL).map(f64::sqrt),
+                var(MARKOV_DLN_COL),
+            )
+        });
+    }
+    if let Some(s) = f.sinusoid {
+        let a2 = (!s.at_bound).then_some(s.amplitude_deg_per_h.powi(2));
+        f.sinusoid = Some(SinusoidFit {
+            at_search_limit: s.at_search_limit,
+            added: s.added,
+            ..SinusoidFit::from_fit(s.f_hz, a2, var(SINE_COL).map(f64::sqrt), var(SINE_DLN_COL))
+        });
+    }
     f.warnings = warnings;
     f.uncertainty = UncertaintyInfo {
         method: UncertaintyMethod::Analytic,
@@ -303,6 +375,7 @@ pub(crate) fn apply_analytic(curve: &Curve, opts: &FitOptions, f: &mut ModelFit)
         replicate_mean: [None; 5],
         chi2_inflation: an.chi2_inflation,
     };
+    judge_extras(f);
     Ok(())
 }
 
