@@ -171,8 +171,10 @@ pub struct FitFlags {
     /// Constrain coefficients to be non-negative: true or false.
     #[arg(long, default_value = "true")]
     pub nonneg: String,
-    /// Terms to fit, a comma list of a0..a4.
-    #[arg(long, default_value = "a0,a1,a2,a3,a4")]
+    /// Terms to fit: auto (default: a0..a4, with a Gauss-Markov and/or sinusoidal term
+    /// added when the adequacy test rejects eq. 1 without them), or a comma list of
+    /// a0..a4, markov (one exponentially correlated term) and sine (one sinusoid).
+    #[arg(long, default_value = "auto")]
     pub terms: String,
     /// Smallest tau used by the fit, s.
     #[arg(long, allow_negative_numbers = true)]

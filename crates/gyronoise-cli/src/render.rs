@@ -470,6 +470,74 @@ fn term_list(f: &ModelFit) -> [(Term, NoiseTerm); 5] {
     IEEE_ORDER.map(|t| (t, t.ieee_with_stderr(&f.coefficients[t.index()])))
 }
 
+/// The fitted Markov and sinusoidal terms as (name, value, stderr, unit, resolved,
+/// meaning) rows, for the table and CSV.
+fn extra_rows(f: &ModelFit) -> Vec<[String; 6]> {
+    let yes = |r: bool, bound: bool| {
+        if r {
+            "yes".to_string()
+        } else if bound {
+            "NO (at bound)".into()
+        } else {
+            "NO".into()
+        }
+    };
+    let e = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.2e}"));
+    let mut rows = Vec::new();
+    if let Some(k) = f.markov {
+        let r = yes(k.resolved, k.at_bound);
+        let what = format!(
+            "exponentially correlated (Gauss-Markov){}",
+            if k.added { ", added" } else { "" }
+        );
+        rows.push([
+            "markov q_c".into(),
+            format!("{:.5e}", k.q_c_deg_per_h_per_sqrt_h),
+            e(k.q_c_stderr),
+            "deg/h/sqrt(h)".into(),
+            r.clone(),
+            what.clone(),
+        ]);
+        rows.push([
+            "markov T_c".into(),
+            format!("{:.5e}", k.t_c_s),
+            e(k.t_c_s_stderr),
+            "s".into(),
+            if k.at_search_limit {
+                "NO (at search limit)".into()
+            } else {
+                r
+            },
+            what,
+        ]);
+    }
+    if let Some(s) = f.sinusoid {
+        let r = yes(s.resolved, s.at_bound);
+        let what = format!("sinusoidal{}", if s.added { ", added" } else { "" });
+        rows.push([
+            "sine amplitude".into(),
+            format!("{:.5e}", s.amplitude_deg_per_h),
+            e(s.amplitude_stderr),
+            "deg/h".into(),
+            r.clone(),
+            what.clone(),
+        ]);
+        rows.push([
+            "sine f_0".into(),
+            format!("{:.5e}", s.f_hz),
+            e(s.f_hz_stderr),
+            "Hz".into(),
+            if s.at_search_limit {
+                "NO (at search limit)".into()
+            } else {
+                r
+            },
+            what,
+        ]);
+    }
+    rows
+}
+
 /// The adequacy test in one line.
 fn adequacy_line(f: &ModelFit) -> String {
     match f.adequacy {
@@ -512,6 +580,15 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                     opt(t.stderr, 8),
                     term.ieee_unit().to_string(),
                     String::new(),
+                ]);
+            }
+            for r in extra_rows(f) {
+                rows.push(vec![
+                    r[0].replace(' ', "_"),
+                    r[1].clone(),
+                    r[2].clone(),
+                    r[3].clone(),
+                    r[4].starts_with("yes").to_string(),
                 ]);
             }
             csv(&["name", "value", "stderr", "unit", "resolved"], &rows)
@@ -566,6 +643,14 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                 &["coef", "value", "stderr", "unit", "resolved", "term"],
                 &rows,
             ));
+            let extra: Vec<Vec<String>> = extra_rows(f).into_iter().map(Vec::from).collect();
+            if !extra.is_empty() {
+                s.push('\n');
+                s.push_str(&table(
+                    &["term", "value", "stderr", "unit", "resolved", "kind"],
+                    &extra,
+                ));
+            }
             s.push('\n');
             let rows: Vec<Vec<String>> = term_list(f)
                 .iter()
@@ -644,6 +729,26 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
             "rate_ramp_deg_per_h2": "deg/h^2", "a1_1e8_deg2_per_h": "1e-8 deg^2/h",
         },
     });
+    // The Markov and sinusoidal terms (new keys; `terms.*` and `coefficients.aK.*` keep
+    // their meaning: N and B are the white and flicker levels of a1 and a0).
+    if let Some(k) = f.markov {
+        v["markov"] = json!(k);
+    }
+    if let Some(s) = f.sinusoid {
+        v["sinusoid"] = json!(s);
+    }
+    let added: Vec<&str> = f
+        .warnings
+        .iter()
+        .find_map(|w| match w {
+            FitWarning::TermsAdded { terms, .. } => Some(terms.iter().map(|t| t.name()).collect()),
+            _ => None,
+        })
+        .unwrap_or_default();
+    v["added_terms"] = json!(added);
+    v["units"]["markov"] = json!({"q_c_deg_per_h_per_sqrt_h": "deg/h/sqrt(h)", "t_c_s": "s",
+        "white_level_deg2_per_h": "deg^2/h"});
+    v["units"]["sinusoid"] = json!({"amplitude_deg_per_h": "deg/h", "f_hz": "Hz"});
     // The typed outlier report, found by its variant (never by the warning's text).
     let screened = f.warnings.iter().find_map(|w| match w {
         FitWarning::Outliers { report, policy } => Some((report, *policy)),

@@ -811,3 +811,63 @@ fn outliers_are_flagged_removed_or_kept() {
     args.extend(["--outliers", "drop"]);
     bad(&args, d.path(), &["--outliers", "drop"]);
 }
+
+/// A strong sinusoid (A = 0.01 deg/h at 1/3000 Hz on white rate noise): the explicit
+/// eq. 1 fit is rejected and resolves nothing; `--terms` with `sine` fits it and
+/// reports its parameters; the default term set adds it and says so.
+#[test]
+fn sinusoid_terms_from_the_cli() {
+    let d = tempfile::tempdir().unwrap();
+    let rec = d.path().join("sine.txt");
+    gyronoise()
+        .args(["simulate", "run", "--out"])
+        .arg(&rec)
+        .args(["--arw", "0.000447", "--samples", "131072", "--seed", "3"])
+        .args(["--sine", "0.01:0.000333333", "--output", "ideal-rate"])
+        .assert()
+        .success();
+    let fit = |terms: &str| {
+        json_of(
+            gyronoise()
+                .args(["fit", "--terms", terms, "--uncertainty", "analytic"])
+                .arg(&rec),
+        )
+    };
+    let v = fit("a0,a1,a2,a3,a4");
+    assert_eq!(v["model_adequacy"]["verdict"], "rejected");
+    for k in ["a0", "a1", "a2", "a3", "a4"] {
+        assert!(!v["coefficients"][k]["resolved"].as_bool().unwrap(), "{k}");
+    }
+    assert!(v["sinusoid"].is_null());
+    assert_eq!(v["added_terms"], serde_json::json!([]));
+
+    let v = fit("a0,a1,a2,a3,a4,sine");
+    assert_eq!(v["model_adequacy"]["verdict"], "adequate", "{v}");
+    let s = &v["sinusoid"];
+    assert!(s["resolved"].as_bool().unwrap(), "{s}");
+    let (f0, se) = (
+        s["f_hz"].as_f64().unwrap(),
+        s["f_hz_stderr"].as_f64().unwrap(),
+    );
+    assert!((f0 - 1.0 / 3000.0).abs() < 3.0 * se, "{f0} ± {se}");
+    assert!(v["coefficients"]["a1"]["resolved"].as_bool().unwrap());
+
+    let v = fit("auto");
+    assert_eq!(v["added_terms"], serde_json::json!(["sine"]), "{v}");
+    assert!(v["sinusoid"]["added"].as_bool().unwrap());
+    // The table shows the term and says it was added.
+    gyronoise()
+        .args(["fit", "--uncertainty", "analytic"])
+        .arg(&rec)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("sine f_0"))
+        .stdout(predicate::str::contains("terms added to eq. 1"));
+    // An unknown term names the option.
+    gyronoise()
+        .args(["fit", "--terms", "a1,bump"])
+        .arg(&rec)
+        .assert()
+        .failure()
+        .stderr(predicate::str::contains("markov, sine"));
+}

@@ -77,6 +77,12 @@ impl CurveData {
 /// (deg/h)^2/h, a4 in (deg/h)^2/h^2.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ModelOverlay {
+    /// The fit's exponentially correlated (Gauss–Markov) term, if any, and whether it
+    /// is resolved (IEEE Std 952-1997 Annex C.6): in the model curve, and drawn on its
+    /// own (dashed) when resolved.
+    pub markov: Option<(gyronoise::model::Markov, bool)>,
+    /// The fit's sinusoidal term, if any, and whether it is resolved (Annex C.7).
+    pub sinusoid: Option<(gyronoise::model::Sinusoid, bool)>,
     /// a0..a4; `None` for a term the fit did not include. Each must be finite; a
     /// negative or zero coefficient (an unconstrained fit) is kept in the model curve but
     /// gets no asymptote, and the legend says so.
@@ -173,9 +179,50 @@ const SECONDS_PER_HOUR: f64 = 3600.0;
 /// the B line), so the asymptotes leaving the data can be seen and labelled.
 const MODEL_FLOOR_DECADES: f64 = 0.4;
 
-/// sigma^2 of the model at `tau_s`, rate in deg/h.
-fn model_var(a: &[Option<f64>; 5], tau_s: f64) -> f64 {
-    gyronoise::model::NoiseModel::from_coefficients(a.map(|c| c.unwrap_or(0.0))).avar(tau_s)
+/// sigma^2 of the model at `tau_s`, rate in deg/h, with its Markov and sinusoidal terms.
+fn model_var(m: &ModelOverlay, tau_s: f64) -> f64 {
+    let mut model = gyronoise::model::NoiseModel::from_coefficients(m.a.map(|c| c.unwrap_or(0.0)));
+    model.markov.extend(m.markov.map(|k| k.0));
+    model.sinusoids.extend(m.sinusoid.map(|s| s.0));
+    model.avar(tau_s)
+}
+
+/// The legend text of the extra terms: (label, detail, drawn).
+fn extra_entries(m: &ModelOverlay) -> Vec<(String, String, bool)> {
+    let mut v = Vec::new();
+    if let Some((k, resolved)) = m.markov {
+        let what = format!(
+            "T_c = {} s, q_c = {} deg/h/√h",
+            compact(k.t_c_s, 3),
+            compact(k.q_c_deg_per_h_per_sqrt_h, 3)
+        );
+        v.push(if resolved {
+            ("Gauss–Markov term".to_string(), what, true)
+        } else {
+            (
+                "Gauss–Markov, not resolved".into(),
+                format!("{what}, not drawn"),
+                false,
+            )
+        });
+    }
+    if let Some((s, resolved)) = m.sinusoid {
+        let what = format!(
+            "f₀ = {} Hz, amplitude {} deg/h",
+            compact(s.f_hz, 3),
+            compact(s.amplitude_deg_per_h, 3)
+        );
+        v.push(if resolved {
+            ("sinusoidal term".to_string(), what, true)
+        } else {
+            (
+                "sinusoid, not resolved".into(),
+                format!("{what}, not drawn"),
+                false,
+            )
+        });
+    }
+    v
 }
 
 fn is_deg_per_hour(unit: &str) -> bool {
@@ -342,9 +389,29 @@ impl<'a> Prepared<'a> {
                     width: scale.stroke(3.0),
                     dashed: false,
                 },
-                label: "model fit, eq. (1)".into(),
+                label: match (m.markov.is_some(), m.sinusoid.is_some()) {
+                    (false, false) => "model fit, eq. (1)".into(),
+                    (true, false) => "model fit, eq. (1) + Gauss–Markov".into(),
+                    (false, true) => "model fit, eq. (1) + sinusoid".into(),
+                    (true, true) => "model fit, eq. (1) + Gauss–Markov + sinusoid".into(),
+                },
                 detail: Some("dashed where extrapolated".into()),
             });
+            for (label, detail, drawn) in extra_entries(m) {
+                v.push(Entry {
+                    swatch: if drawn {
+                        Swatch::Line {
+                            color: EXTRA_TERM,
+                            width: scale.stroke(2.0),
+                            dashed: true,
+                        }
+                    } else {
+                        Swatch::Blank
+                    },
+                    label,
+                    detail: Some(detail),
+                });
+            }
             if let Some(a) = m.adequacy {
                 let rejected = a.verdict == gyronoise::model::Verdict::Rejected;
                 v.push(Entry {
@@ -417,6 +484,8 @@ impl<'a> Prepared<'a> {
 
 const FIT_SHADE: RGBAColor = RGBAColor(0xE6, 0x9F, 0x00, 0.16);
 const ASYMPTOTE: RGBColor = RGBColor(95, 95, 95);
+/// The curves of the resolved Markov and sinusoidal terms (Okabe–Ito blue).
+const EXTRA_TERM: RGBColor = RGBColor(0x00, 0x72, 0xB2);
 const GRID_BOLD: RGBColor = RGBColor(200, 200, 200);
 const GRID_LIGHT: RGBColor = RGBColor(232, 232, 232);
 
@@ -485,6 +554,7 @@ impl Figure for Prepared<'_> {
                 .plot()?;
             }
             self.draw_asymptotes(pa, m, scale)?;
+            self.draw_extra_terms(pa, m, scale)?;
             self.draw_model(pa, m, scale)?;
         }
 
@@ -608,7 +678,7 @@ impl Prepared<'_> {
                 if !(inside && clear && off_others) {
                     continue;
                 }
-                let v = model_var(&m.a, 10f64.powf(at.0));
+                let v = model_var(m, 10f64.powf(at.0));
                 let gap = if v > 0.0 { 0.5 * v.log10() - at.1 } else { 0.0 };
                 if best.is_none_or(|b| gap > b.0 + 1e-9) {
                     best = Some((gap, at, px));
@@ -621,6 +691,47 @@ impl Prepared<'_> {
                         + Rectangle::new([(-hw, -hh), (hw, hh)], WHITE.filled())
                         + Text::new(t.letter, (0, text_dy), label_style.clone())),
                 )
+                .plot()?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Each resolved Markov or sinusoidal term's own Allan deviation, dashed.
+    fn draw_extra_terms<DB: DrawingBackend, CT>(
+        &self,
+        pa: &DrawingArea<DB, CT>,
+        m: &ModelOverlay,
+        scale: Scale,
+    ) -> Result<(), PlotError>
+    where
+        CT: plotters::coord::CoordTranslate<From = (f64, f64)>,
+    {
+        let r = self.frame;
+        const SAMPLES: usize = 600;
+        let mut curves: Vec<Box<dyn Fn(f64) -> f64>> = Vec::new();
+        if let Some((k, true)) = m.markov {
+            curves.push(Box::new(move |t| k.avar(t)));
+        }
+        if let Some((s, true)) = m.sinusoid {
+            curves.push(Box::new(move |t| s.avar(t)));
+        }
+        let style = EXTRA_TERM.stroke_width(scale.stroke(2.0));
+        for avar in curves {
+            let pts: Vec<(f64, f64)> = (0..=SAMPLES)
+                .map(|k| {
+                    let x = r.x0 + (r.x1 - r.x0) * k as f64 / SAMPLES as f64;
+                    let v = avar(10f64.powf(x));
+                    (x, if v > 0.0 { 0.5 * v.log10() } else { f64::NAN })
+                })
+                .collect();
+            for run in clip_polyline(&pts, &r) {
+                pa.draw(&DashedPathElement::new(
+                    run,
+                    scale.px(6.0),
+                    scale.px(5.0),
+                    style,
+                ))
                 .plot()?;
             }
         }
@@ -645,7 +756,7 @@ impl Prepared<'_> {
         xs.extend([f0, f1].into_iter().filter(|x| *x > r.x0 && *x < r.x1));
         xs.sort_by(f64::total_cmp);
         let point = |x: f64| {
-            let v = model_var(&m.a, 10f64.powf(x));
+            let v = model_var(m, 10f64.powf(x));
             (x, if v > 0.0 { 0.5 * v.log10() } else { f64::NAN })
         };
         // Split into the fitted part (solid) and the extrapolated parts (dashed).

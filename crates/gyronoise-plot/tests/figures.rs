@@ -349,6 +349,7 @@ fn bad_model_parameters_are_refused() {
             fit_range_s,
             unresolved: [false; 5],
             adequacy: None,
+            ..Default::default()
         });
         render_allan(&fig, Format::Svg, DEFAULT_SIZE)
             .unwrap_err()

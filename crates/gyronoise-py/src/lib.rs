@@ -358,7 +358,7 @@ impl FitArgs<'_> {
 
 /// The noise-model fit of one series, as `gyronoise fit` computes it: (fit JSON, curve).
 #[pyfunction]
-#[pyo3(signature = (series, estimator="oavar", taus="octave", weighting="gls", quantization="counting", nonneg=true, terms="a0,a1,a2,a3,a4", tau_min=None, tau_max=None, uncertainty="bootstrap", bootstrap_replicates=DEFAULT_REPLICATES, bootstrap_seed=DEFAULT_SEED, bootstrap_max_work=DEFAULT_MAX_WORK))]
+#[pyo3(signature = (series, estimator="oavar", taus="octave", weighting="gls", quantization="counting", nonneg=true, terms="auto", tau_min=None, tau_max=None, uncertainty="bootstrap", bootstrap_replicates=DEFAULT_REPLICATES, bootstrap_seed=DEFAULT_SEED, bootstrap_max_work=DEFAULT_MAX_WORK))]
 #[allow(clippy::too_many_arguments)]
 fn fit<'py>(
     py: Python<'py>,
@@ -414,7 +414,7 @@ fn fit<'py>(
 /// The a1 = b0 + b1/P split of a sweep table (CSV) or manifest (TOML), as `gyronoise
 /// sweep` computes it: JSON of the campaign fits and, for a manifest, the runs.
 #[pyfunction]
-#[pyo3(signature = (path, weight_by_a1=false, estimator="oavar", taus="octave", weighting="gls", quantization="counting", nonneg=true, terms="a0,a1,a2,a3,a4", tau_min=None, tau_max=None, uncertainty="bootstrap", bootstrap_replicates=DEFAULT_REPLICATES, bootstrap_seed=DEFAULT_SEED, bootstrap_max_work=DEFAULT_MAX_WORK))]
+#[pyo3(signature = (path, weight_by_a1=false, estimator="oavar", taus="octave", weighting="gls", quantization="counting", nonneg=true, terms="auto", tau_min=None, tau_max=None, uncertainty="bootstrap", bootstrap_replicates=DEFAULT_REPLICATES, bootstrap_seed=DEFAULT_SEED, bootstrap_max_work=DEFAULT_MAX_WORK))]
 #[allow(clippy::too_many_arguments)]
 fn sweep_file(
     py: Python<'_>,

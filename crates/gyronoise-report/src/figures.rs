@@ -96,6 +96,8 @@ pub fn allan_figure(
             fit_range_s: f.tau_range_s,
             unresolved: f.coefficients.map(|c| c.value.is_some() && !c.resolved),
             adequacy: f.adequacy,
+            markov: f.markov.map(|k| (k.term(), k.resolved)),
+            sinusoid: f.sinusoid.map(|s| (s.term(), s.resolved)),
         }),
         Some(_) => {
             notes.push(

@@ -665,6 +665,7 @@ fn fit_tables(h: &mut String, f: &ModelFit, run: usize) {
         );
     }
     h.push_str("</tbody></table></div>\n");
+    extra_terms_table(h, f, run);
     match f.adequacy {
         Some(a) => {
             let _ = writeln!(
@@ -885,10 +886,10 @@ fn inputs_section(h: &mut String, data: &ReportData) {
     h.push_str("</tbody></table></div>\n");
     let o = &data.options;
     let f = &o.fit;
-    let terms: Vec<&str> = (0..5)
-        .filter(|&j| f.terms.0[j])
-        .map(|j| Term::from_index(j).coefficient_name())
-        .collect();
+    let mut terms: Vec<&str> = f.terms.names();
+    if f.terms.auto {
+        terms.push("(Gauss–Markov and sine added when needed)");
+    }
     let _ = writeln!(
         h,
         "<h3>Analysis options</h3>\n<dl class=\"kv\" id=\"analysis-options\"><dt>estimator</dt><dd>{} ({})</dd><dt>τ grid</dt><dd>{}</dd>\
@@ -964,4 +965,87 @@ fn trend_section(h: &mut String, t: &gyronoise_store::Trend, n: usize) {
         ),
     );
     h.push_str("</section>\n");
+}
+
+/// The fitted Markov and sinusoidal terms (IEEE Std 952-1997 Annex C.6, C.7), when any.
+fn extra_terms_table(h: &mut String, f: &ModelFit, run: usize) {
+    if f.markov.is_none() && f.sinusoid.is_none() {
+        return;
+    }
+    let _ = writeln!(
+        h,
+        "<p class=\"tcap\">Terms beside eq. 1 (N and B above stay the white and flicker levels of a1 and a0).</p>\n<div class=\"scroll\"><table class=\"fit\" id=\"extra-run-{run}\">\n<thead><tr><th>term</th><th>parameter</th><th>value ± s.e.</th><th>unit</th><th>resolved</th></tr></thead>\n<tbody>"
+    );
+    let mark = |resolved: bool| {
+        if resolved {
+            ("ok", "yes")
+        } else {
+            ("bad", "no")
+        }
+    };
+    let mut rows: Vec<(String, &str, f64, Option<f64>, &str, bool)> = Vec::new();
+    if let Some(k) = f.markov {
+        let name = format!(
+            "Gauss–Markov{}",
+            if k.added {
+                " (added by the model choice)"
+            } else {
+                ""
+            }
+        );
+        rows.push((
+            name.clone(),
+            "q<sub>c</sub>",
+            k.q_c_deg_per_h_per_sqrt_h,
+            k.q_c_stderr,
+            "deg/h/√h",
+            k.resolved,
+        ));
+        rows.push((
+            name,
+            "T<sub>c</sub>",
+            k.t_c_s,
+            k.t_c_s_stderr,
+            "s",
+            k.resolved,
+        ));
+    }
+    if let Some(s) = f.sinusoid {
+        let name = format!(
+            "sinusoid{}",
+            if s.added {
+                " (added by the model choice)"
+            } else {
+                ""
+            }
+        );
+        rows.push((
+            name.clone(),
+            "Ω<sub>0</sub>",
+            s.amplitude_deg_per_h,
+            s.amplitude_stderr,
+            "deg/h",
+            s.resolved,
+        ));
+        rows.push((
+            name,
+            "f<sub>0</sub>",
+            s.f_hz,
+            s.f_hz_stderr,
+            "Hz",
+            s.resolved,
+        ));
+    }
+    for (name, param, v, se, unit, resolved) in rows {
+        let (cls, txt) = mark(resolved);
+        let _ = writeln!(
+            h,
+            "<tr>{}{}{}{}<td class=\"text mark {cls}\">{txt}</td></tr>",
+            td_text(esc(&name)),
+            td_text(param),
+            td_num(pm(v, se, 4)),
+            td_text(unit),
+        );
+    }
+    h.push_str("</tbody></table></div>\n");
 }

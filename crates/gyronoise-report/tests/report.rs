@@ -61,7 +61,7 @@ fn data(dir: &Path) -> ReportData {
         estimator: Estimator::Oavar,
         grid: TauGrid::Octave,
         fit: FitOptions {
-            terms: TermSet([true, true, true, false, false]),
+            terms: TermSet::power_law([true, true, true, false, false]),
             ..FitOptions::new()
         },
     };

@@ -322,7 +322,7 @@ pub fn analysis_options_json(a: &AnalysisOptions, s: SweepOptions) -> Value {
         "fit": {
             "weighting": f.weighting.name(),
             "nonneg": f.nonneg,
-            "terms": Term::ALL.iter().zip(f.terms.0).filter(|(_, on)| *on).map(|(t, _)| t.coefficient_name()).collect::<Vec<_>>(),
+            "terms": f.terms.names(),
             "tau_min_s": f.tau_min_s,
             "tau_max_s": f.tau_max_s,
             "uncertainty": f.uncertainty.name(),

@@ -83,6 +83,7 @@ pub fn allan_single() -> AllanFigure {
             fit_range_s: (1.0, 4096.0),
             unresolved: [false; 5],
             adequacy: None,
+            ..Default::default()
         }),
     }
 }

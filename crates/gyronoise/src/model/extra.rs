@@ -113,6 +113,10 @@ pub struct MarkovFit {
     pub at_search_limit: bool,
     /// Added by the automatic model choice ([`choose`]).
     pub added: bool,
+    /// A sensor-filter nuisance ([`FILTER_T_C_OVER_TAU_MIN`]): N reports the white level
+    /// at `tau >> T_c`, `sqrt(a1 + (q_c T_c)^2)`.
+    #[serde(default)]
+    pub filter: bool,
 }
 
 impl MarkovFit {
@@ -135,6 +139,7 @@ impl MarkovFit {
             at_bound: q2.is_none(),
             at_search_limit: false,
             added: false,
+            filter: false,
         }
     }
 
@@ -234,9 +239,57 @@ pub(crate) struct Extras {
     pub(crate) sinusoid: Option<SinusoidFit>,
 }
 
+/// A Markov term with `T_c` at most this many times the shortest fitted tau stands for a
+/// sensor's filter: its Allan peak (near `1.9 T_c`) lies in the first three octaves of
+/// the fit, where a readout filter shapes the curve, and the fitted points never see its
+/// rising (random-walk) side as a bump. Low-pass filtered white rate noise is exactly
+/// such a term (IEEE Std 952-1997 Annex C.6; issue 11), and the ARW a datasheet or a
+/// navigation filter means is the white level at `tau >> T_c`, `a1 + (q_c T_c)^2`: N
+/// reports that, while `coefficients.a1` stays the fitted a1.
+pub const FILTER_T_C_OVER_TAU_MIN: f64 = 4.0;
+
+/// N of a fit whose Markov term is a filter nuisance: `sqrt(a1 + w)`, `w = (q_c T_c)^2`,
+/// with `se(w)^2 = (T_c^2 se(q_c^2))^2 + (2 w se(ln T_c))^2` added to `var(a1)` (their
+/// correlation with a1, negative where the two white levels trade off, is left out: the
+/// stated error is then on the safe side).
+fn fold_filter_into_n(f: &mut ModelFit) {
+    let Some(k) = f.markov.as_mut() else {
+        return;
+    };
+    k.filter = !k.at_bound && k.t_c_s <= FILTER_T_C_OVER_TAU_MIN * f.tau_range_s.0;
+    if !k.filter {
+        return;
+    }
+    let c = f.coefficients[1];
+    let Some(a1) = c.value else {
+        return;
+    };
+    let t_h = k.t_c_s / S_PER_H;
+    let q = k.q_c_deg_per_h_per_sqrt_h;
+    let w = k.white_level_deg2_per_h;
+    let se_q2 = k.q_c_stderr.map(|s| 2.0 * q * s);
+    let se_ln = k.t_c_s_stderr.map(|s| s / k.t_c_s);
+    let var_w = se_q2.map_or(0.0, |s| (t_h * t_h * s).powi(2))
+        + se_ln.map_or(0.0, |s| (2.0 * w * s).powi(2));
+    let total = a1.max(0.0) + w;
+    let var = c.stderr.map(|s| s * s + var_w);
+    let n = total.sqrt();
+    f.terms.arw_deg_per_sqrt_h = super::NoiseTerm {
+        value: Some(n),
+        stderr: var.map(|v| {
+            if n > 0.0 {
+                v.sqrt() / (2.0 * n)
+            } else {
+                v.sqrt().sqrt()
+            }
+        }),
+    };
+}
+
 /// Judges the extra terms of `f` (see the module docs; the adequacy verdict is applied
 /// later by [`super::apply_verdict`]) and says which are not resolved.
 pub(crate) fn judge_extras(f: &mut ModelFit) {
+    fold_filter_into_n(f);
     f.warnings
         .retain(|w| !matches!(w, FitWarning::ExtraUnresolved { .. }));
     if let Some(k) = f.markov.as_mut() {
@@ -320,7 +373,9 @@ impl Profile<'_> {
             self.ssr(c, n)
         };
         let idx: Vec<usize> = (0..s.grid.len())
-            .filter(|&k| s.grid[k] >= window.0 * (1.0 - 1e-9) && s.grid[k] <= window.1 * (1.0 + 1e-9))
+            .filter(|&k| {
+                s.grid[k] >= window.0 * (1.0 - 1e-9) && s.grid[k] <= window.1 * (1.0 + 1e-9)
+            })
             .collect();
         let idx = if idx.is_empty() {
             (0..s.grid.len()).collect()
@@ -406,19 +461,25 @@ pub(crate) fn profile(
         })
     };
     let everywhere = (0.0, f64::INFINITY);
-    let locate = |c: &DMatrix<f64>, start: Nonlinear, window: &dyn Fn(Option<f64>) -> (f64, f64)| {
-        let mut nl = start;
-        if opts.terms.markov {
-            nl.t_c_s = Some(prof.search(c, Nonlinear { t_c_s: None, ..nl }, &markov, window(start.t_c_s)));
-        }
-        if opts.terms.sinusoid {
-            nl.f_hz = Some(prof.search(c, nl, &sine, window(start.f_hz)));
+    let locate =
+        |c: &DMatrix<f64>, start: Nonlinear, window: &dyn Fn(Option<f64>) -> (f64, f64)| {
+            let mut nl = start;
             if opts.terms.markov {
-                nl.t_c_s = Some(prof.search(c, nl, &markov, window(nl.t_c_s)));
+                nl.t_c_s = Some(prof.search(
+                    c,
+                    Nonlinear { t_c_s: None, ..nl },
+                    &markov,
+                    window(start.t_c_s),
+                ));
             }
-        }
-        nl
-    };
+            if opts.terms.sinusoid {
+                nl.f_hz = Some(prof.search(c, nl, &sine, window(start.f_hz)));
+                if opts.terms.markov {
+                    nl.t_c_s = Some(prof.search(c, nl, &markov, window(nl.t_c_s)));
+                }
+            }
+            nl
+        };
     // Round 1: the measured values' diagonal weights, over the whole grids.
     let c1 = diagonal(&|i| pts[i].variance);
     let nl1 = locate(&c1, Nonlinear::default(), &|_| everywhere);
@@ -498,15 +559,16 @@ pub(crate) fn choose(
         let Some(t) = f.adequacy else {
             continue;
         };
-        let off_bound = f.markov.is_none_or(|k| !k.at_bound)
-            && f.sinusoid.is_none_or(|s| !s.at_bound);
+        let off_bound =
+            f.markov.is_none_or(|k| !k.at_bound) && f.sinusoid.is_none_or(|s| !s.at_bound);
         if t.verdict != Verdict::Adequate || !off_bound {
             continue;
         }
         let same_points = f.n_points == base.n_points && f.tau_range_s == base.tau_range_s;
         let improves = if same_points {
             let aic = |s: f64, n: usize, dof: usize| s + 2.0 * (n - dof) as f64;
-            aic(t.statistic, f.n_points, t.dof) < aic(base_test.statistic, base.n_points, base_test.dof)
+            aic(t.statistic, f.n_points, t.dof)
+                < aic(base_test.statistic, base.n_points, base_test.dof)
         } else {
             t.p_value > base_test.p_value
         };

@@ -90,15 +90,15 @@ mod weighted;
 
 pub use adequacy::{Adequacy, Reference, Verdict, ADEQUACY_LEVEL};
 pub(crate) use counting::force_unresolved_a1;
-pub(crate) use gls::{points_covariance, OtherEdf};
 pub(crate) use extra::judge_extras;
+pub use extra::{ExtraTerm, MarkovFit, SinusoidFit};
+pub(crate) use gls::{points_covariance, OtherEdf};
 pub(crate) use lsq::judge;
 pub use method::{
     BootstrapOptions, Counting, UncertaintyInfo, UncertaintyMethod, DEFAULT_MAX_WORK,
     DEFAULT_REPLICATES, DEFAULT_SEED, MIN_REPLICATES,
 };
 pub use range::RangeChoice;
-pub use extra::{ExtraTerm, MarkovFit, SinusoidFit};
 pub use terms::{noise_terms, Markov, NoiseModel, Sinusoid, Term};
 pub use warnings::{FitWarning, ResidualRegion, Unresolved};
 

@@ -141,17 +141,37 @@ fn mems_like_record_default_range_drops_the_filter_and_resolves_no_b() {
         a1.resolved && (v - a1_true).abs() < 2.5 * se,
         "a1 {v} +- {se} vs {a1_true}"
     );
-    // The whole range, as before this change, rejects the model.
-    let full = fit(
-        &c,
-        &FitOptions {
-            range: RangeChoice::Full,
-            ..independent()
-        },
-    )
-    .unwrap();
-    assert_eq!(full.adequacy.unwrap().verdict, Verdict::Rejected);
-    assert!(full.coefficients.iter().all(|c| !c.resolved));
+    // Over the whole range eq. 1 alone is rejected and resolves nothing.
+    let full = |terms: &str| {
+        fit(
+            &c,
+            &FitOptions {
+                range: RangeChoice::Full,
+                terms: terms.parse().unwrap(),
+                ..independent()
+            },
+        )
+        .unwrap()
+    };
+    let eq1 = full("a0,a1,a2,a3,a4");
+    assert_eq!(eq1.adequacy.unwrap().verdict, Verdict::Rejected);
+    assert!(eq1.coefficients.iter().all(|c| !c.resolved));
+    // The default term set describes the filter there by a Markov term of the filter's
+    // time constant, a nuisance: N is the white level at tau >> T_c.
+    let auto = full("auto");
+    assert_eq!(auto.adequacy.unwrap().verdict, Verdict::Adequate);
+    let k = auto.markov.expect("a Markov term was added");
+    assert!(k.added && k.filter && k.resolved, "{k:?}");
+    assert!((k.t_c_s / 0.02 - 1.0).abs() < 0.05, "{k:?}");
+    let n = auto.terms.arw_deg_per_sqrt_h;
+    let (v, se) = (n.value.unwrap(), n.stderr.unwrap());
+    assert!(
+        (v - a1_true.sqrt()).abs() < 2.5 * se && se < 0.02 * v,
+        "N {v} +- {se} vs {}",
+        a1_true.sqrt()
+    );
+    // coefficients.a1 keeps its meaning: the fitted white term of eq. 1 beside it.
+    assert!(auto.coefficients[1].value.unwrap() < 0.5 * a1_true);
 }
 
 /// The false rejection rate on records of the model itself (white rate noise, 2^16

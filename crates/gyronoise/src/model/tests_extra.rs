@@ -97,7 +97,10 @@ fn markov_bump_is_rejected_by_eq1_and_recovered_with_markov() {
     assert!((f.predict(tau) - m.power_law_avar(tau) - k.term().avar(tau)).abs() < 1e-18);
 
     let auto = fit(&c, &opts("auto")).unwrap();
-    assert!(auto.markov.is_some_and(|k| k.added && k.resolved), "{auto:?}");
+    assert!(
+        auto.markov.is_some_and(|k| k.added && k.resolved),
+        "{auto:?}"
+    );
     assert!(auto.sinusoid.is_none());
     assert!(auto.warnings.iter().any(|w| matches!(
         w,
@@ -121,12 +124,24 @@ fn sinusoid_is_rejected_by_eq1_and_recovered_with_sine() {
     let s = f.sinusoid.expect("a sinusoid was fitted");
     assert!(s.resolved, "{s:?}");
     within("f_0", s.f_hz, s.f_hz_stderr, f0, 2.5);
-    within("amplitude", s.amplitude_deg_per_h, s.amplitude_stderr, amp, 2.5);
+    within(
+        "amplitude",
+        s.amplitude_deg_per_h,
+        s.amplitude_stderr,
+        amp,
+        2.5,
+    );
     assert_eq!(f.model().sinusoids.len(), 1);
 
     let auto = fit(&c, &opts("auto")).unwrap();
-    assert!(auto.sinusoid.is_some_and(|s| s.added && s.resolved), "{auto:?}");
-    assert!(auto.markov.is_none(), "the sinusoid alone is enough: {auto:?}");
+    assert!(
+        auto.sinusoid.is_some_and(|s| s.added && s.resolved),
+        "{auto:?}"
+    );
+    assert!(
+        auto.markov.is_none(),
+        "the sinusoid alone is enough: {auto:?}"
+    );
 }
 
 /// On a record of eq. 1 itself the default term set adds nothing, and an explicit
@@ -143,10 +158,13 @@ fn no_bump_no_term() {
     let f = fit(&c, &opts("a0,a1,markov")).unwrap();
     let k = f.markov.unwrap();
     assert!(!k.resolved, "{k:?}");
-    assert!(f
-        .warnings
-        .iter()
-        .any(|w| matches!(w, FitWarning::ExtraUnresolved { term: ExtraTerm::Markov, .. })));
+    assert!(f.warnings.iter().any(|w| matches!(
+        w,
+        FitWarning::ExtraUnresolved {
+            term: ExtraTerm::Markov,
+            ..
+        }
+    )));
 }
 
 #[test]
@@ -192,7 +210,11 @@ fn markov_coverage() {
             (
                 cover(m.t_c_s, m.t_c_s_stderr, t_c),
                 cover(m.q_c_deg_per_h_per_sqrt_h, m.q_c_stderr, q_c),
-                cover(f.coefficients[1].value.unwrap(), f.coefficients[1].stderr, 20e-8),
+                cover(
+                    f.coefficients[1].value.unwrap(),
+                    f.coefficients[1].stderr,
+                    20e-8,
+                ),
                 f.adequacy.unwrap().verdict == Verdict::Adequate,
                 m.t_c_s,
             )
@@ -202,7 +224,8 @@ fn markov_coverage() {
         r.iter().filter(|x| g(x)).count() as f64 / runs as f64
     };
     let mean_tc = r.iter().map(|x| x.4).sum::<f64>() / runs as f64;
-    let sd_tc = (r.iter().map(|x| (x.4 - mean_tc).powi(2)).sum::<f64>() / (runs as f64 - 1.0)).sqrt();
+    let sd_tc =
+        (r.iter().map(|x| (x.4 - mean_tc).powi(2)).sum::<f64>() / (runs as f64 - 1.0)).sqrt();
     eprintln!(
         "runs {runs}: coverage T_c {:.0} %, q_c {:.0} %, a1 {:.0} %; adequate {:.0} %; T_c mean {mean_tc:.1} s, spread {sd_tc:.1} s",
         100.0 * share(&|x| x.0),

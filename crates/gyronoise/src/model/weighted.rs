@@ -10,9 +10,8 @@ use super::lsq::{covariance, judge, solve_constrained, Solution, System};
 use super::warnings::FitWarning;
 use super::{
     fit_points, noise_terms, point_edf, Coefficient, FitOptions, Markov, MarkovFit, ModelFit,
-    NoiseModel, Sinusoid, SinusoidFit, Term,
-    UncertaintyInfo, UncertaintyMethod, Weighting, DEFAULT_MAX_M_FRACTION, GLS_ITERATIONS,
-    MAX_GLS_POINTS, REWEIGHT_ITERATIONS,
+    NoiseModel, Sinusoid, SinusoidFit, Term, UncertaintyInfo, UncertaintyMethod, Weighting,
+    DEFAULT_MAX_M_FRACTION, GLS_ITERATIONS, MAX_GLS_POINTS, REWEIGHT_ITERATIONS,
 };
 use crate::error::{Error, Result};
 use crate::variance::{Curve, CurvePoint, Estimator};
@@ -169,7 +168,8 @@ pub(crate) fn checked_points<'a>(
             "a2 alone is held at the counting value; fit another term too or fit the quantization",
         ));
     }
-    let n_params = requested.len() + usize::from(opts.terms.markov) + usize::from(opts.terms.sinusoid);
+    let n_params =
+        requested.len() + usize::from(opts.terms.markov) + usize::from(opts.terms.sinusoid);
     let explicit_max = opts.tau_max_s.is_some();
     let pts = fit_points(curve, opts, tau_min);
     if pts.len() < n_params {
@@ -358,7 +358,12 @@ pub(crate) fn fit_at(
     }
     if let Some(f_hz) = nl.f_hz.filter(|_| opts.terms.sinusoid) {
         let (v, se) = amplitude(SINE_COL);
-        extras.sinusoid = Some(SinusoidFit::from_fit(f_hz, v, se, extra_cov.get(SINE_DLN_COL)));
+        extras.sinusoid = Some(SinusoidFit::from_fit(
+            f_hz,
+            v,
+            se,
+            extra_cov.get(SINE_DLN_COL),
+        ));
     }
     if let Some(a) = fixed_a2 {
         coefficients[2] = Coefficient {

@@ -285,10 +285,7 @@ pub fn analytic_covariance(curve: &Curve, opts: &FitOptions, fit: &ModelFit) -> 
     let mut stderr = [None; 5];
     for (k, &j) in requested.iter().enumerate() {
         let on_bound = !active.contains(&j);
-        let marginal = || {
-            full.as_ref()
-                .map(|v| (v[(k, k)] * chi2_inflation).max(0.0))
-        };
+        let marginal = || full.as_ref().map(|v| (v[(k, k)] * chi2_inflation).max(0.0));
         if j < 5 {
             stderr[j] = if on_bound {
                 marginal().map(f64::sqrt)
@@ -349,6 +346,7 @@ pub(crate) fn apply_analytic(curve: &Curve, opts: &FitOptions, f: &mut ModelFit)
         f.markov = Some(MarkovFit {
             at_search_limit: k.at_search_limit,
             added: k.added,
+            filter: k.filter,
             ..MarkovFit::from_fit(
                 k.t_c_s,
                 q2,
