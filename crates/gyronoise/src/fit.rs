@@ -93,11 +93,15 @@ fn apply_bootstrap(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
         });
         return;
     };
-    // The replicates are refitted on the range chosen for the data (their curves hold
-    // only its points), without choosing again.
+    // The replicates are refitted on the range and with the terms chosen for the data
+    // (their curves hold only its points), without choosing again.
     let inner = FitOptions {
         uncertainty: UncertaintyMethod::Independent,
         range: crate::model::RangeChoice::Full,
+        terms: crate::model::TermSet {
+            auto: false,
+            ..opts.terms
+        },
         ..opts.clone()
     };
     let refit = |c: &Curve| fit_least_squares(c, &inner);
