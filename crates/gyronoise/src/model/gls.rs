@@ -59,45 +59,61 @@ pub(crate) fn points_covariance(
         rate: coef(Term::AngleRandomWalk) / tau0_h,
         angle: coef(Term::Quantization) / (3.0 * tau0_h * tau0_h),
     };
+    // A Markov term at tau >> T_c is white rate noise of level (q_c T_c)^2 (IEEE Std
+    // 952-1997 Annex C.6), as strongly correlated between the points as a1 is. Point i
+    // is given the white-equivalent level `L_i = sigma_M^2(tau_i) tau_i` of its Markov
+    // Allan variance (-> (q_c T_c)^2 at tau >> T_c, -> q_c^2 tau^2 / 3 at tau << T_c),
+    // and the white covariance is `D K D`, `D = diag(a1 + L_i)`, `K` the unit white-FM
+    // covariance (exact at tau >> T_c, where the two are one white process; below T_c
+    // an approximation with the white-noise correlation; the analytic errors use the
+    // Markov term's exact covariance, crate::covariance).
+    let markov_level: Vec<f64> = pts
+        .iter()
+        .map(|p| {
+            let t = p.tau_s / S_PER_H;
+            model
+                .markov
+                .iter()
+                .map(|m| m.avar(p.tau_s) * t)
+                .sum::<f64>()
+        })
+        .collect();
+    let any_markov = markov_level.iter().any(|&g| g > 0.0);
+    let unit = WhiteLevels {
+        rate: 1.0 / tau0_h,
+        angle: 0.0,
+    };
+    let a1 = coef(Term::AngleRandomWalk);
     let mut c = DMatrix::zeros(n, n);
     for i in 0..n {
         for k in 0..=i {
-            let v = oavar_cov_white(pts[i].m, pts[i].n_terms, pts[k].m, pts[k].n_terms, levels);
+            let (mi, ni, mk, nk) = (pts[i].m, pts[i].n_terms, pts[k].m, pts[k].n_terms);
+            let mut v = oavar_cov_white(mi, ni, mk, nk, levels);
+            if any_markov {
+                let kik = oavar_cov_white(mi, ni, mk, nk, unit);
+                let (di, dk) = (a1 + markov_level[i], a1 + markov_level[k]);
+                v += (di * dk - a1 * a1) * kik;
+            }
             c[(i, k)] = v;
             c[(k, i)] = v;
         }
     }
     for i in 0..n {
         let t = pts[i].tau_s / S_PER_H;
-        let white = coef(Term::AngleRandomWalk) / t + coef(Term::Quantization) / (t * t);
-        let flicker = coef(Term::BiasInstability);
-        let mut walk = coef(Term::RateRandomWalk) * t + coef(Term::RateRamp) * t * t;
-        // A Markov term is a rate random walk at tau << T_c and white rate noise at
-        // tau >> T_c (IEEE Std 952-1997 Annex C.6); on this diagonal it takes the
-        // random-walk edf below T_c and the white-noise edf of the point above (its
-        // correlation between points is left out of the working covariance; the
-        // analytic errors use its exact covariance, crate::covariance). A sinusoid
-        // takes the flicker edf, the smallest of the others at long tau: its estimate
-        // varies with the phase and the noise it beats with, never less.
-        let mut markov_white = 0.0;
-        for m in &model.markov {
-            let v = m.avar(pts[i].tau_s);
-            if pts[i].tau_s < m.t_c_s {
-                walk += v;
-            } else {
-                markov_white += v;
-            }
-        }
+        // The Markov term is in the white covariance above, at its own level per point.
+        let white = coef(Term::AngleRandomWalk) / t
+            + coef(Term::Quantization) / (t * t)
+            + markov_level[i] / t;
+        // A sinusoid takes the flicker edf, the smallest of the others at long tau: its
+        // estimate varies with the phase and the noise it beats with, never less.
         let sine: f64 = model.sinusoids.iter().map(|s| s.avar(pts[i].tau_s)).sum();
-        let flicker = flicker + sine;
-        let other = flicker + walk + markov_white;
+        let flicker = coef(Term::BiasInstability) + sine;
+        let walk = coef(Term::RateRandomWalk) * t + coef(Term::RateRamp) * t * t;
+        let other = flicker + walk;
         let mut d = 0.0;
         if other > 0.0 {
             // o^2 / edf_o with the kinds weighted by their share of o.
-            let o2_over_edf = other
-                * (flicker / oc.flicker[i]
-                    + walk / oc.random_walk[i]
-                    + markov_white / point_edf(curve, pts[i]));
+            let o2_over_edf = other * (flicker / oc.flicker[i] + walk / oc.random_walk[i]);
             let edf_o = other * other / o2_over_edf;
             d = 2.0 * o2_over_edf;
             if white > 0.0 && c[(i, i)] > 0.0 {
