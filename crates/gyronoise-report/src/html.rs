@@ -967,6 +967,9 @@ fn trend_section(h: &mut String, t: &gyronoise_store::Trend, n: usize) {
     h.push_str("</section>\n");
 }
 
+/// One row of the extra terms' table: term, parameter, value, stderr, unit, resolved.
+type ExtraRow = (String, &'static str, f64, Option<f64>, &'static str, bool);
+
 /// The fitted Markov and sinusoidal terms (IEEE Std 952-1997 Annex C.6, C.7), when any.
 fn extra_terms_table(h: &mut String, f: &ModelFit, run: usize) {
     if f.markov.is_none() && f.sinusoid.is_none() {
@@ -983,7 +986,7 @@ fn extra_terms_table(h: &mut String, f: &ModelFit, run: usize) {
             ("bad", "no")
         }
     };
-    let mut rows: Vec<(String, &str, f64, Option<f64>, &str, bool)> = Vec::new();
+    let mut rows: Vec<ExtraRow> = Vec::new();
     if let Some(k) = f.markov {
         let name = format!(
             "Gauss–Markov{}",

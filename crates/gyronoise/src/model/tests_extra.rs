@@ -186,6 +186,9 @@ fn term_sets_parse() {
 /// The coverage of the 95 % intervals of T_c and q_c over seeds (analytic errors).
 /// `cargo test -p gyronoise --release --lib -- --ignored markov_coverage --nocapture`;
 /// `GYRONOISE_RUNS` sets the number of seeds (default 20).
+/// One coverage run: T_c, q_c and a1 covered, adequate, fitted T_c.
+type Run = (bool, bool, bool, bool, f64);
+
 #[test]
 #[ignore = "statistical check: 20 fits of 2^18 samples"]
 fn markov_coverage() {
@@ -195,7 +198,7 @@ fn markov_coverage() {
         .and_then(|v| v.parse().ok())
         .unwrap_or(20);
     let (q_c, t_c) = (0.1, 100.0);
-    let r: Vec<(bool, bool, bool, bool, f64)> = (0..runs)
+    let r: Vec<Run> = (0..runs)
         .into_par_iter()
         .map(|k| {
             let c = rate_curve(
@@ -220,9 +223,7 @@ fn markov_coverage() {
             )
         })
         .collect();
-    let share = |g: &dyn Fn(&(bool, bool, bool, bool, f64)) -> bool| {
-        r.iter().filter(|x| g(x)).count() as f64 / runs as f64
-    };
+    let share = |g: &dyn Fn(&Run) -> bool| r.iter().filter(|x| g(x)).count() as f64 / runs as f64;
     let mean_tc = r.iter().map(|x| x.4).sum::<f64>() / runs as f64;
     let sd_tc =
         (r.iter().map(|x| (x.4 - mean_tc).powi(2)).sum::<f64>() / (runs as f64 - 1.0)).sqrt();
