@@ -33,6 +33,10 @@ const OP_CONNECTION: u8 = 0x07;
 /// Records longer than this are refused as damage (chunks are ~768 KiB by default).
 const MAX_RECORD: u32 = 1 << 30;
 
+/// Most a chunk's claimed decompressed size reserves ahead (the buffer grows past it as
+/// the data really decompress): a damaged size field must not allocate 4 GiB up front.
+const RESERVE_MAX: usize = 64 << 20;
+
 /// The fields of a record header.
 struct Fields<'a>(Vec<(&'a [u8], &'a [u8])>);
 
@@ -347,7 +351,7 @@ fn scan(
                 "none" => &d,
                 "bz2" => {
                     plain.clear();
-                    plain.reserve(size);
+                    plain.reserve(size.min(RESERVE_MAX));
                     bzip2::read::BzDecoder::new(&d[..])
                         .read_to_end(&mut plain)
                         .map_err(|e| fmt(format!("bz2 chunk at byte {pos}: {e}")))?;
@@ -355,7 +359,7 @@ fn scan(
                 }
                 "lz4" => {
                     plain.clear();
-                    plain.reserve(size);
+                    plain.reserve(size.min(RESERVE_MAX));
                     lz4_flex::frame::FrameDecoder::new(&d[..])
                         .read_to_end(&mut plain)
                         .map_err(|e| fmt(format!("lz4 chunk at byte {pos}: {e}")))?;

@@ -282,7 +282,7 @@ pub enum Error {
         cell: String,
     },
     /// A NaN or infinite value where it is not allowed.
-    #[error("{at}: non-finite value {cell:?} (NaN and infinity are not allowed here)")]
+    #[error("{at}: non-finite value {cell:?} (NaN, infinity and, as samples, magnitudes above 1e150 in the input's unit are not allowed here)")]
     NonFinite {
         /// Where.
         at: Location,
@@ -338,7 +338,7 @@ pub enum Error {
         file: PathBuf,
     },
     /// A NaN or infinite value in a binary file.
-    #[error("{}: sample {index} (byte offset {offset}): non-finite value {value} (NaN and infinity are not allowed here)", file.display())]
+    #[error("{}: sample {index} (byte offset {offset}): non-finite value {value} (NaN, infinity and magnitudes above 1e150 in the input's unit are not allowed here)", file.display())]
     NonFiniteBinary {
         /// The file.
         file: PathBuf,

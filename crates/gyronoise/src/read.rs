@@ -628,7 +628,7 @@ impl Sink {
         }
         vals.clear();
         vals.extend(bytes.chunks_exact(width).map(|b| decode(fmt, b)));
-        if !vals.iter().fold(true, |ok, v| ok & v.is_finite()) {
+        if !vals.iter().fold(true, |ok, &v| ok & in_range(v)) {
             return false;
         }
         if let Some(&first) = vals.first() {
@@ -674,7 +674,7 @@ impl Sink {
     /// One raw value; `Err(())` when it is not allowed (the caller names the place).
     #[inline]
     fn push(&mut self, v: f64) -> std::result::Result<(), ()> {
-        if !(v.is_finite() || (v.is_nan() && self.allow_gaps)) {
+        if !(in_range(v) || (v.is_nan() && self.allow_gaps)) {
             return Err(());
         }
         self.seen += 1;
@@ -724,6 +724,19 @@ impl Sink {
         }
         self.builder.finish(self.unit)
     }
+}
+
+/// Largest magnitude of a sample, in the input's own unit. A finite value near f64's
+/// limit overflows to infinity once scaled to deg/h, differenced or summed into the
+/// angle (a fuzzed f64 count of -2.8e307 gave an infinite rate); no sensor's output is
+/// within a hundred orders of magnitude of this, so larger values are refused as data
+/// errors rather than carried as infinities.
+pub const MAX_SAMPLE_MAGNITUDE: f64 = 1e150;
+
+/// A sample the reader takes: finite and at most [`MAX_SAMPLE_MAGNITUDE`].
+#[inline]
+fn in_range(v: f64) -> bool {
+    v.abs() <= MAX_SAMPLE_MAGNITUDE
 }
 
 /// Builds a run from samples already in memory (a NumPy array handed over by the Python
@@ -1318,6 +1331,18 @@ mod tests {
                 if index == k as u64 + 1 && offset == 8 * k as u64),
             "{e}"
         );
+        // A finite value that overflows once scaled or summed is refused the same way,
+        // on the vectorised path and value by value (the fuzzer's -2.8e307 count).
+        for (at, v) in [(k, -2.8e307), (3, 1e151)] {
+            let mut big = bytes.clone();
+            big[8 * at..8 * at + 8].copy_from_slice(&v.to_le_bytes());
+            let p = write(&d, "big", &big);
+            let e = read_series(&p, &o).unwrap_err();
+            assert!(
+                matches!(e, Error::NonFiniteBinary { index, .. } if index == at as u64 + 1),
+                "{e}"
+            );
+        }
     }
 
     #[test]

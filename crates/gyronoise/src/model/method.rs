@@ -60,7 +60,7 @@ impl FromStr for UncertaintyMethod {
             "analytic" => Ok(UncertaintyMethod::Analytic),
             "independent" => Ok(UncertaintyMethod::Independent),
             _ => Err(Error::invalid(
-                "--uncertainty",
+                crate::error::Param::Uncertainty,
                 s,
                 "methods are bootstrap, analytic and independent",
             )),

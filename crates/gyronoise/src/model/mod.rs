@@ -202,7 +202,7 @@ impl FromStr for Weighting {
             "uncertainty" => Ok(Weighting::Uncertainty),
             "gls" => Ok(Weighting::Gls),
             _ => Err(Error::invalid(
-                "--weighting",
+                crate::error::Param::Weighting,
                 s,
                 "weightings are none, uncertainty and gls",
             )),
@@ -387,7 +387,7 @@ impl FromStr for Quantization {
             "counting" => Ok(Quantization::Counting),
             "fit" => Ok(Quantization::Fit),
             _ => Err(Error::invalid(
-                "--quantization",
+                crate::error::Param::Quantization,
                 s,
                 "use counting (a2 from the counting step of a counts input) or fit",
             )),
@@ -623,7 +623,10 @@ pub(crate) fn check_options(opts: &FitOptions) -> Result<()> {
     if opts.terms.n_parameters() == 0 {
         return Err(Error::invalid("terms", "", "at least one term is needed"));
     }
-    for (name, v) in [("--tau-min", opts.tau_min_s), ("--tau-max", opts.tau_max_s)] {
+    for (name, v) in [
+        (crate::error::Param::TauMin, opts.tau_min_s),
+        (crate::error::Param::TauMax, opts.tau_max_s),
+    ] {
         if let Some(t) = v {
             if !(t.is_finite() && t > 0.0) {
                 return Err(Error::invalid(
@@ -637,9 +640,9 @@ pub(crate) fn check_options(opts: &FitOptions) -> Result<()> {
     if let (Some(lo), Some(hi)) = (opts.tau_min_s, opts.tau_max_s) {
         if lo > hi {
             return Err(Error::invalid(
-                "--tau-min",
+                crate::error::Param::TauMin,
                 lo,
-                &format!("larger than --tau-max = {hi}"),
+                &format!("larger than the largest tau, {hi} s"),
             ));
         }
     }

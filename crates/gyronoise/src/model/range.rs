@@ -53,7 +53,7 @@ impl FromStr for RangeChoice {
             "auto" => Ok(RangeChoice::Auto),
             "full" => Ok(RangeChoice::Full),
             _ => Err(crate::error::Error::invalid(
-                "--range",
+                crate::error::Param::Range,
                 s,
                 "use auto (the widest adequate range) or full",
             )),

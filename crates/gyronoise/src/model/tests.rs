@@ -281,6 +281,6 @@ fn bad_options() {
     o.tau_min_s = Some(1000.0);
     assert!(matches!(fit(&c, &o), Err(Error::TooFewSamples { .. })));
     o.tau_min_s = Some(-1.0);
-    assert!(fit(&c, &o).unwrap_err().to_string().contains("--tau-min"));
+    assert!(fit(&c, &o).unwrap_err().to_string().contains("tau"));
     assert!("a5".parse::<TermSet>().is_err());
 }

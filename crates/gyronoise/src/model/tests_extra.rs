@@ -180,7 +180,7 @@ fn term_sets_parse() {
     assert!(TermSet::default().auto);
     // The library names the option, not a command-line spelling.
     let e = "a1,bump".parse::<TermSet>().unwrap_err().to_string();
-    assert!(e.contains("terms") && !e.contains("--terms"), "{e}");
+    assert!(e.starts_with("invalid terms"), "{e}");
 }
 
 /// The coverage of the 95 % intervals of T_c and q_c over seeds (analytic errors).

@@ -192,7 +192,7 @@ fn sandwich(
 pub fn analytic_covariance(curve: &Curve, opts: &FitOptions, fit: &ModelFit) -> Result<Analytic> {
     if curve.estimator != Estimator::Oavar {
         return Err(Error::invalid(
-            "--uncertainty",
+            crate::error::Param::Uncertainty,
             "analytic",
             "the analytic covariance is that of the overlapping Allan variance",
         ));
