@@ -1333,7 +1333,7 @@ mod tests {
         );
         // A finite value that overflows once scaled or summed is refused the same way,
         // on the vectorised path and value by value (the fuzzer's -2.8e307 count).
-        for (at, v) in [(k, -2.8e307), (3, 1e151)] {
+        for (at, v) in [(k, -2.8e307f64), (3, 1e151)] {
             let mut big = bytes.clone();
             big[8 * at..8 * at + 8].copy_from_slice(&v.to_le_bytes());
             let p = write(&d, "big", &big);
