@@ -51,7 +51,7 @@ fn message(e: &anyhow::Error) -> String {
     }
     // The library names parameters by what they are; the user typed flags.
     e.chain()
-        .fold(text, |text, cause| flags::with_flags(text, cause))
+        .fold(text, flags::with_flags)
 }
 
 /// An error message with control characters escaped ([`render::clean`]) but its line
