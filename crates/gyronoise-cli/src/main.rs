@@ -50,8 +50,7 @@ fn message(e: &anyhow::Error) -> String {
         text.push_str(&c);
     }
     // The library names parameters by what they are; the user typed flags.
-    e.chain()
-        .fold(text, flags::with_flags)
+    e.chain().fold(text, flags::with_flags)
 }
 
 /// An error message with control characters escaped ([`render::clean`]) but its line
