@@ -412,7 +412,7 @@ fn sweep_csv_output_reads_back_as_a_sweep_table() {
         .stdout
         .clone();
     let text = String::from_utf8(out).unwrap();
-    assert!(text.contains("\n\"#1, \"\"a\"\"\",0.4,"), "{text}");
+    assert!(text.contains("\n\"#1, \"\"a\"\"\",0.400000,"), "{text}");
     std::fs::write(d.path().join("back.csv"), &text).unwrap();
     let runs = gyronoise::sweep::read_sweep_csv(&d.path().join("back.csv")).unwrap();
     assert_eq!(runs.len(), 3);

@@ -268,8 +268,10 @@ impl PhaseBuilder {
             let bytes =
                 unsafe { std::slice::from_raw_parts_mut(dst.as_mut_ptr().cast::<u8>(), 8 * k) };
             r.read_exact(bytes)?;
-            if !dst.iter().fold(true, |ok, v| ok & v.is_finite()) {
-                let j = dst.iter().position(|v| !v.is_finite()).expect("one is not");
+            // Finite and within the reader's sample limit (crate::read::MAX_SAMPLE_MAGNITUDE).
+            let ok = |v: &f64| v.abs() <= crate::read::MAX_SAMPLE_MAGNITUDE;
+            if !dst.iter().fold(true, |all, v| all & ok(v)) {
+                let j = dst.iter().position(|v| !ok(v)).expect("one is not");
                 return Ok(Some((done + j, dst[j])));
             }
             if k > 0 {

@@ -314,7 +314,7 @@ impl FromStr for TermSet {
                 .position(|t| t.coefficient_name() == p)
                 .ok_or_else(|| {
                     Error::invalid(
-                        "terms",
+                        crate::error::Param::Terms,
                         s,
                         "give auto or a comma list of a0, a1, a2, a3, a4, markov, sine (at most one of each)",
                     )
@@ -621,7 +621,11 @@ pub(crate) fn apply_verdict(f: &mut ModelFit) {
 
 pub(crate) fn check_options(opts: &FitOptions) -> Result<()> {
     if opts.terms.n_parameters() == 0 {
-        return Err(Error::invalid("terms", "", "at least one term is needed"));
+        return Err(Error::invalid(
+            crate::error::Param::Terms,
+            "",
+            "at least one term is needed",
+        ));
     }
     for (name, v) in [
         (crate::error::Param::TauMin, opts.tau_min_s),

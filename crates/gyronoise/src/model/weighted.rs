@@ -163,7 +163,7 @@ pub(crate) fn checked_points<'a>(
     let requested = requested_columns(opts, fixed_a2);
     if requested.is_empty() {
         return Err(Error::invalid(
-            "terms",
+            crate::error::Param::Terms,
             "a2",
             "a2 alone is held at the counting value; fit another term too or fit the quantization",
         ));
