@@ -429,7 +429,7 @@ def fit(
     weighting: str = "gls",
     quantization: str = "counting",
     nonneg: bool = True,
-    terms: Union[str, Sequence[str]] = "a0,a1,a2,a3,a4",
+    terms: Union[str, Sequence[str]] = "auto",
     tau_min: Optional[float] = None,
     tau_max: Optional[float] = None,
     uncertainty: str = "bootstrap",
@@ -441,8 +441,10 @@ def fit(
     the run's Allan variance, as ``gyronoise fit`` does: GLS weighting by default,
     bootstrap standard errors, a ``resolved`` flag on every coefficient.
 
-    ``estimator`` is ``oavar``, ``avar`` or ``classical``; ``terms`` a comma list (or a
-    sequence) of ``a0`` .. ``a4``; ``tau_min`` / ``tau_max`` in seconds; with counts input
+    ``estimator`` is ``oavar``, ``avar`` or ``classical``; ``terms`` is ``auto`` (the five terms of
+    eq. 1, plus a Markov or sinusoidal term when eq. 1 is rejected and the extra term
+    makes the model adequate, as the CLI's default) or a comma list (or a sequence) of
+    ``a0`` .. ``a4``, ``markov``, ``sine``; ``tau_min`` / ``tau_max`` in seconds; with counts input
     (``input="counts"``, ``scale_factor=K``) the quantization term comes from the counting
     step unless ``quantization="fit"``.
     """
@@ -530,7 +532,7 @@ def sweep(
     weighting: str = "gls",
     quantization: str = "counting",
     nonneg: bool = True,
-    terms: Union[str, Sequence[str]] = "a0,a1,a2,a3,a4",
+    terms: Union[str, Sequence[str]] = "auto",
     tau_min: Optional[float] = None,
     tau_max: Optional[float] = None,
     uncertainty: str = "bootstrap",
