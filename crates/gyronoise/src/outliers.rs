@@ -411,7 +411,7 @@ mod tests {
         // Counts of 0 or 1 on an offset, integrated to an angle and differenced back (as
         // a Series holds them): equal counts give rates differing by rounding only, which
         // must not set the scale (it flagged about a fifth of such a record).
-        let (q, offset) = (0.046_7, 1234.567_8);
+        let (q, offset) = (0.0467, 1234.5678);
         let mut angle = vec![0.0f64];
         for k in 0..20_000u64 {
             let n = ((k * 2_654_435_761) >> 7) % 5 == 0;
