@@ -346,7 +346,7 @@ pub fn allan(curve: &Curve, outliers: Screened, source: &str, style: Style) -> S
 }
 
 /// A curve point serialised with its keys in alphabetical order, as a
-/// `serde_json::Value` prints them: the same bytes as [`allan_json`] without building a
+/// `serde_json::Value` prints them: the same bytes as `allan_json` without building a
 /// map per point (on dense grids that took longer than the estimator).
 struct SortedPoint<'a>(&'a gyronoise::CurvePoint);
 
@@ -376,7 +376,7 @@ impl serde::Serialize for SortedPoint<'_> {
     }
 }
 
-/// [`allan_json`] printed, with the points serialised straight from the curve.
+/// `allan_json` printed, with the points serialised straight from the curve.
 fn allan_json_string(curve: &Curve, outliers: Screened) -> String {
     #[derive(serde::Serialize)]
     struct Doc<'a> {
@@ -426,7 +426,7 @@ fn allan_json(curve: &Curve, outliers: Screened) -> Value {
     v
 }
 
-/// Everything of [`allan_json`] but the points.
+/// Everything of `allan_json` but the points.
 fn allan_json_head(curve: &Curve, outliers: Screened) -> Value {
     let dev = deviation_unit(curve);
     let var = if dev == rate_unit(curve.unit) {

@@ -71,7 +71,7 @@ pub struct SensorArgs {
     /// and correlation time T_c in s (IEEE 952 Annex C); repeat for several.
     #[arg(long, value_name = "QC:TC")]
     pub markov: Vec<String>,
-    /// A sinusoidal rate component A:F[:PHASE]: amplitude in deg/h (peak), frequency in
+    /// A sinusoidal rate component A:F or A:F:PHASE: amplitude in deg/h (peak), frequency in
     /// Hz, phase in degrees at the record's start (drawn from the seed when omitted);
     /// repeat for several.
     #[arg(long, value_name = "A:F[:PHASE]")]

@@ -31,7 +31,7 @@
 //!
 //! Units are the library's: a1, b0, b1/P and `error` in 1e-8 deg^2/h, b1 in
 //! 1e-8 deg^2/h · V, model coefficients in the units of
-//! [`gyronoise::model::TERM_UNITS`], curve variances in the run's rate unit squared.
+//! [`gyronoise::model::Term::coefficient_unit`], curve variances in the run's rate unit squared.
 //! A non-finite number is stored as NULL.
 //!
 //! The term rows are read from the fit's JSON ([`record::term_rows`]): a term a future

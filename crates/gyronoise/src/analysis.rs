@@ -3,7 +3,7 @@
 //! or from one run's file to its curve and fit.
 //!
 //! The stages stay callable one by one ([`crate::read`], [`crate::variance`],
-//! [`crate::confidence`], [`crate::fit`], [`crate::sweep`]); this module only chains them
+//! [`crate::confidence`], [`crate::fit`](mod@crate::fit), [`crate::sweep`]); this module only chains them
 //! as the `gyronoise sweep` and `gyronoise fit` commands do.
 
 use crate::error::Result;

@@ -17,9 +17,9 @@ use crate::variance::Curve;
 /// covariance of [`crate::uncertainty::analytic`]).
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] for an empty term set or a bad tau range,
-/// [`Error::TooFewSamples`] when the range holds fewer points than terms,
-/// [`Error::Numerical`] for a singular problem.
+/// [`crate::Error::InvalidParameter`] for an empty term set or a bad tau range,
+/// [`crate::Error::TooFewSamples`] when the range holds fewer points than terms,
+/// [`crate::Error::Numerical`] for a singular problem.
 ///
 /// # Examples
 /// ```

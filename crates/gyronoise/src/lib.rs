@@ -17,7 +17,7 @@
 //!   ([`sweep`]) and the paper quote a1 in 1e-8 deg^2/h.
 //!
 //! Data flow: bytes -> [`read`] -> [`Series`] -> [`variance`] ([`Curve`]) -> [`model`]
-//! (least squares) -> [`fit`] (with the [`uncertainty`] bootstrap) -> [`sweep`]. No stage
+//! (least squares) -> [`fit`](mod@fit) (with the [`uncertainty`] bootstrap) -> [`sweep`]. No stage
 //! reaches back. [`analysis`] chains them in one call.
 //!
 //! ## Example: from a sweep manifest to b0 and b1

@@ -11,7 +11,7 @@
 //! nominal for the mild heteroscedasticity of a sweep (the a1 error grows with a1, at
 //! most by the ratio of the largest to the smallest a1, 1.6 in SPEC §5's campaign 1).
 //! `--weight-by-a1` propagates each run's a1 standard error (the calibrated bootstrap
-//! error of [`crate::model::fit`]) into weights with a normal interval: narrower when
+//! error of [`crate::fit::fit()`]) into weights with a normal interval: narrower when
 //! the runs' errors are right, and protected by a lack-of-fit test (below) when the runs
 //! scatter more than their errors say. A run's error scales with its a1 (the bootstrap
 //! simulates the fitted model), so each run's *relative* error is applied to the fitted

@@ -2,7 +2,7 @@
 //!
 //! **Statistic**: the generalized chi-squared `T = r^T C^-1 r` of the residuals
 //! `r = y - model` of the fitted points, with `C` the covariance of the Allan points
-//! under the fitted model ([`super::gls::points_covariance`]: exact for white rate and
+//! under the fitted model (`gls::points_covariance`: exact for white rate and
 //! white angle noise, the Greenhall–Riley edf on the diagonal for the other terms).
 //! Under the model, `T` is about chi-squared with `n - p` degrees of freedom (`n`
 //! points, `p` coefficients fitted off the bound).

@@ -5,7 +5,7 @@
 //! **Profile.** At a given correlation time `T_c` (frequency `f_0`) the term's Allan
 //! variance is linear in its squared amplitude (`q_c^2`, `Omega_0^2`), so the fit at
 //! fixed `T_c` is the same non-negative linear (GLS) fit as eq. 1 with one more column.
-//! [`profile`] minimises its chi-squared over `T_c`: a log grid of [`MARKOV_GRID`]
+//! `profile` minimises its chi-squared over `T_c`: a log grid of [`MARKOV_GRID`]
 //! points over `tau_min / 3 .. 3 tau_max` of the fitted points, then a golden-section
 //! search in `ln T_c` between the grid neighbours of the best point. The sinusoid's
 //! Allan variance oscillates in `f_0 tau`, so its grid is dense ([`SINE_PER_OCTAVE`]
@@ -13,7 +13,7 @@
 //! `f_0` are found in turn (Markov, sinusoid, Markov again). The search is done twice:
 //! first with the points weighted by their measured values (diagonal, only to find
 //! where the minimum is), then with the working covariance of the model found
-//! (the GLS covariance of [`super::gls`]), around the first minimum; the final fit is
+//! (the GLS covariance of `gls`), around the first minimum; the final fit is
 //! the full reweighted / GLS fit at the optimum.
 //!
 //! **Errors.** The model is linearised at the optimum: the Jacobian wrt `ln T_c`
@@ -31,7 +31,7 @@
 //! rate random walk over the fitted points, and `T_c` is not determined), and the model
 //! is adequate.
 //!
-//! **Automatic choice** ([`choose`]): see its docs.
+//! **Automatic choice** (`choose`): see its docs.
 
 use super::warnings::FitWarning;
 use super::weighted::{
@@ -111,7 +111,7 @@ pub struct MarkovFit {
     pub at_bound: bool,
     /// T_c is at the end of its search range.
     pub at_search_limit: bool,
-    /// Added by the automatic model choice ([`choose`]).
+    /// Added by the automatic model choice (`choose`).
     pub added: bool,
     /// A sensor-filter nuisance ([`FILTER_T_C_OVER_TAU_MIN`]): N reports the white level
     /// at `tau >> T_c`, `sqrt(a1 + (q_c T_c)^2)`.
@@ -175,7 +175,7 @@ pub struct SinusoidFit {
     pub at_bound: bool,
     /// f_0 is at the end of its search range.
     pub at_search_limit: bool,
-    /// Added by the automatic model choice ([`choose`]).
+    /// Added by the automatic model choice (`choose`).
     pub added: bool,
 }
 

@@ -216,7 +216,7 @@ impl FromStr for Weighting {
 /// needs, and every further nonlinear parameter multiplies the profile's cost).
 ///
 /// Parsed from a comma list of `a0`..`a4`, `markov` and `sine`; `auto` is the default
-/// set, all five power-law terms plus the automatic model choice of [`extra::choose`]
+/// set, all five power-law terms plus the automatic model choice of `extra::choose`
 /// (a Markov and/or sinusoidal term added when the adequacy test rejects eq. 1). An
 /// explicit list fits exactly the terms it names.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -229,7 +229,7 @@ pub struct TermSet {
     /// One sinusoidal term (IEEE Std 952-1997 Annex C.7).
     #[serde(default)]
     pub sinusoid: bool,
-    /// Add the Markov and sinusoidal terms when the data need them ([`extra::choose`]).
+    /// Add the Markov and sinusoidal terms when the data need them (`extra::choose`).
     #[serde(default)]
     pub auto: bool,
 }

@@ -32,7 +32,7 @@ pub const MAX_START_TAU0: f64 = 1024.0;
 /// on the range kept still has the power to reject.
 pub const MIN_POINTS_PER_TERM: usize = 2;
 
-/// Points left out beyond the first adequate start (see [`choose`]).
+/// Points left out beyond the first adequate start (see `choose`).
 pub const MARGIN_POINTS: usize = 1;
 
 /// How the fit range is chosen.

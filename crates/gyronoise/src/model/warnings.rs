@@ -175,7 +175,7 @@ pub enum FitWarning {
         policy: OutlierPolicy,
     },
     /// The automatic model choice added Markov and/or sinusoidal terms to eq. 1
-    /// ([`super::extra::choose`]).
+    /// (`extra::choose`).
     TermsAdded {
         /// The terms added.
         terms: Vec<ExtraTerm>,
