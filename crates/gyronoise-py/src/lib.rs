@@ -314,7 +314,7 @@ fn allan<'py>(
             )
         {
             return Err(Error::invalid(
-                "--bias-correction",
+                "bias_correction",
                 estimator.name(),
                 "bias correction applies to totdev, mtotdev, ttotdev, htotdev and theo1",
             ));
@@ -340,7 +340,7 @@ fn fit_estimator(name: &str) -> gyronoise::Result<Estimator> {
     match e {
         Estimator::Oavar | Estimator::Avar | Estimator::Classical => Ok(e),
         _ => Err(Error::invalid(
-            "--estimator",
+            gyronoise::Param::Estimator,
             name,
             "the noise model (eq. 1) describes the Allan variance (oavar, avar) or the classical variance",
         )),
