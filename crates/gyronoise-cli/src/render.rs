@@ -538,14 +538,11 @@ fn extra_rows(f: &ModelFit) -> Vec<[String; 6]> {
 fn adequacy_line(f: &ModelFit) -> String {
     match f.adequacy {
         Some(a) => format!(
-            "model adequacy: chi^2 {} on {} dof, p = {} ({}): {} at the {} % level",
+            "model adequacy: chi^2 {} on {} dof, p = {} ({} reference): {} at the {} % level",
             num(a.statistic, 4),
             a.dof,
             num(a.p_value, 3),
-            match a.reference {
-                gyronoise::model::Reference::ChiSquared => "chi-squared reference",
-                gyronoise::model::Reference::Bootstrap => "bootstrap reference",
-            },
+            a.reference.name(),
             a.verdict.name().to_uppercase(),
             100.0 * gyronoise::model::ADEQUACY_LEVEL,
         ),

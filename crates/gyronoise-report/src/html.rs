@@ -108,7 +108,7 @@ pub fn render_html(data: &ReportData) -> Result<Vec<u8>, Error> {
     let _ = write!(
         h,
         "<footer>Made by gyronoise {}. Units: a1, b0, b1/P in 1e-8 deg²/h; b1 in 1e-8 deg²/h·V; ARW N in deg/√h; \
-         model coefficients with the rate in deg/h and τ in hours (SPEC §4).</footer>\n</main>\n</body>\n</html>\n",
+         model coefficients with the rate in deg/h and τ in hours (docs/conventions.md §5).</footer>\n</main>\n</body>\n</html>\n",
         esc(&data.provenance.version)
     );
     Ok(h.into_bytes())
@@ -439,7 +439,7 @@ fn quantum_section(h: &mut String, data: &ReportData) {
     let Some(cavity) = &data.manifest.cavity else {
         return;
     };
-    h.push_str("<p>The quantum-limited ARW from the cavity parameters of the manifest's <code>[cavity]</code> table (spontaneous emission, SPEC §6), against the quantum part b1/P measured at each current.</p>\n");
+    h.push_str("<p>The quantum-limited ARW from the cavity parameters of the manifest's <code>[cavity]</code> table (spontaneous emission, docs/conventions.md §7), against the quantum part b1/P measured at each current.</p>\n");
     cavity_list(h, cavity);
     let arw: &Arw = match &data.quantum_limit {
         Some(Ok(a)) => a,
@@ -674,10 +674,7 @@ fn fit_tables(h: &mut String, f: &ModelFit, run: usize) {
                 num(a.statistic, 4),
                 a.dof,
                 num(a.p_value, 3),
-                match a.reference {
-                    gyronoise::model::Reference::ChiSquared => "chi-squared",
-                    gyronoise::model::Reference::Bootstrap => "bootstrap",
-                },
+                a.reference.name(),
                 if a.verdict == gyronoise::model::Verdict::Adequate { "ok" } else { "bad" },
                 a.verdict.name(),
                 100.0 * gyronoise::model::ADEQUACY_LEVEL,
@@ -710,7 +707,7 @@ fn fit_tables(h: &mut String, f: &ModelFit, run: usize) {
     ];
     let _ = writeln!(
         h,
-        "<p class=\"tcap\">IEEE noise terms implied by the coefficients (SPEC §4).</p>\n<div class=\"scroll\"><table class=\"terms\" id=\"terms-run-{run}\">\n<thead><tr><th>term</th><th>value ± s.e.</th><th>unit</th></tr></thead>\n<tbody>"
+        "<p class=\"tcap\">IEEE noise terms implied by the coefficients (docs/conventions.md §5).</p>\n<div class=\"scroll\"><table class=\"terms\" id=\"terms-run-{run}\">\n<thead><tr><th>term</th><th>value ± s.e.</th><th>unit</th></tr></thead>\n<tbody>"
     );
     for (sym, name, term, unit) in rows {
         let v = match term.value {
@@ -728,7 +725,7 @@ fn fit_tables(h: &mut String, f: &ModelFit, run: usize) {
     h.push_str("</tbody></table></div>\n");
 }
 
-/// SPEC §4 unit text with superscripts: "(deg/h)^2/h^2" -> "(deg/h)²/h²".
+/// docs/conventions.md §5 unit text with superscripts: "(deg/h)^2/h^2" -> "(deg/h)²/h²".
 fn unit_html(u: &str) -> String {
     esc(u).replace("^2", "²")
 }

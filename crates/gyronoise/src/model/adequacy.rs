@@ -61,6 +61,16 @@ pub enum Reference {
     Bootstrap,
 }
 
+impl Reference {
+    /// The name in tables and the report (`chi-squared`, `bootstrap`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Reference::ChiSquared => "chi-squared",
+            Reference::Bootstrap => "bootstrap",
+        }
+    }
+}
+
 /// The result of the adequacy test.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Adequacy {

@@ -7,7 +7,7 @@ use crate::sim::{
 };
 
 /// The oavar curve of a simulated run (ideal rate output: no counting readout).
-fn rate_curve(p: &GyroParams, stages: &SensorStages) -> Curve {
+pub(super) fn rate_curve(p: &GyroParams, stages: &SensorStages) -> Curve {
     let s = Simulator::with_stages(p, stages)
         .unwrap()
         .into_series(OutputKind::IdealRate)
@@ -23,7 +23,7 @@ fn independent() -> FitOptions {
 }
 
 /// White rate noise with the calibration study's level, tau0 = 1 s.
-fn arw(n_samples: u64, seed: u64) -> GyroParams {
+pub(super) fn arw(n_samples: u64, seed: u64) -> GyroParams {
     GyroParams {
         white: WhiteRate::Arw {
             arw_deg_per_sqrt_h: 20e-8f64.sqrt(),

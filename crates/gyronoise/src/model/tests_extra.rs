@@ -1,37 +1,15 @@
 //! Tests of the Markov and sinusoidal terms of the fit ([`super::extra`]).
 
+use super::tests_adequacy::{arw, rate_curve};
 use super::*;
 use crate::fit::fit;
-use crate::sim::{
-    GyroParams, MarkovComponent, OutputKind, SensorStages, Simulator, SineComponent, WhiteRate,
-};
-
-/// The oavar curve of a simulated run (ideal rate output: no counting readout).
-fn rate_curve(p: &GyroParams, stages: &SensorStages) -> Curve {
-    let s = Simulator::with_stages(p, stages)
-        .unwrap()
-        .into_series(OutputKind::IdealRate)
-        .unwrap();
-    crate::compute(&s, Estimator::Oavar, &crate::TauGrid::Octave).unwrap()
-}
+use crate::sim::{MarkovComponent, SensorStages, SineComponent};
 
 fn opts(terms: &str) -> FitOptions {
     FitOptions {
         uncertainty: UncertaintyMethod::Analytic,
         terms: terms.parse().unwrap(),
         ..FitOptions::new()
-    }
-}
-
-/// White rate noise with the calibration study's level, tau0 = 1 s.
-fn arw(n_samples: u64, seed: u64) -> GyroParams {
-    GyroParams {
-        white: WhiteRate::Arw {
-            arw_deg_per_sqrt_h: 20e-8f64.sqrt(),
-        },
-        n_samples,
-        seed,
-        ..GyroParams::default()
     }
 }
 

@@ -178,3 +178,51 @@ pub fn moments(v: &[Vec<f64>]) -> Moments {
     }
     Moments { mean, cov, cov_se }
 }
+
+/// The cases of the check: every term alone and mixes (shared by the test and the
+/// `cov_check` example).
+pub fn cases() -> Vec<(&'static str, Vec<Component>)> {
+    let white = Component::White { a1: 1.0 };
+    vec![
+        ("white", vec![white]),
+        ("white angle", vec![Component::WhiteAngle { a2: 1.0 }]),
+        ("flicker", vec![Component::Flicker { a0: 1.0 }]),
+        ("random walk", vec![Component::RandomWalk { a3: 0.01 }]),
+        (
+            "markov Tc=5",
+            vec![Component::Markov {
+                q_c: 1.0,
+                t_c_s: 5.0,
+            }],
+        ),
+        (
+            "white+flicker+rw",
+            vec![
+                white,
+                Component::Flicker { a0: 0.1 },
+                Component::RandomWalk { a3: 0.003 },
+            ],
+        ),
+        (
+            "white+markov",
+            vec![
+                white,
+                Component::Markov {
+                    q_c: 0.3,
+                    t_c_s: 10.0,
+                },
+            ],
+        ),
+        (
+            "white+sinusoid",
+            vec![
+                white,
+                Component::Sinusoid {
+                    amplitude: 0.5,
+                    f_hz: 0.023,
+                },
+            ],
+        ),
+        ("white+ramp", vec![white, Component::Ramp { a4: 1e-6 }]),
+    ]
+}
