@@ -99,7 +99,7 @@ fn table_import_needs_gyro_and_date_and_is_idempotent() {
             assert!(!c[k].is_null(), "{k} in {c}");
         }
     }
-    // SPEC §5's published b0 of campaign 2008-04 (14.1329), b1 3.7814.
+    // docs/conventions.md §6's published b0 of campaign 2008-04 (14.1329), b1 3.7814.
     assert!(
         (cs[0]["b0"].as_f64().unwrap() - 14.1329).abs() < 1e-3,
         "{}",

@@ -70,10 +70,10 @@ impl CurveData {
     }
 }
 
-/// The fitted noise model of SPEC eq. (1), to overlay on the curves.
+/// The fitted noise model of eq. (1) (docs/conventions.md §5), to overlay on the curves.
 ///
 /// sigma^2(tau) = a0 + a1/tau + a2/tau^2 + a3*tau + a4*tau^2 with **tau in hours and the
-/// rate in deg/h** (SPEC §4): a0 in (deg/h)^2, a1 in deg^2/h, a2 in deg^2, a3 in
+/// rate in deg/h** (docs/conventions.md §5): a0 in (deg/h)^2, a1 in deg^2/h, a2 in deg^2, a3 in
 /// (deg/h)^2/h, a4 in (deg/h)^2/h^2.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ModelOverlay {

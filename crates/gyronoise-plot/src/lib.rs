@@ -1,13 +1,13 @@
 //! Figures for gyronoise, rendered to SVG or PNG bytes with [plotters].
 //!
-//! Two figures, as in the ring-laser-gyro paper (SPEC §8):
+//! Two figures, as in the ring-laser-gyro paper (docs/conventions.md §8):
 //!
 //! * [`render_allan`]: Allan deviation of the rate against the averaging time tau on
 //!   log-log axes, one or more curves (a sweep of runs) with confidence bars and a
-//!   legend, optionally with the fitted noise model of SPEC eq. (1), each present term's
+//!   legend, optionally with the fitted noise model of eq. (1) (docs/conventions.md §5), each present term's
 //!   asymptote labelled with its IEEE name, and the tau range used by the fit shaded.
 //! * [`render_sweep`]: the white-noise coefficient a1 against the inverse detected
-//!   intensity 1/P, one panel per campaign (P compares only within a campaign, SPEC §5),
+//!   intensity 1/P, one panel per campaign (P compares only within a campaign, docs/conventions.md §6),
 //!   with the runs as markers, the fitted line a1 = b0 + b1/P and the intercept b0
 //!   marked at 1/P = 0. The panels share the a1 axis so b0 compares across campaigns.
 //!
@@ -16,7 +16,7 @@
 //! * tau is in seconds everywhere in this crate's inputs ([`PlotPoint::tau_s`],
 //!   [`ModelOverlay::fit_range_s`]).
 //! * Curve deviations are in [`AllanFigure::rate_unit`]; a [`ModelOverlay`] holds the
-//!   coefficients a0..a4 of SPEC eq. (1) in SPEC §4 units (rate in deg/h, tau in hours),
+//!   coefficients a0..a4 of eq. (1) (docs/conventions.md §5) in docs/conventions.md §5 units (rate in deg/h, tau in hours),
 //!   so a figure with a model must have its curves in deg/h ([`PlotError::UnitMismatch`]).
 //! * a1 values, b0 and b1 in [`SweepFigure`] are in 1e-8 deg^2/h (b1 in 1e-8 deg^2/h
 //!   times volt), 1/P in 1/V.
@@ -183,7 +183,7 @@ pub enum PlotError {
     },
     /// A model overlay was given but the curves are not in deg/h.
     #[error(
-        "the model overlay is in SPEC §4 units (rate in deg/h, tau in h) but the curves are in {rate_unit:?}; convert the curves to deg/h"
+        "the model overlay is in docs/conventions.md §5 units (rate in deg/h, tau in h) but the curves are in {rate_unit:?}; convert the curves to deg/h"
     )]
     UnitMismatch {
         /// The figure's rate unit.

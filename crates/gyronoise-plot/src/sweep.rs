@@ -1,4 +1,4 @@
-//! The a1-versus-1/P figure (SPEC eq. 10), one panel per campaign.
+//! The a1-versus-1/P figure (eq. 10, docs/conventions.md §6), one panel per campaign.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -29,7 +29,7 @@ pub struct SweepFigure {
     /// Title above the panels, if any.
     pub title: Option<String>,
     /// The campaigns (at least one); each gets its own panel, since P (and b1) compare
-    /// only within a campaign (SPEC §5).
+    /// only within a campaign (docs/conventions.md §6).
     pub campaigns: Vec<CampaignData>,
 }
 

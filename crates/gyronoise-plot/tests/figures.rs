@@ -90,7 +90,7 @@ fn sweep_svg_has_fit_and_intercepts() {
         "a1 (10⁻⁸ deg²/h)",
         "experiment 1 (2008-04)",
         "experiment 3 (2010-02)",
-        // SPEC §5's published b0, to the printed digits.
+        // docs/conventions.md §6's published b0, to the printed digits.
         "b0 = 14.13",
         "b0 = 13.07",
         "b0 = 14.15",

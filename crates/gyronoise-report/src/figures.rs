@@ -68,7 +68,7 @@ fn curve_data(label: &str, curve: &Curve, notes: &mut Vec<String>) -> CurveData 
 /// has them) and, when `fit` is given, the fitted model with each term's asymptote and
 /// the fit's tau range shaded.
 ///
-/// The model is in SPEC §4 units (rate in deg/h); for a unitless curve (`--unit none`)
+/// The model is in docs/conventions.md §5 units (rate in deg/h); for a unitless curve (`--unit none`)
 /// it is left out and a note says so.
 ///
 /// # Examples

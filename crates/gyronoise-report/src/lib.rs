@@ -24,8 +24,8 @@
 //!
 //! # Units
 //!
-//! As everywhere in gyronoise (SPEC §8): a1, b0, b1/P in 1e-8 deg²/h; b1 in
-//! 1e-8 deg²/h · V; ARW in deg/√h; model coefficients in SPEC §4 units (rate in deg/h,
+//! As everywhere in gyronoise (docs/conventions.md §8): a1, b0, b1/P in 1e-8 deg²/h; b1 in
+//! 1e-8 deg²/h · V; ARW in deg/√h; model coefficients in docs/conventions.md §5 units (rate in deg/h,
 //! tau in hours); tau in seconds in tables and figures.
 //!
 //! # Figures

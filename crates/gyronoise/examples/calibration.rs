@@ -14,7 +14,7 @@
 //! counting readout simulated; `--weighting`/`--terms` change the fit under test,
 //! `--replicates 0` replaces the bootstrap by the least-squares errors for quick
 //! efficiency runs); `--sweeps` sweeps of five runs (b0 = 14, b1 = 3.8 in 1e-8 deg^2/h,
-//! intensities 0.22, 0.36, 0.44, 0.57, 0.68 V as SPEC §5's campaign 1) are fitted by
+//! intensities 0.22, 0.36, 0.44, 0.57, 0.68 V as docs/conventions.md §6's campaign 1) are fitted by
 //! `sweep`. Regimes (tau0 = 1 s, K = 1.38e5 pulses/rad, bias 10 deg/h, a1 = 20e-8 deg^2/h
 //! for the single runs):
 //!

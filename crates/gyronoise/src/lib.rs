@@ -11,7 +11,7 @@
 //!   integrated angle `x` (`N + 1` points). Gyro rates are in **deg/h**; angles in
 //!   deg/h·s. Counts convert as `omega = n / (K tau0)` rad/s with K in pulses/rad.
 //! - tau is `m * tau0`, in seconds, for the estimators ([`variance`]).
-//! - The model fit ([`model`]) follows SPEC §4: `sigma^2(tau) = a0 + a1/tau + a2/tau^2
+//! - The model fit ([`model`]) follows docs/conventions.md §5: `sigma^2(tau) = a0 + a1/tau + a2/tau^2
 //!   + a3 tau + a4 tau^2` with rate in deg/h and **tau in hours**, so a1 is in deg^2/h,
 //!   a2 in deg^2, a0 in (deg/h)^2, a3 in (deg/h)^2/h, a4 in (deg/h)^2/h^2. The sweep
 //!   ([`sweep`]) and the paper quote a1 in 1e-8 deg^2/h.

@@ -1,4 +1,4 @@
-//! Reading runs (SPEC §2): text columns or little-endian binary, counts, rate or angle.
+//! Reading runs (docs/conventions.md §1): text columns or little-endian binary, counts, rate or angle.
 //!
 //! Text: one value per line or delimited columns (comma, semicolon, tab or white space,
 //! detected from the first data line), an optional header line (the first non-comment
@@ -276,7 +276,7 @@ const READ_BYTES: usize = 256 << 10;
 /// Reads a run from `path` (`-` reads standard input, text only).
 ///
 /// # Errors
-/// Every bad input of SPEC §2, naming file, line and column: [`Error::Io`],
+/// Every bad input of docs/conventions.md §1, naming file, line and column: [`Error::Io`],
 /// [`Error::NotANumber`], [`Error::NonFinite`], [`Error::NonFiniteBinary`],
 /// [`Error::MissingColumn`], [`Error::UnknownColumnName`], [`Error::Empty`],
 /// [`Error::TruncatedBinary`], [`Error::InvalidParameter`].

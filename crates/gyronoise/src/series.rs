@@ -1,6 +1,6 @@
 //! A run: rate samples at a fixed sampling interval, held as the integrated angle.
 //!
-//! Convention (SPEC §3): with rate samples `y_k`, `k = 0..N-1`, the series stores the
+//! Convention (docs/conventions.md §3): with rate samples `y_k`, `k = 0..N-1`, the series stores the
 //! angle (phase) `x_0 = 0`, `x_{k+1} = x_k + y_k * tau0`, i.e. `N + 1` points. Every
 //! estimator works on `x`: it is the one array of `N + 1` values a run costs in memory.
 //! Units: rate in [`SeriesUnit`] (deg/h for gyros), angle in that unit times seconds.

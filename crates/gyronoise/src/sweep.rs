@@ -1,4 +1,4 @@
-//! The intensity sweep (SPEC §5, eq. 10): `a1 = b0 + b1 / P` per campaign.
+//! The intensity sweep (docs/conventions.md §6, eq. 10): `a1 = b0 + b1 / P` per campaign.
 //!
 //! Each campaign's runs `(P_k, a1_k)` are fitted by least squares in `x = 1/P`: ordinary
 //! least squares by default (this reproduces the paper's published b0, b1/P and Error),
@@ -9,7 +9,7 @@
 //! from the paper has no a1 errors), it reproduces the published numbers, and its
 //! coverage is exact for independent normal a1 errors of equal variance and close to
 //! nominal for the mild heteroscedasticity of a sweep (the a1 error grows with a1, at
-//! most by the ratio of the largest to the smallest a1, 1.6 in SPEC §5's campaign 1).
+//! most by the ratio of the largest to the smallest a1, 1.6 in docs/conventions.md §6's campaign 1).
 //! `--weight-by-a1` propagates each run's a1 standard error (the calibrated bootstrap
 //! error of [`crate::fit::fit()`]) into weights with a normal interval: narrower when
 //! the runs' errors are right, and protected by a lack-of-fit test (below) when the runs
@@ -550,7 +550,7 @@ fn csv_error(path: &Path, e: csv::Error) -> Error {
 mod tests {
     use super::*;
 
-    /// SPEC §5 worked example: gyro 1, three campaigns.
+    /// docs/conventions.md §6 worked example: gyro 1, three campaigns.
     pub(crate) fn table1() -> Vec<SweepRun> {
         let rows: [(&str, f64, f64, f64); 15] = [
             ("1", 0.35, 0.2189, 31.5114),
@@ -646,7 +646,7 @@ mod tests {
 
     #[test]
     fn weighted_fit_with_understated_errors_falls_back_to_the_scatter() {
-        // The published runs scatter by about 0.2 (SPEC §5 Error); stating 0.01 fails
+        // The published runs scatter by about 0.2 (docs/conventions.md §6 Error); stating 0.01 fails
         // the lack-of-fit test, and the interval becomes the scatter-scaled t interval.
         let mut t = table1();
         for r in &mut t {

@@ -1,4 +1,4 @@
-//! Averaging-time grids (SPEC §3): tau = m * tau0 with integer averaging factor m.
+//! Averaging-time grids (docs/conventions.md §3): tau = m * tau0 with integer averaging factor m.
 
 use crate::error::{Error, Param, Result};
 use crate::prec::TAU_MULTIPLE_REL;

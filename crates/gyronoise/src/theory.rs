@@ -1,4 +1,4 @@
-//! Theory calculators (SPEC §6): the quantum-limited ARW of a ring laser gyro
+//! Theory calculators (docs/conventions.md §7): the quantum-limited ARW of a ring laser gyro
 //! (eqs. 4–9) and the lock-in ARW of a mechanically dithered gyro (eq. 3, 3').
 //!
 //! All formulas give sqrt(a1) in rad/sqrt(s); [`Arw`] converts to deg/sqrt(h) with the
@@ -232,7 +232,7 @@ mod tests {
     #[test]
     fn spec_worked_example() {
         let a = quantum_arw(&paper()).unwrap();
-        // SPEC §6: 2.56e-4 deg/sqrt(h), a1q = 6.56e-8 deg^2/h (to the printed digits).
+        // docs/conventions.md §7: 2.56e-4 deg/sqrt(h), a1q = 6.56e-8 deg^2/h (to the printed digits).
         assert_eq!(format!("{:.2e}", a.arw_deg_per_sqrt_h), "2.56e-4");
         assert_eq!(format!("{:.2}", a.a1_1e8_deg2_per_h), "6.56");
     }

@@ -1,5 +1,5 @@
 //! Calibrated uncertainty of the noise-model fit: a seeded **parametric bootstrap of the
-//! whole estimator** (SPEC §4, issue 4 item 3).
+//! whole estimator** (docs/conventions.md §5, issue 4 item 3).
 //!
 //! ## Why not the least-squares covariance
 //!
@@ -16,7 +16,7 @@
 //! the non-negativity bound changes the active set from record to record, the other
 //! noise terms enter only through an approximate diagonal — and with a counting readout
 //! the quantization error is not white when the noise per sample is comparable to one
-//! count (SPEC §4, §7), so no closed-form covariance describes regime (b) of the issue
+//! count (docs/conventions.md §5, §7), so no closed-form covariance describes regime (b) of the issue
 //! at short tau.
 //!
 //! ## What is done instead

@@ -2,7 +2,7 @@
 //!
 //! Internally every gyro series is held as a rate in **deg/h** (or, in the unitless mode
 //! used for clock data, in the input's own unit per second). Averaging times are in
-//! seconds (`tau_s`) everywhere except in the model fit of SPEC §4, whose coefficients
+//! seconds (`tau_s`) everywhere except in the model fit of docs/conventions.md §5, whose coefficients
 //! follow the paper's convention of tau in hours.
 
 use crate::error::{Error, Param, Result};

@@ -1,6 +1,6 @@
 //! Realistic, deterministic figure inputs shared by the tests and the `figures` example.
 //!
-//! The gyro is gyro 1 of the RLG paper (SPEC §4, §5): tau0 = 1 s, one pulse is
+//! The gyro is gyro 1 of the RLG paper (docs/conventions.md §5, §5): tau0 = 1 s, one pulse is
 //! 4.15e-4 deg, a1 about 20e-8 deg^2/h. Curves are the model of eq. (1) with a fixed,
 //! tau-dependent wobble and chi-squared-like asymmetric confidence bars, so the figures
 //! look like measured data and never change between runs.
@@ -14,7 +14,7 @@ pub const PULSE_DEG: f64 = 4.15e-4;
 /// Samples per run: N = 2^17 (> 2^15 as in the paper).
 pub const N_SAMPLES: f64 = 131072.0;
 
-/// a2 = 3 Q^2 with Q = q / sqrt(12) (SPEC §4), deg^2.
+/// a2 = 3 Q^2 with Q = q / sqrt(12) (docs/conventions.md §5), deg^2.
 pub fn a2_quantization() -> f64 {
     let q = PULSE_DEG / 12f64.sqrt();
     3.0 * q * q
@@ -88,7 +88,7 @@ pub fn allan_single() -> AllanFigure {
     }
 }
 
-/// SPEC §5 table: (campaign, [(I mA, P V, a1 1e-8 deg^2/h)]).
+/// docs/conventions.md §6 table: (campaign, [(I mA, P V, a1 1e-8 deg^2/h)]).
 /// One run: (current I in mA, intensity P in V, a1 in 1e-8 deg^2/h).
 pub type Run = (f64, f64, f64);
 
@@ -155,7 +155,7 @@ pub fn ols(points: &[(f64, f64)]) -> (f64, f64) {
     (my - b1 * mx, b1)
 }
 
-/// The SPEC §5 sweep, fitted by OLS (b0 = 14.13, 13.07, 14.15).
+/// The docs/conventions.md §6 sweep, fitted by OLS (b0 = 14.13, 13.07, 14.15).
 pub fn sweep_spec() -> SweepFigure {
     let campaigns = CAMPAIGNS
         .iter()

@@ -1,5 +1,5 @@
 //! Confidence intervals: equivalent degrees of freedom (edf), noise identification and
-//! chi-squared bounds (SPEC §3 "Confidence", issue 3).
+//! chi-squared bounds (docs/conventions.md §3 "Confidence", issue 3).
 //!
 //! A variance estimate `s^2` with `edf` degrees of freedom is taken as
 //! `s^2 ~ sigma^2 chi2(edf) / edf`; the two-sided interval at confidence `c` on the

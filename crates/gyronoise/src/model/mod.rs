@@ -1,4 +1,4 @@
-//! Least-squares fit of the IEEE noise model (SPEC §4, eq. 1; IEEE Std 952-1997 Annex C,
+//! Least-squares fit of the IEEE noise model (docs/conventions.md §5, eq. 1; IEEE Std 952-1997 Annex C,
 //! IEEE Std 647-2006):
 //!
 //! `sigma^2(tau) = a0 + a1/tau + a2/tau^2 + a3*tau + a4*tau^2`
@@ -30,7 +30,7 @@
 //!   then held at that value rather than fitted, and the fit starts at
 //!   `tau_w = `[`RANDOMIZED_COUNT_VAR`]` q^2 / a1`, the time the angle random walk needs
 //!   to spread the phase over half a count rms (found from the data and the fitted a1,
-//!   iteratively; SPEC §4: with plain counting the paper's gyro has `tau_w` = 775 s).
+//!   iteratively; docs/conventions.md §5: with plain counting the paper's gyro has `tau_w` = 775 s).
 //!   Below `tau_w` the counting error of a steadily turning gyro is a deterministic
 //!   pattern, not `q^2 / (4 tau^2)`, and no version of eq. 1 describes it. When the
 //!   record does not reach far enough past `tau_w` to fit the terms there, a1 is
@@ -426,7 +426,7 @@ impl FitOptions {
 /// One fitted coefficient.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Coefficient {
-    /// The value in SPEC §4's unit (`None` when the term was not fitted).
+    /// The value in docs/conventions.md §5's unit (`None` when the term was not fitted).
     pub value: Option<f64>,
     /// Its standard error.
     pub stderr: Option<f64>,
@@ -450,7 +450,7 @@ pub struct NoiseTerm {
     pub stderr: Option<f64>,
 }
 
-/// The IEEE noise terms (SPEC §4 table).
+/// The IEEE noise terms (docs/conventions.md §5 table).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct NoiseTerms {
     /// N = sqrt(a1), deg/sqrt(h).

@@ -256,7 +256,7 @@ pub fn avar(x: &[f64], tau0_s: f64, m: usize) -> Option<(f64, usize)> {
 }
 
 /// Classical variance: the sample variance (divisor n - 1) of the `floor(N/m)`
-/// non-overlapping m-sample means of the rate (SPEC §3). Returns (variance, number of
+/// non-overlapping m-sample means of the rate (docs/conventions.md §3). Returns (variance, number of
 /// means).
 pub fn classical(x: &[f64], tau0_s: f64, m: usize) -> Option<(f64, usize)> {
     let n = x.len().checked_sub(1)?;

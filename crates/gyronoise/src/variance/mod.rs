@@ -1,4 +1,4 @@
-//! Variance estimators of the rate (SPEC §3) and the curve type they produce.
+//! Variance estimators of the rate (docs/conventions.md §3) and the curve type they produce.
 //!
 //! All estimators take the angle array `x` of a [`Series`] (`N + 1` points, see
 //! [`crate::series`]) and an averaging factor `m`, tau = m * tau0. Variances are in the
@@ -8,7 +8,7 @@
 //! |---|---|---|---|---|
 //! | [`oavar`] | §5.2.4 eq. 11 | N - 2m + 1 (used terms with gaps) | O(N); dense grids: O(N log^2 N) for all m (`oavar_many`) | skipped ([`oavar_gaps`]) |
 //! | [`avar`] | §5.2.2 eq. 7 | floor(N/m) - 1 | O(N/m) | refused |
-//! | [`classical`] | SPEC §3 | floor(N/m) means | O(N/m) | refused |
+//! | [`classical`] | docs/conventions.md §3 | floor(N/m) means | O(N/m) | refused |
 //! | [`mvar`], [`tvar`] | §5.2.5 eq. 14, §5.2.6 eq. 17 | N - 3m + 2 | O(N); dense grids: O(N log^2 N) for all m (`mvar_many`) | refused |
 //! | [`hvar`] | §5.2.8 eq. 18 | floor(N/m) - 2 | O(N/m) | refused |
 //! | [`ohvar`] | §5.2.9 eq. 20 | N - 3m + 1 | O(N); dense grids: O(N log^2 N) for all m (`ohvar_many`) | refused |
