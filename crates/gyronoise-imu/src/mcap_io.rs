@@ -92,21 +92,7 @@ pub fn topics(path: &Path) -> Result<Vec<TopicInfo>> {
     // SAFETY: the map is only read, for the summary at the end of the file; a file
     // truncated meanwhile makes the read fail, as with read(2).
     let map = unsafe { memmap2::Mmap::map(&f) }.map_err(io)?;
-    if let Ok(Some(summary)) = mcap::Summary::read(&map) {
-        let counts = summary.stats.as_ref().map(|s| &s.channel_message_counts);
-        let mut out: Vec<TopicInfo> = summary
-            .channels
-            .values()
-            .map(|c| TopicInfo {
-                name: c.topic.clone(),
-                msg_type: c
-                    .schema
-                    .as_ref()
-                    .map(|s| s.name.clone())
-                    .unwrap_or_else(|| "(no schema)".into()),
-                count: counts.map(|m| m.get(&c.id).copied().unwrap_or(0)),
-            })
-            .collect();
+    if let Some(mut out) = summary_topics(&map) {
         out.sort_by(|a, b| a.name.cmp(&b.name));
         return Ok(out);
     }
@@ -115,7 +101,7 @@ pub fn topics(path: &Path) -> Result<Vec<TopicInfo>> {
     let mut chans: Vec<(u16, String, u16)> = Vec::new();
     stream(path, &mut |_, _| {}, &mut |opcode, data| {
         if opcode == op::SCHEMA || opcode == op::CHANNEL {
-            match mcap::parse_record(opcode, data).map_err(|e| fmt_err(path, e))? {
+            match parse_checked(opcode, data).map_err(|e| fmt_err(path, e))? {
                 Record::Schema { header, .. } => {
                     schemas.insert(header.id, header.name);
                 }
@@ -136,6 +122,117 @@ pub fn topics(path: &Path) -> Result<Vec<TopicInfo>> {
         }
     }
     Ok(out)
+}
+
+/// Walks the length-prefixed fields of a Schema or Channel record body (MCAP format
+/// spec, "Schema (op=0x03)" and "Channel (op=0x04)") and refuses one whose claimed length
+/// exceeds what is left of the record. The `mcap` crate (0.24) reserves a string's claimed
+/// length (up to 4 GiB) before it reads it; a damaged file must be refused before that.
+fn check_lengths(opcode: u8, data: &[u8]) -> std::result::Result<(), String> {
+    // (fixed bytes before the first prefixed field, prefixed fields that follow)
+    let (fixed, fields) = match opcode {
+        op::SCHEMA => (2, 3),  // id; name, encoding, data
+        op::CHANNEL => (4, 3), // id, schema_id; topic, message_encoding, metadata
+        _ => return Ok(()),
+    };
+    let mut at = fixed;
+    for k in 0..fields {
+        let len = data
+            .get(at..at + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+            .ok_or_else(|| format!("record opcode {opcode:#04x} ends inside field {}", k + 1))?;
+        at += 4;
+        if len > data.len() - at {
+            return Err(format!(
+                "record opcode {opcode:#04x}: field {} claims {len} bytes, {} left",
+                k + 1,
+                data.len() - at
+            ));
+        }
+        at += len;
+    }
+    Ok(())
+}
+
+fn parse_checked(opcode: u8, data: &[u8]) -> std::result::Result<Record<'_>, String> {
+    check_lengths(opcode, data)?;
+    mcap::parse_record(opcode, data).map_err(|e| e.to_string())
+}
+
+/// The topics listed in the summary section (footer -> summary start -> Schema, Channel
+/// and Statistics records), or `None` when the file has no usable summary (then the
+/// caller makes a pass over the data). The crate's `Summary::read` is not used: it parses
+/// every summary record with the unchecked lengths `check_lengths` guards against.
+fn summary_topics(map: &[u8]) -> Option<Vec<TopicInfo>> {
+    // File end: Footer record (opcode 1 + length 8 + body 20) then the 8-byte magic.
+    const MAGIC: &[u8] = b"\x89MCAP0\r\n";
+    let n = map.len();
+    if n < 8 + 29 + 8 || &map[n - 8..] != MAGIC {
+        return None;
+    }
+    let footer = &map[n - 8 - 29..n - 8];
+    if footer[0] != op::FOOTER {
+        return None;
+    }
+    let u64_at = |b: &[u8], i: usize| -> Option<u64> {
+        Some(u64::from_le_bytes(b.get(i..i + 8)?.try_into().ok()?))
+    };
+    let start = usize::try_from(u64_at(footer, 9)?).ok()?;
+    let end = n - 8 - 29;
+    if start == 0 || start > end {
+        return None;
+    }
+    let mut schemas: HashMap<u16, String> = HashMap::new();
+    let mut chans: Vec<(u16, String, u16)> = Vec::new();
+    let mut counts: Option<HashMap<u16, u64>> = None;
+    let mut at = start;
+    while at < end {
+        let opcode = map[at];
+        let len = usize::try_from(u64_at(map, at + 1)?).ok()?;
+        let body = map.get(at + 9..(at + 9).checked_add(len)?)?;
+        at += 9 + len;
+        match opcode {
+            op::SCHEMA | op::CHANNEL => match parse_checked(opcode, body).ok()? {
+                Record::Schema { header, .. } => {
+                    schemas.insert(header.id, header.name);
+                }
+                Record::Channel(c) => chans.push((c.id, c.topic, c.schema_id)),
+                _ => {}
+            },
+            op::STATISTICS => {
+                // message_count u64, schema_count u16, channel_count, attachment_count,
+                // metadata_count, chunk_count u32, start and end times u64 (42 bytes), then
+                // channel_message_counts: a byte length u32 and (u16, u64) entries.
+                let map_len = u32::from_le_bytes(body.get(42..46)?.try_into().ok()?) as usize;
+                let entries = body.get(46..46usize.checked_add(map_len)?)?;
+                let mut m = HashMap::new();
+                for e in entries.chunks(10) {
+                    if e.len() != 10 {
+                        return None;
+                    }
+                    m.insert(u16::from_le_bytes([e[0], e[1]]), u64_at(e, 2)?);
+                }
+                counts = Some(m);
+            }
+            _ => {}
+        }
+    }
+    if chans.is_empty() {
+        return None;
+    }
+    Some(
+        chans
+            .into_iter()
+            .map(|(id, topic, sid)| TopicInfo {
+                name: topic,
+                msg_type: schemas
+                    .get(&sid)
+                    .cloned()
+                    .unwrap_or_else(|| "(no schema)".into()),
+                count: counts.as_ref().map(|m| m.get(&id).copied().unwrap_or(0)),
+            })
+            .collect(),
+    )
 }
 
 /// Reads the messages of `topic` into `log`, in file order.
@@ -169,7 +266,7 @@ pub fn read(path: &Path, topic: &str, log: &mut ImuLog, progress: Progress<'_>) 
                 }
             }
             op::SCHEMA | op::CHANNEL => {
-                match mcap::parse_record(opcode, data).map_err(|e| fmt_err(path, e))? {
+                match parse_checked(opcode, data).map_err(|e| fmt_err(path, e))? {
                     Record::Schema { header, .. } => {
                         schemas.insert(header.id, header.name);
                     }
