@@ -38,14 +38,18 @@ fn stream(
     // No record is longer than the file: a damaged length is refused by the reader
     // before it allocates.
     let limit = usize::try_from(len).unwrap_or(usize::MAX);
+    // Chunks are emitted whole and opened by `chunk_records`: the mcap reader (0.24)
+    // spins forever on an LZ4 chunk whose frame ends before its claimed uncompressed size
+    // (its decompress loop makes no progress), and trusts an in-chunk record length that
+    // exceeds the chunk.
     let mut reader = LinearReader::new_with_options(
         mcap::sans_io::linear_reader::LinearReaderOptions::default()
-            .with_record_length_limit(limit),
+            .with_record_length_limit(limit)
+            .with_emit_chunks(true),
     );
-    // The mcap reader (0.24) trusts a record length inside a chunk that exceeds the chunk
-    // and then subtracts past zero (a panic in debug builds): a damaged file must be an
-    // error naming it, never a crash, so the pass runs under `catch_unwind`. `done` is
-    // read afterwards to say where.
+    // A damaged file must be an error naming it, never a crash, whatever the mcap crate
+    // meets in the records it still parses, so the pass runs under `catch_unwind`.
+    // `done` is read afterwards to say where.
     let mut done = 0u64;
     let pass = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| -> Result<()> {
         let mut last = 0u64;
@@ -65,6 +69,10 @@ fn stream(
                         last = done;
                     }
                 }
+                LinearReadEvent::Record { opcode, data } if opcode == op::CHUNK => {
+                    chunk_records(data, &mut |o, d| on_record(o, d))
+                        .map_err(|e| e.in_file(path, done))?
+                }
                 LinearReadEvent::Record { opcode, data } => on_record(opcode, data)?,
             }
         }
@@ -76,6 +84,116 @@ fn stream(
     }
     progress(len, len);
     Ok(())
+}
+
+/// Why a chunk could not be opened.
+enum ChunkError {
+    Damaged(String),
+    Record(ImuError),
+}
+
+impl ChunkError {
+    fn in_file(self, path: &Path, before: u64) -> ImuError {
+        match self {
+            ChunkError::Damaged(why) => {
+                fmt_err(path, format!("damaged chunk before byte {before}: {why}"))
+            }
+            ChunkError::Record(e) => e,
+        }
+    }
+}
+
+/// Opens a Chunk record (MCAP spec "Chunk (op=0x06)": message_start_time u64,
+/// message_end_time u64, uncompressed_size u64, uncompressed_crc u32, compression
+/// string, compressed_size u64, records) and streams the records inside it, one at a
+/// time, to `on_record`: memory is one record, whatever size the chunk claims.
+fn chunk_records(
+    data: &[u8],
+    on_record: &mut dyn FnMut(u8, &[u8]) -> Result<()>,
+) -> std::result::Result<(), ChunkError> {
+    let bad = |why: String| ChunkError::Damaged(why);
+    let u64_at = |i: usize| -> Option<u64> {
+        Some(u64::from_le_bytes(data.get(i..i + 8)?.try_into().ok()?))
+    };
+    let header = || bad("shorter than its header".into());
+    let uncompressed = u64_at(16).ok_or_else(header)?;
+    let name_len = data
+        .get(28..32)
+        .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+        .ok_or_else(header)?;
+    let name_end = 32usize
+        .checked_add(name_len)
+        .filter(|&e| e <= data.len())
+        .ok_or_else(header)?;
+    let compression = std::str::from_utf8(&data[32..name_end])
+        .map_err(|_| bad("compression name is not UTF-8".into()))?
+        .to_string();
+    let compressed = u64_at(name_end).ok_or_else(header)?;
+    let body = &data[name_end + 8..];
+    if compressed > body.len() as u64 {
+        return Err(bad(format!(
+            "claims {compressed} compressed bytes, {} present",
+            body.len()
+        )));
+    }
+    let body = &body[..compressed as usize];
+    let src: Box<dyn Read + '_> = match compression.as_str() {
+        "" => Box::new(body),
+        "lz4" => Box::new(lz4::Decoder::new(body).map_err(|e| bad(format!("lz4: {e}")))?),
+        "zstd" => Box::new(
+            zstd::stream::read::Decoder::with_buffer(body)
+                .map_err(|e| bad(format!("zstd: {e}")))?,
+        ),
+        other => return Err(bad(format!("unknown compression {other:?}"))),
+    };
+    // Never more than the chunk says it holds.
+    let mut src = src.take(uncompressed);
+    let mut record = Vec::new();
+    let mut head = [0u8; 9];
+    loop {
+        let got = read_full(&mut src, &mut head).map_err(|e| bad(e.to_string()))?;
+        if got == 0 {
+            let short = src.limit();
+            return match short {
+                0 => Ok(()),
+                _ => Err(bad(format!(
+                    "holds {} bytes uncompressed, claims {uncompressed}",
+                    uncompressed - short
+                ))),
+            };
+        }
+        if got < head.len() {
+            return Err(bad("ends inside a record header".into()));
+        }
+        let len = u64::from_le_bytes(head[1..].try_into().expect("8 bytes"));
+        record.clear();
+        // Grows as the bytes arrive: a damaged length reserves nothing.
+        let n = (&mut src)
+            .take(len)
+            .read_to_end(&mut record)
+            .map_err(|e| bad(e.to_string()))?;
+        if (n as u64) < len {
+            return Err(bad(format!(
+                "a record claims {len} bytes, {n} present (opcode {:#04x})",
+                head[0]
+            )));
+        }
+        on_record(head[0], &record).map_err(ChunkError::Record)?;
+    }
+}
+
+/// Reads until `buf` is full or the end: the bytes read.
+fn read_full(r: &mut dyn Read, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut at = 0;
+    while at < buf.len() {
+        match r.read(&mut buf[at..]) {
+            Ok(0) => break,
+            Ok(n) => at += n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(at)
 }
 
 /// The topics of an MCAP file: from its summary section when it has one (read from the

@@ -81,3 +81,49 @@ fn damaged_schema_and_channel_lengths_are_refused_without_reserving_them() {
         );
     }
 }
+
+/// An LZ4 chunk that claims more uncompressed bytes than its frame holds: the mcap
+/// reader (0.24) spun forever on it (found by fuzzing); it must be an error, promptly.
+#[test]
+fn lz4_chunk_claiming_more_than_its_frame_holds_is_an_error() {
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path().join("short_frame.mcap");
+    let samples = (0..200).map(|k| ImuSample {
+        stamp_ns: 1_000_000_000 + k * 10_000_000,
+        gyro: [0.01; 3],
+        accel: [0.0, 0.0, 9.81],
+    });
+    write_mcap(
+        &p,
+        "/imu/data",
+        "imu_link",
+        samples,
+        Some(mcap::Compression::Lz4),
+    )
+    .unwrap();
+    let mut bytes = std::fs::read(&p).unwrap();
+    // Walk the records after the magic to the first Chunk (opcode 6); its body starts
+    // with message_start_time, message_end_time, uncompressed_size (u64 each).
+    let mut at = 8;
+    let chunk = loop {
+        let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap()) as usize;
+        if bytes[at] == 0x06 {
+            break at + 9;
+        }
+        at += 9 + len;
+    };
+    let size = u64::from_le_bytes(bytes[chunk + 16..chunk + 24].try_into().unwrap());
+    bytes[chunk + 16..chunk + 24].copy_from_slice(&(size + 4096).to_le_bytes());
+    std::fs::write(&p, &bytes).unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    let q = p.clone();
+    std::thread::spawn(move || {
+        let mut log = ImuLog::new("/imu/data");
+        let r = read(&q, "/imu/data", &mut log, &mut |_, _| {});
+        tx.send(format!("{:?}", r.err())).unwrap();
+    });
+    let msg = rx
+        .recv_timeout(std::time::Duration::from_secs(30))
+        .expect("read returns within 30 s");
+    assert!(msg.contains("short_frame.mcap"), "{msg}");
+}
