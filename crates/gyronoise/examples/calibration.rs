@@ -732,8 +732,15 @@ fn analyse_sensor(r: &SensorRegime, seed: u64, cfg: &Config) -> SensorResult {
         .iter()
         .filter(|k| !k.fixed && k.value.is_some())
         .count();
+    // N as reported: sqrt(a1), or with a sensor-filter Markov term the white level at
+    // tau >> T_c; compared in a1's units (N^2, se 2 N se(N)).
+    let n = f.terms.arw_deg_per_sqrt_h;
+    let white = match (n.value, n.stderr) {
+        (Some(v), Some(se)) => (v * v, 2.0 * v * se, f.arw_resolved()),
+        _ => coef(1),
+    };
     SensorResult {
-        a1: coef(1),
+        a1: white,
         a0: coef(0),
         a3: (coef(3).0, coef(3).2),
         reduced_chi2: f.reduced_chi2,

@@ -117,6 +117,11 @@ pub struct MarkovFit {
     /// at `tau >> T_c`, `sqrt(a1 + (q_c T_c)^2)`.
     #[serde(default)]
     pub filter: bool,
+    /// The variance of that white level `a1 + (q_c T_c)^2` from the fit's covariance of
+    /// a1, `q_c^2` and `ln T_c` (their correlation is strong: the two white levels trade
+    /// off); `None` when the fit had no such covariance.
+    #[serde(skip)]
+    pub white_total_variance: Option<f64>,
 }
 
 impl MarkovFit {
@@ -140,6 +145,7 @@ impl MarkovFit {
             at_search_limit: false,
             added: false,
             filter: false,
+            white_total_variance: None,
         }
     }
 
@@ -248,10 +254,32 @@ pub(crate) struct Extras {
 /// reports that, while `coefficients.a1` stays the fitted a1.
 pub const FILTER_T_C_OVER_TAU_MIN: f64 = 4.0;
 
+/// The variance of `a1 + (q_c T_c)^2` (deg^4/h^2) from `cov(i, j)`, the covariance of the
+/// design columns' coefficients (`None` for a column not fitted, taken as exactly known):
+/// with `T = T_c` in hours and `theta = q_c^2 d ln T_c` (the derivative column's
+/// coefficient), `d(a1 + q_c^2 T^2) = d a1 + T^2 (d q_c^2 + 2 d theta)`. `None` when the
+/// Markov amplitude has no variance.
+pub(crate) fn white_total_variance(
+    cov: &dyn Fn(usize, usize) -> Option<f64>,
+    t_c_s: f64,
+) -> Option<f64> {
+    use super::weighted::MARKOV_DLN_COL;
+    cov(MARKOV_COL, MARKOV_COL)?;
+    let t2 = (t_c_s / S_PER_H).powi(2);
+    let g = [(1, 1.0), (MARKOV_COL, t2), (MARKOV_DLN_COL, 2.0 * t2)];
+    let mut v = 0.0;
+    for (a, ga) in g {
+        for (b, gb) in g {
+            v += ga * gb * cov(a, b).unwrap_or(0.0);
+        }
+    }
+    Some(v.max(0.0))
+}
+
 /// N of a fit whose Markov term is a filter nuisance: `sqrt(a1 + w)`, `w = (q_c T_c)^2`,
-/// with `se(w)^2 = (T_c^2 se(q_c^2))^2 + (2 w se(ln T_c))^2` added to `var(a1)` (their
-/// correlation with a1, negative where the two white levels trade off, is left out: the
-/// stated error is then on the safe side).
+/// with the variance of `a1 + w` from the fit's covariance
+/// ([`MarkovFit::white_total_variance`]); without it, `se(w)^2 = (T_c^2 se(q_c^2))^2 +
+/// (2 w se(ln T_c))^2` added to `var(a1)` (the correlations left out: on the safe side).
 fn fold_filter_into_n(f: &mut ModelFit) {
     let Some(k) = f.markov.as_mut() else {
         return;
@@ -272,7 +300,9 @@ fn fold_filter_into_n(f: &mut ModelFit) {
     let var_w = se_q2.map_or(0.0, |s| (t_h * t_h * s).powi(2))
         + se_ln.map_or(0.0, |s| (2.0 * w * s).powi(2));
     let total = a1.max(0.0) + w;
-    let var = c.stderr.map(|s| s * s + var_w);
+    let var = k
+        .white_total_variance
+        .or_else(|| c.stderr.map(|s| s * s + var_w));
     let n = total.sqrt();
     f.terms.arw_deg_per_sqrt_h = super::NoiseTerm {
         value: Some(n),
@@ -545,8 +575,11 @@ pub(crate) fn choose(
     let Some(base_test) = base.adequacy else {
         return Ok(base);
     };
-    if !opts.terms.auto || opts.terms.has_extra() || base_test.verdict != Verdict::Rejected {
+    if !opts.terms.auto || opts.terms.has_extra() {
         return Ok(base);
+    }
+    if base_test.verdict != Verdict::Rejected {
+        return Ok(widened_by_filter(curve, opts, fit_terms, base));
     }
     for (markov, sinusoid) in CANDIDATES {
         let mut o = opts.clone();
@@ -589,9 +622,58 @@ pub(crate) fn choose(
             FitWarning::TermsAdded {
                 terms: added,
                 p_value_without: base_test.p_value,
+                widened: false,
             },
         );
         return Ok(f);
     }
     Ok(base)
+}
+
+/// The second case of the automatic choice: eq. 1 is adequate only because the
+/// automatic range left out the short-tau points (a [`FitWarning::RangeChosen`]). A
+/// first-order low-pass of the sensor makes its white noise a Gauss-Markov process
+/// (IEEE Std 952-1997 Annex C.6), whose Allan variance falls short of `a1 / tau` by
+/// about `3 T_c / (2 tau)` of it: at the start the test first accepts, that deficit is
+/// still about two standard errors of a1 (and B trades against it), so a1 read from the
+/// cut range is biased low. The Markov term describes the deficit at every tau, so the
+/// fit with it is tried with its own automatic range; it is kept when it is adequate,
+/// its amplitude is off the bound, its `T_c` is filter-like
+/// ([`FILTER_T_C_OVER_TAU_MIN`]), and its range starts earlier (the widest adequate
+/// range, as for eq. 1 alone). N is then the white level at `tau >> T_c`.
+fn widened_by_filter(
+    curve: &Curve,
+    opts: &FitOptions,
+    fit_terms: &dyn Fn(&Curve, &FitOptions) -> Result<ModelFit>,
+    base: ModelFit,
+) -> ModelFit {
+    let Some(p_full) = base.warnings.iter().find_map(|w| match w {
+        FitWarning::RangeChosen { p_value_full, .. } => Some(*p_value_full),
+        _ => None,
+    }) else {
+        return base;
+    };
+    let mut o = opts.clone();
+    o.terms.markov = true;
+    o.terms.auto = false;
+    let Ok(mut f) = fit_terms(curve, &o) else {
+        return base;
+    };
+    let adequate = f.adequacy.is_some_and(|a| a.verdict == Verdict::Adequate);
+    let filter = f.markov.is_some_and(|k| !k.at_bound && k.filter);
+    if !adequate || !filter || f.tau_range_s.0 >= base.tau_range_s.0 {
+        return base;
+    }
+    if let Some(k) = f.markov.as_mut() {
+        k.added = true;
+    }
+    f.warnings.insert(
+        0,
+        FitWarning::TermsAdded {
+            terms: vec![ExtraTerm::Markov],
+            p_value_without: p_full,
+            widened: true,
+        },
+    );
+    f
 }

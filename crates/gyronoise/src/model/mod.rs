@@ -516,6 +516,25 @@ impl ModelFit {
         self.model_with_extras()
     }
 
+    /// Whether N (`terms.arw_deg_per_sqrt_h`) is resolved. N is `sqrt(a1)`, so a1's
+    /// verdict, except where a sensor-filter Markov term carries part of the white level
+    /// (`MarkovFit::filter`): then N is the total `sqrt(a1 + (q_c T_c)^2)` and is resolved
+    /// when its 95 % interval excludes zero (a1 alone may sit at its bound), never under
+    /// a rejected model.
+    pub fn arw_resolved(&self) -> bool {
+        if self.markov.is_none_or(|k| !k.filter) {
+            return self.coefficients[1].resolved;
+        }
+        let adequate = self.adequacy.is_none_or(|a| a.verdict != Verdict::Rejected);
+        let n = self.terms.arw_deg_per_sqrt_h;
+        adequate
+            && match (n.value, n.stderr) {
+                // N^2 = a1 + w excludes zero: N^2 > z se(N^2) = z 2 N se(N).
+                (Some(v), Some(se)) => v > 0.0 && v * v > RESOLVED_Z * 2.0 * v * se,
+                _ => false,
+            }
+    }
+
     /// The nonlinear parameters of its extra terms.
     pub(crate) fn nonlinear(&self) -> Nonlinear {
         Nonlinear {

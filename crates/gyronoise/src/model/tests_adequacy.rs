@@ -92,11 +92,12 @@ fn a_record_of_the_model_is_adequate_on_the_whole_range() {
 
 /// The MEMS-like record: white rate noise through a first-order low-pass of time
 /// constant 0.02 s at 100 Hz, rounded to a 0.05 deg/s LSB, K = 20 deg/h/sqrt(h), no
-/// flicker. The default fit leaves out the filtered octaves, resolves no B, and its N
-/// interval covers the white level at tau >> T_c (the sensor's N plus the LSB's
-/// rounding error, white at this LSB: `LSB^2 / 12 tau0`).
+/// flicker. Eq. 1 alone is adequate only once the filtered octaves are left out; the
+/// default fit describes the filter by a Markov nuisance instead, on the whole range,
+/// resolves no B, and its N interval covers the white level at tau >> T_c (the
+/// sensor's N plus the LSB's rounding error, white at this LSB: `LSB^2 / 12 tau0`).
 #[test]
-fn mems_like_record_default_range_drops_the_filter_and_resolves_no_b() {
+fn mems_like_record_default_fit_models_the_filter_and_resolves_no_b() {
     let n_arw = 1.0;
     let k = 20.0;
     let lsb = 0.05 * 3600.0;
@@ -116,30 +117,53 @@ fn mems_like_record_default_range_drops_the_filter_and_resolves_no_b() {
         ..SensorStages::none()
     };
     let c = rate_curve(&p, &stages);
-    let f = fit(&c, &independent()).unwrap();
-    let a = f.adequacy.unwrap();
-    assert_eq!(a.verdict, Verdict::Adequate, "{a:?} {:?}", f.warnings);
-    assert!(
-        f.tau_range_s.0 > 0.1,
-        "the filtered octaves are left out: {:?}",
-        f.tau_range_s
-    );
-    assert!(f
+    let tau0_h = p.tau0_s / crate::units::S_PER_H;
+    let a1_true = n_arw * n_arw + lsb * lsb / 12.0 * tau0_h;
+    // Eq. 1 alone: adequate from a cut range, the filtered octaves left out.
+    let cut = fit(
+        &c,
+        &FitOptions {
+            terms: "a0,a1,a2,a3,a4".parse().unwrap(),
+            ..independent()
+        },
+    )
+    .unwrap();
+    assert_eq!(cut.adequacy.unwrap().verdict, Verdict::Adequate);
+    assert!(cut.tau_range_s.0 > 0.1, "{:?}", cut.tau_range_s);
+    assert!(cut
         .warnings
         .iter()
         .any(|w| matches!(w, FitWarning::RangeChosen { .. })));
+    // The default: the Markov nuisance on the wider range.
+    let f = fit(&c, &independent()).unwrap();
+    let a = f.adequacy.unwrap();
+    assert_eq!(a.verdict, Verdict::Adequate, "{a:?} {:?}", f.warnings);
+    assert!(f.tau_range_s.0 < cut.tau_range_s.0, "{:?}", f.tau_range_s);
+    assert!(f.warnings.iter().any(|w| matches!(
+        w,
+        FitWarning::TermsAdded { widened: true, terms, .. } if terms == &[ExtraTerm::Markov]
+    )));
+    let m = f.markov.expect("a Markov term");
+    assert!(m.filter && m.added, "{m:?}");
     assert!(
         !f.coefficients[0].resolved,
         "no flicker: B must not be resolved: {:?}",
         f.coefficients[0]
     );
-    let tau0_h = p.tau0_s / crate::units::S_PER_H;
-    let a1_true = n_arw * n_arw + lsb * lsb / 12.0 * tau0_h;
-    let a1 = f.coefficients[1];
-    let (v, se) = (a1.value.unwrap(), a1.stderr.unwrap());
+    let n = f.terms.arw_deg_per_sqrt_h;
+    let (v, se) = (
+        n.value.unwrap().powi(2),
+        2.0 * n.value.unwrap() * n.stderr.unwrap(),
+    );
     assert!(
-        a1.resolved && (v - a1_true).abs() < 2.5 * se,
-        "a1 {v} +- {se} vs {a1_true}"
+        f.arw_resolved() && (v - a1_true).abs() < 2.5 * se,
+        "N^2 {v} +- {se} vs {a1_true}"
+    );
+    // The white level is better determined with the filtered octaves than without.
+    assert!(
+        se < cut.coefficients[1].stderr.unwrap(),
+        "{se} vs {:?}",
+        cut.coefficients[1]
     );
     // Over the whole range eq. 1 alone is rejected and resolves nothing.
     let full = |terms: &str| {

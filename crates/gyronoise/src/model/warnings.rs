@@ -179,8 +179,13 @@ pub enum FitWarning {
     TermsAdded {
         /// The terms added.
         terms: Vec<ExtraTerm>,
-        /// The adequacy p-value of the fit without them.
+        /// The adequacy p-value of the fit without them (over the whole range when
+        /// `widened`).
         p_value_without: f64,
+        /// Added to model a sensor's filter: eq. 1 alone was adequate only on a range
+        /// cut at the short end, the added term is adequate on a wider one.
+        #[serde(default)]
+        widened: bool,
     },
     /// A Markov or sinusoidal term the data do not resolve ([`super::extra`]).
     ExtraUnresolved {
@@ -391,16 +396,25 @@ impl fmt::Display for FitWarning {
             FitWarning::TermsAdded {
                 terms,
                 p_value_without,
+                widened,
             } => {
                 let list: Vec<String> = terms
                     .iter()
                     .map(|t| format!("{} ({})", t.name(), t.meaning()))
                     .collect();
-                write!(
-                    f,
-                    "terms added to eq. 1 by the automatic model choice: {}; without them the model is rejected (p = {p_value_without:.2e}); N and B remain the white and flicker levels of a1 and a0",
-                    list.join(", ")
-                )
+                if *widened {
+                    write!(
+                        f,
+                        "terms added to eq. 1 by the automatic model choice: {}; without them the model is rejected over the whole range (p = {p_value_without:.2e}) and the short-tau points a sensor filter shapes would be left out; with them the model is adequate on a wider range; N is the white level at tau >> T_c and B the flicker level of a0",
+                        list.join(", ")
+                    )
+                } else {
+                    write!(
+                        f,
+                        "terms added to eq. 1 by the automatic model choice: {}; without them the model is rejected (p = {p_value_without:.2e}); N and B remain the white and flicker levels of a1 and a0",
+                        list.join(", ")
+                    )
+                }
             }
             FitWarning::ExtraUnresolved {
                 term,

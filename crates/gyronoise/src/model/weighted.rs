@@ -349,12 +349,13 @@ pub(crate) fn fit_at(
     let mut extras = super::extra::Extras::default();
     if let Some(t_c_s) = nl.t_c_s.filter(|_| opts.terms.markov) {
         let (v, se) = amplitude(MARKOV_COL);
-        extras.markov = Some(MarkovFit::from_fit(
+        let mut k = MarkovFit::from_fit(t_c_s, v, se, extra_cov.get(MARKOV_DLN_COL));
+        let at = |j: usize| cov_cols.iter().position(|&c| c == j);
+        k.white_total_variance = super::extra::white_total_variance(
+            &|a, b| Some(cov_active[(at(a)?, at(b)?)] * scale),
             t_c_s,
-            v,
-            se,
-            extra_cov.get(MARKOV_DLN_COL),
-        ));
+        );
+        extras.markov = Some(k);
     }
     if let Some(f_hz) = nl.f_hz.filter(|_| opts.terms.sinusoid) {
         let (v, se) = amplitude(SINE_COL);

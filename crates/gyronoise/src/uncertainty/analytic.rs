@@ -66,6 +66,8 @@ pub struct Analytic {
     /// amplitude times `ln T_c`, `ln f_0`, see [`crate::model::extra`]), indexed from the
     /// Markov amplitude's column; `None` where not fitted.
     pub extra_variance: [Option<f64>; 4],
+    /// The variance of `a1 + (q_c T_c)^2` (see [`crate::model::extra::MarkovFit`]).
+    pub white_total_variance: Option<f64>,
 }
 
 /// The terms of `model` as covariance components, in the series' rate unit and seconds
@@ -257,6 +259,7 @@ pub fn analytic_covariance(curve: &Curve, opts: &FitOptions, fit: &ModelFit) -> 
 
     let mut covariance = [[0.0; 5]; 5];
     let mut extra_variance = [None; 4];
+    let mut white_total_variance = None;
     if !active.is_empty() {
         let mut set = active.clone();
         set.extend(&derivatives);
@@ -275,6 +278,13 @@ pub fn analytic_covariance(curve: &Curve, opts: &FitOptions, fit: &ModelFit) -> 
                     extra_variance[ja - MARKOV_COL] = Some(x);
                 }
             }
+        }
+        if let Some(k) = fit.markov.filter(|k| !k.at_bound) {
+            let at = |j: usize| set.iter().position(|&c| c == j);
+            white_total_variance = crate::model::extra::white_total_variance(
+                &|a, b| Some(v[(at(a)?, at(b)?)] * chi2_inflation),
+                k.t_c_s,
+            );
         }
     }
     let full = if requested.len() > active.len() {
@@ -303,6 +313,7 @@ pub fn analytic_covariance(curve: &Curve, opts: &FitOptions, fit: &ModelFit) -> 
         dof,
         chi2_inflation,
         extra_variance,
+        white_total_variance,
     })
 }
 
@@ -347,6 +358,7 @@ pub(crate) fn apply_analytic(curve: &Curve, opts: &FitOptions, f: &mut ModelFit)
             at_search_limit: k.at_search_limit,
             added: k.added,
             filter: k.filter,
+            white_total_variance: an.white_total_variance,
             ..MarkovFit::from_fit(
                 k.t_c_s,
                 q2,
