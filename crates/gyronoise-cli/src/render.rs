@@ -10,7 +10,7 @@ use serde_json::{json, Value};
 use std::fmt::Write;
 
 /// Version of the JSON layout; bumped on any incompatible change.
-pub const JSON_SCHEMA_VERSION: u32 = 2;
+pub const JSON_SCHEMA_VERSION: u32 = 3;
 
 /// Output format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -462,8 +462,10 @@ const IEEE_ORDER: [Term; 5] = [
     Term::RateRamp,
 ];
 
+/// The IEEE terms as the fit reports them (`ModelFit::terms`: N is the white level at
+/// tau >> T_c when a filter-like Markov term carries part of it).
 fn term_list(f: &ModelFit) -> [(Term, NoiseTerm); 5] {
-    IEEE_ORDER.map(|t| (t, t.ieee_with_stderr(&f.coefficients[t.index()])))
+    IEEE_ORDER.map(|t| (t, f.terms.get(t)))
 }
 
 /// The fitted Markov and sinusoidal terms as (name, value, stderr, unit, resolved,
@@ -572,7 +574,7 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                     opt(t.value, 8),
                     opt(t.stderr, 8),
                     term.ieee_unit().to_string(),
-                    String::new(),
+                    f.term_resolved(term).to_string(),
                 ]);
             }
             for r in extra_rows(f) {
@@ -653,10 +655,22 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                         t.value.map_or("-".into(), |v| format!("{v:.5e}")),
                         t.stderr.map_or("-".into(), |v| format!("{v:.2e}")),
                         term.ieee_unit().to_string(),
+                        if t.value.is_none() {
+                            "-".into()
+                        } else if f.coefficients[term.index()].fixed {
+                            "fixed".into()
+                        } else if f.term_resolved(*term) {
+                            "yes".into()
+                        } else {
+                            "NO".into()
+                        },
                     ]
                 })
                 .collect();
-            s.push_str(&table(&["noise term", "value", "stderr", "unit"], &rows));
+            s.push_str(&table(
+                &["noise term", "value", "stderr", "unit", "resolved"],
+                &rows,
+            ));
             let (a1, a1se) = f.a1_paper_units();
             let _ = writeln!(s, "\na1 = {} ± {} x 1e-8 deg^2/h", num(a1, 6), num(a1se, 3));
             for w in &f.warnings {
@@ -683,7 +697,7 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
     for (term, t) in term_list(f) {
         terms.insert(
             term.ieee_key().into(),
-            json!({"value": t.value, "stderr": t.stderr}),
+            json!({"value": t.value, "stderr": t.stderr, "resolved": f.term_resolved(term)}),
         );
     }
     let (a1, a1se) = f.a1_paper_units();

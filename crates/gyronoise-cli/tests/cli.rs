@@ -802,7 +802,13 @@ fn outliers_are_flagged_removed_or_kept() {
                 .args(extra),
         )
     };
-    let resolved = |v: &Value| v["coefficients"]["a1"]["resolved"].as_bool().unwrap();
+    // N as reported (the record is filtered: a Markov nuisance may carry part of the
+    // white level, and N is the total).
+    let resolved = |v: &Value| {
+        v["terms"]["arw_deg_per_sqrt_h"]["resolved"]
+            .as_bool()
+            .unwrap()
+    };
     let c = fit(&clean, &[]);
     assert!(c.get("outliers").is_none());
     assert!(resolved(&c));
@@ -816,11 +822,17 @@ fn outliers_are_flagged_removed_or_kept() {
     for k in ["a0", "a1", "a2", "a3", "a4"] {
         assert_eq!(f["coefficients"][k]["resolved"], false, "{k}");
     }
+    assert!(!resolved(&f));
     let r = fit(&spiky, &["--outliers", "remove"]);
     assert_eq!(r["outliers"]["policy"], "remove");
     assert!(resolved(&r));
     // The cleaned record's white level is the clean one's, within a few percent.
-    let a1 = |v: &Value| v["coefficients"]["a1"]["value"].as_f64().unwrap();
+    let a1 = |v: &Value| {
+        v["terms"]["arw_deg_per_sqrt_h"]["value"]
+            .as_f64()
+            .unwrap()
+            .powi(2)
+    };
     assert!(
         (a1(&r) / a1(&c) - 1.0).abs() < 0.05,
         "{} {}",

@@ -78,7 +78,7 @@ pub fn si_terms(sensor: Sensor, f: &ModelFit) -> SiTerms {
     let sqrt_s_per_h = S_PER_H.sqrt();
     SiTerms {
         noise_density: scaled(f.terms.arw_deg_per_sqrt_h, c * sqrt_s_per_h),
-        noise_density_resolved: f.coefficients[1].resolved,
+        noise_density_resolved: f.arw_resolved(),
         random_walk: scaled(
             f.terms.rate_random_walk_deg_per_h_per_sqrt_h,
             c / sqrt_s_per_h,

@@ -244,6 +244,12 @@ pub fn apply_outliers(fit: &mut ModelFit, report: &OutlierReport, policy: Outlie
                 });
             }
         }
+        if let Some(k) = fit.markov.as_mut() {
+            k.resolved = false;
+        }
+        if let Some(s) = fit.sinusoid.as_mut() {
+            s.resolved = false;
+        }
     }
     fit.warnings.push(FitWarning::Outliers {
         report: report.clone(),

@@ -520,12 +520,21 @@ impl ModelFit {
     /// verdict, except where a sensor-filter Markov term carries part of the white level
     /// (`MarkovFit::filter`): then N is the total `sqrt(a1 + (q_c T_c)^2)` and is resolved
     /// when its 95 % interval excludes zero (a1 alone may sit at its bound), never under
-    /// a rejected model.
+    /// a rejected model or flagged outliers.
     pub fn arw_resolved(&self) -> bool {
         if self.markov.is_none_or(|k| !k.filter) {
             return self.coefficients[1].resolved;
         }
-        let adequate = self.adequacy.is_none_or(|a| a.verdict != Verdict::Rejected);
+        let flagged = self.warnings.iter().any(|w| {
+            matches!(
+                w,
+                FitWarning::Outliers {
+                    policy: crate::outliers::OutlierPolicy::Flag,
+                    ..
+                }
+            )
+        });
+        let adequate = !flagged && self.adequacy.is_none_or(|a| a.verdict != Verdict::Rejected);
         let n = self.terms.arw_deg_per_sqrt_h;
         adequate
             && match (n.value, n.stderr) {
@@ -533,6 +542,15 @@ impl ModelFit {
                 (Some(v), Some(se)) => v > 0.0 && v * v > RESOLVED_Z * 2.0 * v * se,
                 _ => false,
             }
+    }
+
+    /// Whether the IEEE term `term` (`terms`) is resolved: its coefficient's verdict,
+    /// and for N [`ModelFit::arw_resolved`].
+    pub fn term_resolved(&self, term: Term) -> bool {
+        match term {
+            Term::AngleRandomWalk => self.arw_resolved(),
+            t => self.coefficients[t.index()].resolved,
+        }
     }
 
     /// The nonlinear parameters of its extra terms.

@@ -173,6 +173,20 @@ impl Term {
 }
 
 /// The noise terms of IEEE Std 952-1997 Table C.1 from the coefficients.
+impl NoiseTerms {
+    /// The IEEE term of `term`.
+    pub fn get(&self, term: Term) -> NoiseTerm {
+        match term {
+            Term::BiasInstability => self.bias_instability_deg_per_h,
+            Term::AngleRandomWalk => self.arw_deg_per_sqrt_h,
+            Term::Quantization => self.quantization_deg,
+            Term::RateRandomWalk => self.rate_random_walk_deg_per_h_per_sqrt_h,
+            Term::RateRamp => self.rate_ramp_deg_per_h2,
+        }
+    }
+}
+
+/// The IEEE terms of the coefficients `c` (docs/conventions.md §5 table).
 pub fn noise_terms(c: &[Coefficient; 5]) -> NoiseTerms {
     let t = |term: Term| term.ieee_with_stderr(&c[term.index()]);
     NoiseTerms {
