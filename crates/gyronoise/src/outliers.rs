@@ -187,10 +187,8 @@ pub fn detect_rates(y: &[f64], tau0_s: f64) -> OutlierReport {
     if d.len() < 3 {
         return report;
     }
-    // Rates rebuilt from an integrated angle (every input is held as one) differ by
-    // rounding, about 1e-16 of their size, where the readout gave equal values: such a
-    // difference is no step of the readout, so steps are counted from a billionth of the
-    // rates' typical size up.
+    // Rates rebuilt from an integrated angle differ by rounding where the readout gave
+    // equal values: such a difference is no step of the readout.
     let typical = {
         let mut a: Vec<f64> = y
             .iter()
@@ -199,7 +197,7 @@ pub fn detect_rates(y: &[f64], tau0_s: f64) -> OutlierReport {
             .collect();
         median_in_place(&mut a)
     };
-    let rounding = 1e-9 * typical;
+    let rounding = crate::prec::STEP_ROUNDING_REL * typical;
     let smallest_step = d
         .iter()
         .map(|v| v.abs())

@@ -28,3 +28,49 @@ pub const STABLE32_TOTAL_EDF_DIFF_REL: f64 = 7e-2;
 /// empirical three-parameter fit quoted to two or three digits; against the exact white-PM
 /// ratio it is off by 1.4 % at m = 20 and 2.7 % at m = 400, so 3 %.
 pub const BIAS_FIT_REL: f64 = 3e-2;
+
+/// Relative slack when a tau computed one way (`m tau0`) is compared with a bound computed
+/// another (a given smallest tau, a fit's range, `1024 tau0`): the two differ by rounding
+/// only, a few ulps, while distinct averaging factors m differ by at least 1/m, so 1e-9
+/// separates rounding from a real difference for any m below 1e9.
+pub const TAU_MATCH_REL: f64 = 1e-9;
+
+/// Singular values below this fraction of the largest are dropped in the least-squares
+/// solve of the fit: the design is column-normalised, so this is a relative condition
+/// limit, a few thousand ulps above f64's rounding of the normal equations' columns.
+pub const LSQ_RCOND: f64 = 1e-12;
+
+/// Ridge added to the diagonal of the correlation matrix of the Allan points in the GLS
+/// fit: numerical safety against round-off in nearly collinear neighbours (the diagonal
+/// is 1, so this is a relative change of the matrix at the 1e-10 level).
+pub const GLS_RIDGE: f64 = 1e-10;
+
+/// Floor of a point's working variance in the GLS fit, as a fraction of its edf-based
+/// variance at the measured value, so that no point's weight becomes unbounded.
+pub const GLS_FLOOR: f64 = 1e-6;
+
+/// The FFT form of the total family is kept only when its rounding bound is below this
+/// fraction of the result (otherwise the other domain is tried, then the direct kernel):
+/// ten digits, far beyond the statistical accuracy of any variance estimate, and tighter
+/// than the agreement the tests ask of fast and naive forms ([`FAST_VS_NAIVE_REL`]).
+pub const TOTAL_FAST_MAX_REL: f64 = 1e-10;
+
+/// Thêo1's lag-sum form is kept only when its rounding bound is below this fraction of
+/// the result (otherwise the direct sum is used); as [`TOTAL_FAST_MAX_REL`].
+pub const THEO_LAGSUM_MAX_REL: f64 = 1e-10;
+
+/// Relative margin around the R(n) noise-identification boundary (NIST SP 1065)
+/// inside which the batched evaluation leaves the verdict to the direct one: on top of
+/// the batched sums' own rounding bounds, so a verdict is taken from them only when no
+/// rounding of either evaluation could flip it.
+pub const RN_MANY_MARGIN: f64 = 1e-6;
+
+/// Differences of the rates smaller than this fraction of their typical size are
+/// rounding, not readout steps: rates rebuilt from an integrated angle (every input is
+/// held as one) differ by about 1e-16 of their size where the readout gave equal values.
+pub const STEP_ROUNDING_REL: f64 = 1e-9;
+
+/// The chi-squared quantile's safeguarded Newton iteration (on the log of the quantile)
+/// stops when a step or the bracket is below this fraction of the iterate: about five
+/// ulps, where further steps only move rounding.
+pub const QUANTILE_STEP_REL: f64 = 1e-15;

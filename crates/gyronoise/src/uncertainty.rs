@@ -236,7 +236,10 @@ pub fn bootstrap(
     let used: Vec<&CurvePoint> = curve
         .points
         .iter()
-        .filter(|p| p.tau_s >= lo * (1.0 - 1e-9) && p.tau_s <= hi * (1.0 + 1e-9))
+        .filter(|p| {
+            p.tau_s >= lo * (1.0 - crate::prec::TAU_MATCH_REL)
+                && p.tau_s <= hi * (1.0 + crate::prec::TAU_MATCH_REL)
+        })
         .collect();
     let fitted: Vec<usize> = (0..5)
         .filter(|&j| fit.coefficients[j].value.is_some())

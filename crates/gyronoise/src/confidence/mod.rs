@@ -478,6 +478,7 @@ fn chi2_quantile(chi: &Chi2, p: f64, z: f64) -> f64 {
 /// as 0, so the upper confidence bound it gives is infinite rather than a wrong finite
 /// number. Tested against mpmath.
 fn chi2_quantile_log(chi: &Chi2, p: f64) -> f64 {
+    use crate::prec::QUANTILE_STEP_REL;
     // x f(x) = (x/2)^a exp(-x/2) / Gamma(a), in logarithms (finite at tiny x).
     let x_pdf = |x: f64| (chi.a * (0.5 * x).ln() - 0.5 * x - chi.ln_gamma_a).exp();
     let (mut lo, mut hi) = (f64::MIN_POSITIVE.ln(), chi.edf.max(1.0).ln() + 1.0);
@@ -508,8 +509,8 @@ fn chi2_quantile_log(chi: &Chi2, p: f64) -> f64 {
         if !(next.is_finite() && next > lo && next < hi) {
             next = 0.5 * (lo + hi);
         }
-        let done =
-            (next - u).abs() <= 1e-15 * u.abs().max(1.0) || hi - lo <= 1e-15 * u.abs().max(1.0);
+        let done = (next - u).abs() <= QUANTILE_STEP_REL * u.abs().max(1.0)
+            || hi - lo <= QUANTILE_STEP_REL * u.abs().max(1.0);
         u = next;
         if done {
             break;

@@ -453,9 +453,7 @@ fn rn_alpha_many(x: &[f64], ms: &[usize]) -> Vec<Option<i32>> {
 /// From this many factors on, [`rn_alpha_many`] batches (see there).
 const RN_MANY_MIN: usize = 64;
 
-/// Relative margin around the R(n) boundary inside which [`rn_alpha_many`] leaves the
-/// verdict to the direct [`rn_alpha`].
-const RN_MANY_MARGIN: f64 = 1e-6;
+use crate::prec::RN_MANY_MARGIN;
 
 /// Identifies the noise at each averaging factor of a curve (`ms` increasing), as
 /// [`identify`] but carrying the previous point's noise type forward where a point has

@@ -62,7 +62,7 @@ pub(crate) fn fit_counting(curve: &Curve, opts: &FitOptions, q: f64) -> Result<M
         let Some(t) = start else {
             break;
         };
-        let tau_min = (t > curve.tau0_s * (1.0 + 1e-9)).then_some(t);
+        let tau_min = (t > curve.tau0_s * (1.0 + crate::prec::TAU_MATCH_REL)).then_some(t);
         if fit_points(curve, opts, tau_min).len() <= free {
             fitted = None;
             break;
@@ -77,14 +77,14 @@ pub(crate) fn fit_counting(curve: &Curve, opts: &FitOptions, q: f64) -> Result<M
         let tw = white_counting_tau_s(q, a1);
         white_from = Some(tw);
         fitted = Some(f);
-        if tw <= t * (1.0 + 1e-9) {
+        if tw <= t * (1.0 + crate::prec::TAU_MATCH_REL) {
             break;
         }
         start = Some(tw);
     }
     // Not consistent after the last step: the range is still too early.
     if let (Some(t), Some(tw)) = (start, white_from) {
-        if tw > t * (1.0 + 1e-9) {
+        if tw > t * (1.0 + crate::prec::TAU_MATCH_REL) {
             fitted = None;
         }
     }
@@ -112,7 +112,7 @@ pub(crate) fn fit_counting(curve: &Curve, opts: &FitOptions, q: f64) -> Result<M
     // Gaussian white noise: in the calibration study (regime b1, plain counting) the
     // free a2 exceeds the counting value by more than 5 of its standard errors in 1 %
     // of the runs, by 6.5 at most in 200.
-    let tau_min = (start > curve.tau0_s * (1.0 + 1e-9)).then_some(start);
+    let tau_min = (start > curve.tau0_s * (1.0 + crate::prec::TAU_MATCH_REL)).then_some(start);
     let mut note = None;
     if let Ok(g) = fit_on(curve, opts, None, tau_min) {
         let c = g.coefficients[2];
@@ -144,7 +144,10 @@ pub(crate) fn fit_counting(curve: &Curve, opts: &FitOptions, q: f64) -> Result<M
     f.warnings.extend(note);
     f.counting = Some(info(true, true));
     if let Some(t) = tau_min {
-        if opts.tau_min_s.is_none_or(|u| t > u * (1.0 + 1e-9)) {
+        if opts
+            .tau_min_s
+            .is_none_or(|u| t > u * (1.0 + crate::prec::TAU_MATCH_REL))
+        {
             f.warnings.push(FitWarning::CountingRangeStart {
                 tau_s: t,
                 count_deg: q,

@@ -374,7 +374,8 @@ impl Profile<'_> {
         };
         let idx: Vec<usize> = (0..s.grid.len())
             .filter(|&k| {
-                s.grid[k] >= window.0 * (1.0 - 1e-9) && s.grid[k] <= window.1 * (1.0 + 1e-9)
+                s.grid[k] >= window.0 * (1.0 - crate::prec::TAU_MATCH_REL)
+                    && s.grid[k] <= window.1 * (1.0 + crate::prec::TAU_MATCH_REL)
             })
             .collect();
         let idx = if idx.is_empty() {

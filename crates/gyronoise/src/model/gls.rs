@@ -12,9 +12,7 @@ use nalgebra::DMatrix;
 /// Seconds per hour, for tau in the model.
 const S_PER_H: f64 = crate::units::S_PER_H;
 
-/// Floor of a point's working variance, as a fraction of its edf-based variance at the
-/// measured value.
-const GLS_FLOOR: f64 = 1e-6;
+use crate::prec::GLS_FLOOR;
 
 /// The Greenhall & Riley (2003) edf of the overlapping Allan variance at each fitted
 /// point for flicker FM (the a0 term) and random walk FM (the a3 and a4 terms).

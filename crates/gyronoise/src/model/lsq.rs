@@ -7,9 +7,7 @@ use super::{Coefficient, Term, RESOLVED_Z};
 use crate::error::{Error, Result};
 use nalgebra::{DMatrix, DVector};
 
-/// Ridge added to the diagonal of the correlation matrix of the points (numerical
-/// safety against round-off in nearly collinear neighbours).
-const GLS_RIDGE: f64 = 1e-10;
+use crate::prec::{GLS_RIDGE, LSQ_RCOND};
 
 /// The active terms of a solution.
 pub(crate) struct Solution {
@@ -81,7 +79,7 @@ pub(crate) fn wls(cols: &[usize], sys: &System) -> Result<(Vec<f64>, f64)> {
     let (a, norms) = scaled_design(cols, sys);
     let svd = a.clone().svd(true, true);
     let x = svd
-        .solve(&sys.b, 1e-12 * svd.singular_values.max())
+        .solve(&sys.b, LSQ_RCOND * svd.singular_values.max())
         .map_err(|e| Error::Numerical(format!("least squares failed: {e}")))?;
     let r = &a * &x - &sys.b;
     let coef = (0..cols.len()).map(|k| x[k] / norms[k]).collect();

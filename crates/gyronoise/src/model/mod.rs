@@ -664,9 +664,9 @@ pub(crate) fn fit_points<'a>(
         .points
         .iter()
         .filter(|p| p.variance.is_finite() && p.variance > 0.0)
-        .filter(|p| tau_min.is_none_or(|t| p.tau_s >= t * (1.0 - 1e-9)))
+        .filter(|p| tau_min.is_none_or(|t| p.tau_s >= t * (1.0 - crate::prec::TAU_MATCH_REL)))
         .filter(|p| match opts.tau_max_s {
-            Some(t) => p.tau_s <= t * (1.0 + 1e-9),
+            Some(t) => p.tau_s <= t * (1.0 + crate::prec::TAU_MATCH_REL),
             None => p.m <= max_m,
         })
         .collect()

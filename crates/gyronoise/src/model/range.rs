@@ -83,7 +83,7 @@ pub(crate) fn choose(
     let allowed = |dropped: usize| {
         dropped < taus.len()
             && taus.len() - dropped >= MIN_POINTS_PER_TERM * n_terms
-            && taus[dropped] <= MAX_START_TAU0 * curve.tau0_s * (1.0 + 1e-9)
+            && taus[dropped] <= MAX_START_TAU0 * curve.tau0_s * (1.0 + crate::prec::TAU_MATCH_REL)
     };
     let fit_from = |dropped: usize| -> Option<ModelFit> {
         let o = FitOptions {

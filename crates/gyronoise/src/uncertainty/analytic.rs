@@ -118,7 +118,7 @@ pub fn components(model: &NoiseModel) -> Vec<Component> {
 
 /// The points `fit` used.
 fn used_points<'a>(curve: &'a Curve, opts: &FitOptions, fit: &ModelFit) -> Vec<&'a CurvePoint> {
-    let hi = fit.tau_range_s.1 * (1.0 + 1e-9);
+    let hi = fit.tau_range_s.1 * (1.0 + crate::prec::TAU_MATCH_REL);
     fit_points(curve, opts, Some(fit.tau_range_s.0))
         .into_iter()
         .filter(|p| p.tau_s <= hi)

@@ -6,9 +6,8 @@ use super::fastsum::{autocorr, upper_half_conv};
 /// than the FFTs of the O(N log N) form, and free of its cancellation (see [`theo1`]).
 const DIRECT_MAX_M: usize = 64;
 
-/// The lag-sum form is kept only when its rounding bound is below this fraction of the
-/// result; otherwise (strongly low-frequency phase, small m) the direct sum is used.
-const LAGSUM_MAX_REL: f64 = 1e-10;
+// Otherwise (strongly low-frequency phase, small m) the direct sum is used.
+use crate::prec::THEO_LAGSUM_MAX_REL as LAGSUM_MAX_REL;
 
 /// Whether `m` is a valid Thêo1 averaging factor on `n_phase` phase points: even, and
 /// `2 <= m <= n_phase - 1` (SP 1065 §5.2.15; Stable32 starts its grids at m = 10).

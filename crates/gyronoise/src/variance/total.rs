@@ -171,9 +171,7 @@ const DIRECT_MAX_M: usize = 32;
 /// (measured crossover about 50 terms per point at N = 1e4 and 1e5).
 const FAST_MIN_TERMS_PER_POINT_LOG2: f64 = 4.0;
 
-/// The fast form is kept only when its rounding bound is below this fraction of the
-/// result; otherwise the other domain is tried, then the direct kernel.
-const FAST_MAX_REL: f64 = 1e-10;
+use crate::prec::TOTAL_FAST_MAX_REL as FAST_MAX_REL;
 
 /// The largest averaging factor for which the fast form's integer weights fit in `i128`
 /// (they grow like `m^5`); above it the direct kernel is used.
