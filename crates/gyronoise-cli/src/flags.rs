@@ -23,6 +23,7 @@ pub fn flag(p: Param) -> &'static str {
         Confidence => "--confidence",
         CrossingAcceleration => "--crossing-acceleration",
         Currents => "--currents",
+        DecimalComma => "--decimal-comma",
         Decimation => "--decimation",
         DitherAmplitude => "--dither-amplitude",
         DitherFrequency => "--dither-frequency",
@@ -66,6 +67,25 @@ pub fn flag(p: Param) -> &'static str {
         Weighting => "--weighting",
         other => other.name(),
     }
+}
+
+/// The CLI's spelling of the parameters the library's messages mention: flags, and a
+/// setting as the flag and its value (`--outliers remove`).
+struct Flags;
+
+impl gyronoise::error::Spelling for Flags {
+    fn param(&self, p: Param) -> String {
+        flag(p).to_string()
+    }
+    fn setting(&self, p: Param, value: &str) -> String {
+        format!("{} {value}", flag(p))
+    }
+}
+
+/// A library message (an error's, a warning's) with the parameters it mentions spelled
+/// as flags: `` `tau_min_s` `` becomes `--tau-min`, `` `range = full` `` `--range full`.
+pub fn respell(text: &str) -> String {
+    gyronoise::error::respell(text, &Flags)
 }
 
 /// The library error behind `cause`, when it is one (also inside the IMU crate's error).
@@ -115,5 +135,18 @@ mod tests {
         assert_eq!(flag(Param::SimOutputKind), "--output");
         assert_eq!(flag(Param::Intensity), "intensity");
         assert_eq!(flag(Param::Named("--size")), "--size");
+    }
+
+    #[test]
+    fn mentions_become_flags() {
+        let text = format!(
+            "{} sets the start, {} keeps every point; `other` stays",
+            Param::TauMin.mention(),
+            Param::Range.mention_setting("full")
+        );
+        assert_eq!(
+            respell(&text),
+            "--tau-min sets the start, --range full keeps every point; `other` stays"
+        );
     }
 }

@@ -569,7 +569,12 @@ fn table(log: &Log, axes: &[AxisAnalysis], u: &Units) -> String {
         .iter()
         .flat_map(|x| x.fit.warnings.iter().map(move |w| (x, w)))
     {
-        s += &format!("# {} {}: {}\n", w.0.sensor.name(), w.0.name, w.1);
+        s += &format!(
+            "# {} {}: {}\n",
+            w.0.sensor.name(),
+            w.0.name,
+            crate::flags::respell(&w.1.to_string())
+        );
     }
     s
 }

@@ -50,7 +50,7 @@ fn message(e: &anyhow::Error) -> String {
         text.push_str(&c);
     }
     // The library names parameters by what they are; the user typed flags.
-    e.chain().fold(text, flags::with_flags)
+    flags::respell(&e.chain().fold(text, flags::with_flags))
 }
 
 /// An error message with control characters escaped ([`render::clean`]) but its line
@@ -437,7 +437,12 @@ fn order_details(
                 n_samples: a.n_samples,
                 a1_resolved: a.fit.coefficients[1].resolved,
                 unresolved: unresolved_terms(&a.fit),
-                warnings: a.fit.warnings.iter().map(ToString::to_string).collect(),
+                warnings: a
+                    .fit
+                    .warnings
+                    .iter()
+                    .map(|w| flags::respell(&w.to_string()))
+                    .collect(),
             });
         }
     }

@@ -198,6 +198,7 @@ pub fn run_report(a: ReportArgs) -> Result<()> {
         data.title = t;
     }
     data.trend = trend;
+    data.respell = crate::flags::respell;
     let html = render_html(&data)?;
     match &a.output {
         Some(p) => write_atomic(p, &html),

@@ -660,7 +660,7 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
             let (a1, a1se) = f.a1_paper_units();
             let _ = writeln!(s, "\na1 = {} ± {} x 1e-8 deg^2/h", num(a1, 6), num(a1se, 3));
             for w in &f.warnings {
-                let _ = writeln!(s, "warning: {w}");
+                let _ = writeln!(s, "warning: {}", crate::flags::respell(&w.to_string()));
             }
             s
         }
@@ -709,7 +709,7 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
         "uncertainty": f.uncertainty,
         "counting_model": f.counting,
         "uncertainty_method": gyronoise::uncertainty::describe(&f.uncertainty),
-        "warnings": f.warnings.iter().map(ToString::to_string).collect::<Vec<_>>(),
+        "warnings": f.warnings.iter().map(|w| crate::flags::respell(&w.to_string())).collect::<Vec<_>>(),
         "units": {
             "a0": Term::BiasInstability.coefficient_unit(),
             "a1": Term::AngleRandomWalk.coefficient_unit(),

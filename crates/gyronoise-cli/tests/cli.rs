@@ -816,6 +816,14 @@ fn outliers_are_flagged_removed_or_kept() {
     for k in ["a0", "a1", "a2", "a3", "a4"] {
         assert_eq!(f["coefficients"][k]["resolved"], false, "{k}");
     }
+    // The library's warning names the setting neutrally; the CLI says it as the flags.
+    let warnings = f["warnings"].to_string();
+    assert!(
+        warnings.contains("--outliers remove fits the record with them replaced")
+            && warnings.contains("--outliers keep fits it as it is")
+            && !warnings.contains('`'),
+        "{warnings}"
+    );
     let r = fit(&spiky, &["--outliers", "remove"]);
     assert_eq!(r["outliers"]["policy"], "remove");
     assert!(resolved(&r));

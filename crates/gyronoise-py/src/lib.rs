@@ -41,6 +41,7 @@ fn to_py_err(e: Error) -> PyErr {
         } => format!("invalid {} = {value}: {reason}", keyword(*param)),
         e => e.to_string(),
     };
+    let msg = respell(&msg);
     match &e {
         Error::Io { source, .. } => match source.kind() {
             std::io::ErrorKind::NotFound => PyFileNotFoundError::new_err(msg),
@@ -67,8 +68,28 @@ fn keyword(p: gyronoise::Param) -> &'static str {
         BiasInstability => "bias_instability",
         Rrw => "rrw",
         Ramp => "ramp",
+        TauMin => "tau_min",
+        TauMax => "tau_max",
         p => p.name(),
     }
+}
+
+/// This module's spelling of the parameters the library's messages mention: keywords,
+/// and a setting as a keyword argument (`outliers="remove"`).
+struct Keywords;
+
+impl gyronoise::error::Spelling for Keywords {
+    fn param(&self, p: gyronoise::Param) -> String {
+        keyword(p).to_string()
+    }
+    fn setting(&self, p: gyronoise::Param, value: &str) -> String {
+        format!("{}=\"{value}\"", keyword(p))
+    }
+}
+
+/// A library message with the parameters it mentions spelled as keywords.
+fn respell(text: &str) -> String {
+    gyronoise::error::respell(text, &Keywords)
 }
 
 fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
@@ -428,7 +449,7 @@ fn fit<'py>(
         let json = serde_json::to_string(&json!({
             "fit": f,
             // The messages as the CLI prints them; `fit.warnings` keeps the structured kinds.
-            "warnings": f.warnings.iter().map(ToString::to_string).collect::<Vec<_>>(),
+            "warnings": f.warnings.iter().map(|w| respell(&w.to_string())).collect::<Vec<_>>(),
             "a1_1e8_deg2_per_h": f.a1_paper_units(),
             "uncertainty_method": gyronoise::uncertainty::describe(&f.uncertainty),
         }))

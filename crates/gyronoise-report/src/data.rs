@@ -82,6 +82,10 @@ pub struct ReportData {
     /// section when set (`report --store FILE --gyro SERIAL`); [`ReportData::collect`]
     /// leaves it `None`.
     pub trend: Option<gyronoise_store::Trend>,
+    /// How the fit warnings spell the parameters they mention ([`gyronoise::Param::mention`]):
+    /// [`ReportData::collect`] keeps the library's neutral names; a front end sets its own
+    /// (the CLI: flags, as the user typed them).
+    pub respell: fn(&str) -> String,
 }
 
 impl ReportData {
@@ -163,6 +167,7 @@ impl ReportData {
             quantum_limit,
             provenance,
             trend: None,
+            respell: str::to_string,
         })
     }
 

@@ -558,12 +558,12 @@ fn details_section(h: &mut String, data: &ReportData) {
     );
     h.push_str("<p>For each run: the Allan deviation with the fitted noise model σ²(τ) = a0 + a1/τ + a2/τ² + a3·τ + a4·τ² (rate in deg/h, τ in hours), each term's asymptote and the fit's τ range shaded; the coefficients with standard errors. A coefficient is <span class=\"ok\">resolved</span> when it is off the non-negativity bound and its 95 % interval excludes zero.</p>\n");
     for (k, a) in data.analyses.iter().enumerate() {
-        run_article(h, k, a);
+        run_article(h, k, a, data.respell);
     }
     h.push_str("</section>\n");
 }
 
-fn run_article(h: &mut String, k: usize, a: &RunAnalysis) {
+fn run_article(h: &mut String, k: usize, a: &RunAnalysis, respell: fn(&str) -> String) {
     let label = run_label(a);
     let _ = writeln!(
         h,
@@ -609,7 +609,12 @@ fn run_article(h: &mut String, k: usize, a: &RunAnalysis) {
         &caption,
     );
     fit_tables(h, &a.fit, k + 1);
-    let warnings: Vec<String> = a.fit.warnings.iter().map(|w| esc(&w.to_string())).collect();
+    let warnings: Vec<String> = a
+        .fit
+        .warnings
+        .iter()
+        .map(|w| esc(&respell(&w.to_string())))
+        .collect();
     warning_list(h, &warnings);
     curve_details(h, &a.curve);
     h.push_str("</article>\n");

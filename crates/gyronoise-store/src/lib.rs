@@ -1142,7 +1142,8 @@ fn insert_analysis(
             r.fit.as_ref().map(|f| f.n_points as i64),
             r.fit.as_ref().map(|f| f.weighting.name()),
             r.fit.as_ref().and_then(|f| fin(f.reduced_chi2)),
-            // As the CLI's JSON gives them: each warning's text (the typed fit is in fit_json).
+            // Each warning's text as the library writes it, parameters by their neutral
+            // names (the typed fit is in fit_json).
             r.fit.as_ref().map(|f| {
                 json_text(
                     &f.warnings

@@ -48,6 +48,8 @@ pub enum Param {
     Input,
     /// The column of a text file.
     Column,
+    /// Text cells written with a decimal comma.
+    DecimalComma,
     /// The columns of a multi-column table.
     Columns,
     /// Samples given in memory.
@@ -178,6 +180,7 @@ impl Param {
             Unit => "unit",
             Input => "input",
             Column => "column",
+            DecimalComma => "decimal_comma",
             Columns => "columns",
             Data => "data",
             Estimator => "estimator",
@@ -239,6 +242,149 @@ impl Param {
     }
 }
 
+impl Param {
+    /// Every parameter with a neutral name of its own (all but [`Param::Named`]).
+    pub const ALL: [Param; 63] = {
+        use Param::*;
+        [
+            Tau0,
+            ScaleFactor,
+            Format,
+            Unit,
+            Input,
+            Column,
+            DecimalComma,
+            Columns,
+            Data,
+            Estimator,
+            Confidence,
+            Alpha,
+            Edf,
+            Taus,
+            Outliers,
+            Sensor,
+            AccelUnit,
+            OutputUnit,
+            Output,
+            Plot,
+            SimOutput,
+            SimOutputKind,
+            Samples,
+            Sweep,
+            Campaign,
+            CurrentMa,
+            Intensity,
+            A1,
+            A1Stderr,
+            Intensities,
+            Currents,
+            Arw,
+            B0,
+            B1,
+            Bias,
+            BiasInstability,
+            Rrw,
+            Ramp,
+            Resolution,
+            Markov,
+            Sine,
+            Bandwidth,
+            MovingAverage,
+            Decimation,
+            Lsb,
+            Spikes,
+            Modes,
+            PathLength,
+            Power,
+            Frequency,
+            Loss,
+            QFactor,
+            LockInThreshold,
+            DitherFrequency,
+            DitherAmplitude,
+            CrossingAcceleration,
+            Terms,
+            TauMin,
+            TauMax,
+            Range,
+            Weighting,
+            Quantization,
+            Uncertainty,
+        ]
+    };
+
+    /// The parameter whose neutral name is `name`.
+    pub fn from_name(name: &str) -> Option<Param> {
+        Param::ALL.into_iter().find(|p| p.name() == name)
+    }
+
+    /// The parameter as a message mentions it: its neutral name in backquotes
+    /// (`` `scale_factor` ``), which a front end spells its own way with [`respell`].
+    pub fn mention(self) -> String {
+        format!("`{}`", self.name())
+    }
+
+    /// A setting of a choice parameter as a message mentions it (`` `outliers = remove` ``),
+    /// which a front end spells its own way with [`respell`].
+    pub fn mention_setting(self, value: &str) -> String {
+        format!("`{} = {value}`", self.name())
+    }
+}
+
+/// How a front end spells the parameters that the library's messages mention
+/// ([`Param::mention`], [`Param::mention_setting`]): the CLI as flags (`--scale-factor`,
+/// `--outliers remove`), the Python binding as keywords.
+pub trait Spelling {
+    /// The parameter.
+    fn param(&self, p: Param) -> String;
+    /// The parameter set to `value`.
+    fn setting(&self, p: Param, value: &str) -> String;
+}
+
+/// The spelling of a manifest or config file: a parameter by its key (its neutral name,
+/// `scale_factor`), a setting as the line that writes it (`outliers = "remove"`).
+pub struct Keys;
+
+impl Spelling for Keys {
+    fn param(&self, p: Param) -> String {
+        p.name().to_string()
+    }
+    fn setting(&self, p: Param, value: &str) -> String {
+        format!("{} = \"{value}\"", p.name())
+    }
+}
+
+/// `text` (an error's or a warning's message) with every parameter it mentions spelled
+/// by `spelling`; other backquoted text is kept as it is.
+pub fn respell(text: &str, spelling: &dyn Spelling) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(open) = rest.find('`') {
+        out.push_str(&rest[..open]);
+        let after = &rest[open + 1..];
+        let Some(close) = after.find('`') else {
+            rest = &rest[open..];
+            break;
+        };
+        let inner = &after[..close];
+        let spelled = match inner.split_once(" = ") {
+            Some((name, value)) => Param::from_name(name).map(|p| spelling.setting(p, value)),
+            None => Param::from_name(inner).map(|p| spelling.param(p)),
+        };
+        match spelled {
+            Some(s) => out.push_str(&s),
+            None => {
+                out.push('`');
+                out.push_str(inner);
+                out.push('`');
+            }
+        }
+        rest = &after[close + 1..];
+    }
+    out.push_str(rest);
+    out
+}
+
 impl std::fmt::Display for Param {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())
@@ -289,8 +435,8 @@ pub enum Error {
         /// The cell's text.
         cell: String,
     },
-    /// A cell written with a decimal comma, read without `--decimal-comma`.
-    #[error("{at}: {cell:?} looks like a number with a decimal comma{hint}; give --decimal-comma to read it so (the delimiter is then ';', tab or space), or write decimal points")]
+    /// A cell written with a decimal comma, read without [`Param::DecimalComma`].
+    #[error("{at}: {cell:?} looks like a number with a decimal comma{hint}; give `decimal_comma` to read it so (the delimiter is then ';', tab or space), or write decimal points")]
     DecimalComma {
         /// Where.
         at: Location,
@@ -426,5 +572,62 @@ impl Error {
             value: value.to_string(),
             reason: reason.to_string(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Upper;
+    impl Spelling for Upper {
+        fn param(&self, p: Param) -> String {
+            p.name().to_uppercase()
+        }
+        fn setting(&self, p: Param, value: &str) -> String {
+            format!("{}:{value}", self.param(p))
+        }
+    }
+
+    #[test]
+    fn names_are_unique_and_found_again() {
+        for p in Param::ALL {
+            assert_eq!(Param::from_name(p.name()), Some(p), "{p:?}");
+        }
+        assert_eq!(Param::from_name("no_such_parameter"), None);
+    }
+
+    #[test]
+    fn respell_replaces_mentions_only() {
+        let text = format!(
+            "give {} or {}; `not a param`, `x = 1` and a lone ` stay",
+            Param::ScaleFactor.mention(),
+            Param::Outliers.mention_setting("keep")
+        );
+        assert_eq!(
+            text,
+            "give `scale_factor` or `outliers = keep`; `not a param`, `x = 1` and a lone ` stay"
+        );
+        assert_eq!(
+            respell(&text, &Upper),
+            "give SCALE_FACTOR or OUTLIERS:keep; `not a param`, `x = 1` and a lone ` stay"
+        );
+    }
+
+    #[test]
+    fn decimal_comma_error_mentions_its_parameter() {
+        let e = Error::DecimalComma {
+            at: Location {
+                file: "a.txt".into(),
+                line: 1,
+                column: 1,
+            },
+            cell: "1,5".into(),
+            hint: String::new(),
+        };
+        assert!(
+            e.to_string().contains(&Param::DecimalComma.mention()),
+            "{e}"
+        );
     }
 }

@@ -32,7 +32,7 @@
 //! Keys of `[defaults]`, `[[run]]`, `[campaign.NAME]` and `[cavity]` are checked (a misspelt key is an error);
 //! other top-level tables (for example a simulator's `[truth]`) are ignored.
 
-use crate::error::{Error, Result};
+use crate::error::{respell, Error, Keys, Result};
 use crate::fit::fit;
 use crate::model::{FitOptions, ModelFit};
 use crate::read::{read_series, Column, Format, InputKind, ReadOptions};
@@ -339,10 +339,11 @@ impl Manifest {
                     value,
                     reason,
                 } => err(format!(
-                    "{ctx}: invalid {} = {value}: {reason}",
-                    param.name()
+                    "{ctx}: invalid {} = {value}: {}",
+                    param.name(),
+                    respell(&reason, &Keys)
                 )),
-                e => err(format!("{ctx}: {e}")),
+                e => err(format!("{ctx}: {}", respell(&e.to_string(), &Keys))),
             };
             let input = r
                 .input

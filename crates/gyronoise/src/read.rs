@@ -122,7 +122,10 @@ impl InputKind {
                     return Err(Error::invalid(
                         Param::Unit,
                         u,
-                        "counts take no unit; give --scale-factor in pulses per radian",
+                        &format!(
+                            "counts take no unit; give {} in pulses per radian",
+                            Param::ScaleFactor.mention()
+                        ),
                     ));
                 }
                 InputKind::Counts {

@@ -204,7 +204,12 @@ fn decimal_commas_are_refused_or_read_right() {
         o.column = Column::Index(col);
         let e = read_series(&p, &o).unwrap_err();
         assert!(matches!(e, Error::DecimalComma { .. }), "{name}: {e}");
-        assert!(e.to_string().contains("--decimal-comma"), "{e}");
+        // The library names the remedy by its parameter; the CLI says it as its flag.
+        assert!(
+            e.to_string()
+                .contains(&gyronoise::Param::DecimalComma.mention()),
+            "{e}"
+        );
         o.decimal_comma = true;
         let s = read_series(&p, &o).unwrap();
         assert_eq!(s.rates().collect::<Vec<_>>(), want, "{name}");

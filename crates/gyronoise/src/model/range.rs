@@ -46,6 +46,16 @@ pub enum RangeChoice {
     Full,
 }
 
+impl RangeChoice {
+    /// The name as a manifest and the command line write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            RangeChoice::Auto => "auto",
+            RangeChoice::Full => "full",
+        }
+    }
+}
+
 impl FromStr for RangeChoice {
     type Err = crate::error::Error;
     fn from_str(s: &str) -> Result<Self> {

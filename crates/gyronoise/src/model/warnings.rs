@@ -1,7 +1,8 @@
 //! What a fit has to tell its reader: a typed [`FitWarning`] per case, shown through
 //! `Display`. Code decides on the variant, never on the text.
 
-use super::{ExtraTerm, Term, Weighting, RESOLVED_Z};
+use super::{ExtraTerm, Quantization, RangeChoice, Term, Weighting, RESOLVED_Z};
+use crate::error::Param;
 use crate::outliers::{OutlierPolicy, OutlierReport};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -235,7 +236,8 @@ impl fmt::Display for FitWarning {
                     ),
                     Unresolved::Outliers => write!(
                         f,
-                        "the record holds outliers, which make part of it (see the outlier warning; --outliers remove fits the record without them)"
+                        "the record holds outliers, which make part of it (see the outlier warning; {} fits the record without them)",
+                        Param::Outliers.mention_setting(OutlierPolicy::Remove.name())
                     ),
                 }
             }
@@ -265,7 +267,7 @@ impl fmt::Display for FitWarning {
                 if *fitted {
                     write!(f, "the data carry more white angle noise than the counting step explains ({what}): a2 is fitted, not held at the counting value")
                 } else {
-                    write!(f, "the data may carry more white angle noise than the counting step explains ({what}); a2 is held at the counting value — if the readout has other white angle noise, fit it with --quantization fit")
+                    write!(f, "the data may carry more white angle noise than the counting step explains ({what}); a2 is held at the counting value — if the readout has other white angle noise, fit it with {}", Param::Quantization.mention_setting(Quantization::Fit.name()))
                 }
             }
             FitWarning::CountingRangeStart {
@@ -340,7 +342,7 @@ impl fmt::Display for FitWarning {
                 p_value_full,
             } => write!(
                 f,
-                "fit range starts at {} s (chosen automatically): the model is rejected over the whole range (p = {p_value_full:.2e}) and adequate from {} s, so the {dropped} shortest-tau point(s) are left out{} (a sensor filter or readout shapes the curve there); --tau-min sets the start, --range full keeps every point",
+                "fit range starts at {} s (chosen automatically): the model is rejected over the whole range (p = {p_value_full:.2e}) and adequate from {} s, so the {dropped} shortest-tau point(s) are left out{} (a sensor filter or readout shapes the curve there); {} sets the start, {} keeps every point",
                 sig3(*tau_min_s),
                 sig3(*first_adequate_tau_s),
                 if tau_min_s > first_adequate_tau_s {
@@ -348,6 +350,8 @@ impl fmt::Display for FitWarning {
                 } else {
                     ""
                 },
+                Param::TauMin.mention(),
+                Param::Range.mention_setting(RangeChoice::Full.name()),
             ),
             FitWarning::ModelRejected {
                 statistic,
@@ -376,7 +380,9 @@ impl fmt::Display for FitWarning {
                 match policy {
                     OutlierPolicy::Flag => write!(
                         f,
-                        "no coefficient is marked resolved (--outliers remove fits the record with them replaced by the line between their neighbours, --outliers keep fits it as it is)"
+                        "no coefficient is marked resolved ({} fits the record with them replaced by the line between their neighbours, {} fits it as it is)",
+                        Param::Outliers.mention_setting(OutlierPolicy::Remove.name()),
+                        Param::Outliers.mention_setting(OutlierPolicy::Keep.name())
                     ),
                     OutlierPolicy::Remove => write!(
                         f,
@@ -384,7 +390,8 @@ impl fmt::Display for FitWarning {
                     ),
                     OutlierPolicy::Keep => write!(
                         f,
-                        "kept: the fit describes the record with them (--outliers keep)"
+                        "kept: the fit describes the record with them ({})",
+                        Param::Outliers.mention_setting(OutlierPolicy::Keep.name())
                     ),
                 }
             }

@@ -124,8 +124,9 @@ pub fn write_samples_with_progress<W: Write>(
                 Param::Format,
                 format.name(),
                 &format!(
-                    "sample {} has {c} counts, {why}; use i64 (or a lower --resolution)",
-                    block.first_index + j as u64 + 1
+                    "sample {} has {c} counts, {why}; use i64 (or a lower {})",
+                    block.first_index + j as u64 + 1,
+                    Param::Resolution.mention()
                 ),
             )
         };
