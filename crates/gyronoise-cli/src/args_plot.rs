@@ -1,109 +1,10 @@
-//! Arguments of `gyronoise plot …`, `gyronoise report` and the `--plot` flags (first
-//! stage), and their checks (second stage): a figure's path, format and size are checked
-//! before any data are read, so a typo costs nothing.
+//! Arguments of `gyronoise plot …` and `gyronoise report`. The flag groups they share
+//! with the other commands (and the figure's checks: a figure's path, format and size are
+//! checked before any data are read, so a typo costs nothing) are [`crate::args_shared`].
 
-use crate::args::{FitFlags, ReadArgs, TauArgs};
-use anyhow::Result;
+use crate::args_shared::{FigureOut, FitFlags, ReadArgs, SweepFlags, TauArgs};
 use clap::{Args, Subcommand};
-use gyronoise_plot::{Format, DEFAULT_SIZE, MAX_SIDE, MIN_SIDE};
-use std::path::{Path, PathBuf};
-
-/// `--plot FILE [--size WxH]` on `allan`, `fit` and `sweep`.
-#[derive(Debug, Args, Clone, Default)]
-pub struct PlotFlags {
-    /// Also draw the figure to FILE (.svg or .png, by extension; written atomically).
-    #[arg(long, value_name = "FILE")]
-    pub plot: Option<PathBuf>,
-    /// Figure size in pixels, WIDTHxHEIGHT (default 1200x800).
-    #[arg(long, value_name = "WxH", requires = "plot")]
-    pub size: Option<String>,
-}
-
-impl PlotFlags {
-    /// The checked figure target, when `--plot` was given.
-    pub fn target(&self) -> Result<Option<PlotTarget>> {
-        self.plot
-            .as_deref()
-            .map(|p| PlotTarget::new(p, "--plot", self.size.as_deref()))
-            .transpose()
-    }
-}
-
-/// Where and how a figure is written.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PlotTarget {
-    /// The output file.
-    pub path: PathBuf,
-    /// SVG or PNG, from the file's extension.
-    pub format: Format,
-    /// Width and height in pixels.
-    pub size: (u32, u32),
-}
-
-impl PlotTarget {
-    /// Checks the path's extension (naming `flag` on error) and parses the size.
-    pub fn new(path: &Path, flag: &'static str, size: Option<&str>) -> Result<Self> {
-        let format = Format::from_path(path).map_err(|_| {
-            gyronoise::Error::invalid(
-                flag,
-                path.display(),
-                "the figure file name must end in .svg or .png",
-            )
-        })?;
-        let size = match size {
-            Some(s) => parse_size(s)?,
-            None => DEFAULT_SIZE,
-        };
-        Ok(PlotTarget {
-            path: path.to_path_buf(),
-            format,
-            size,
-        })
-    }
-}
-
-/// Parses `WIDTHxHEIGHT` (`x` or `X`), each side in [`MIN_SIDE`]..=[`MAX_SIDE`] pixels.
-pub fn parse_size(s: &str) -> Result<(u32, u32)> {
-    let bad = |why: &str| gyronoise::Error::invalid("--size", s, why);
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .ok_or_else(|| bad("give the size as WIDTHxHEIGHT in pixels, e.g. 1200x800"))?;
-    let side = |t: &str| -> Result<u32> {
-        let v: u32 = t
-            .trim()
-            .parse()
-            .map_err(|_| bad("give the size as WIDTHxHEIGHT in pixels, e.g. 1200x800"))?;
-        if !(MIN_SIDE..=MAX_SIDE).contains(&v) {
-            return Err(bad(&format!(
-                "each side must be {MIN_SIDE} to {MAX_SIDE} pixels"
-            ))
-            .into());
-        }
-        Ok(v)
-    };
-    Ok((side(w)?, side(h)?))
-}
-
-/// Where a `plot` subcommand writes its figure.
-#[derive(Debug, Args, Clone)]
-pub struct FigureOut {
-    /// The figure file: .svg or .png (by extension), written atomically.
-    #[arg(long, short = 'o', value_name = "FILE")]
-    pub output: PathBuf,
-    /// Figure size in pixels, WIDTHxHEIGHT (default 1200x800).
-    #[arg(long, value_name = "WxH")]
-    pub size: Option<String>,
-    /// Title above the figure (default: none).
-    #[arg(long)]
-    pub title: Option<String>,
-}
-
-impl FigureOut {
-    /// The checked target.
-    pub fn target(&self) -> Result<PlotTarget> {
-        PlotTarget::new(&self.output, "--output", self.size.as_deref())
-    }
-}
+use std::path::PathBuf;
 
 /// `gyronoise plot …`: write one figure to a file.
 #[derive(Debug, Subcommand)]
@@ -162,15 +63,9 @@ pub struct PlotAllanSweepArgs {
 pub struct PlotSweepArgs {
     /// A CSV table (campaign,current_ma,intensity,a1) or a TOML manifest (by extension .toml).
     pub input: PathBuf,
-    /// Weight each run by 1/stderr(a1)^2 (manifests, or a table with an a1_stderr column).
-    #[arg(long)]
-    pub weight_by_a1: bool,
-    /// The tau grid (manifests).
+    /// The sweep fit and, for a manifest, the per-run analysis.
     #[command(flatten)]
-    pub tau: TauArgs,
-    /// The per-run fit (manifests).
-    #[command(flatten)]
-    pub fit: FitFlags,
+    pub sweep: SweepFlags,
     /// The figure.
     #[command(flatten)]
     pub fig: FigureOut,
@@ -191,52 +86,13 @@ pub struct ReportArgs {
     /// shown is otherwise now, or SOURCE_DATE_EPOCH when that is set).
     #[arg(long)]
     pub no_timestamp: bool,
-    /// Weight each run by 1/stderr(a1)^2 in the sweep.
-    #[arg(long)]
-    pub weight_by_a1: bool,
-    /// The tau grid.
+    /// The sweep fit and, for a manifest, the per-run analysis.
     #[command(flatten)]
-    pub tau: TauArgs,
-    /// The per-run fit.
-    #[command(flatten)]
-    pub fit: FitFlags,
+    pub sweep: SweepFlags,
     /// Add a section with this gyro's trend across the campaigns of the results store.
     #[arg(long, value_name = "SERIAL")]
     pub gyro: Option<String>,
     /// The results store for --gyro (default: as for `gyronoise store`).
     #[arg(long, value_name = "FILE", requires = "gyro")]
     pub store: Option<std::path::PathBuf>,
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn sizes() {
-        assert_eq!(parse_size("800x600").unwrap(), (800, 600));
-        assert_eq!(parse_size("1200X800").unwrap(), (1200, 800));
-        for bad in [
-            "10x",
-            "x10",
-            "800",
-            "800x600x2",
-            "-800x600",
-            "100x100",
-            "9000x800",
-        ] {
-            let e = parse_size(bad).unwrap_err().to_string();
-            assert!(e.contains("--size") && e.contains(bad), "{bad}: {e}");
-        }
-    }
-
-    #[test]
-    fn extensions() {
-        let t = PlotTarget::new(Path::new("a/b.PNG"), "--plot", None).unwrap();
-        assert_eq!((t.format, t.size), (Format::Png, DEFAULT_SIZE));
-        let e = PlotTarget::new(Path::new("b.pdf"), "--plot", None)
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("--plot") && e.contains("b.pdf"), "{e}");
-    }
 }

@@ -16,7 +16,8 @@ use gyronoise_imu::ImuError;
 use gyronoise_plot::{render_allan, AllanFigure, CurveData, PlotPoint};
 use serde_json::json;
 
-use crate::args_plot::PlotTarget;
+use crate::args_shared::PlotTarget;
+use crate::choices::TimeUnitArg;
 
 /// `gyronoise imu LOG`.
 #[derive(Debug, Args)]
@@ -45,9 +46,9 @@ pub struct ImuArgs {
     /// CSV: the time column (header name or 1-based index); its median step gives tau0.
     #[arg(long)]
     pub time_column: Option<String>,
-    /// CSV: unit of the time column: s, ms, us or ns.
-    #[arg(long, default_value = "s")]
-    pub time_unit: String,
+    /// CSV: unit of the time column.
+    #[arg(long, value_enum, default_value = "s")]
+    pub time_unit: TimeUnitArg,
     /// CSV without a time column: the sampling rate, Hz.
     #[arg(long, conflicts_with_all = ["time_column", "tau0"])]
     pub rate_hz: Option<f64>,
@@ -192,20 +193,7 @@ fn read_csv(a: &ImuArgs) -> Result<Log> {
     let line_of = |k: usize| format!("line {}", lines[k]);
     let tb = match (&a.time_column, a.rate_hz, a.tau0) {
         (Some(_), _, _) => {
-            let scale = match a.time_unit.as_str() {
-                "s" => 1.0,
-                "ms" => 1e-3,
-                "us" | "µs" => 1e-6,
-                "ns" => 1e-9,
-                other => {
-                    return Err(gyronoise::Error::invalid(
-                        "--time-unit",
-                        other,
-                        "time units are s, ms, us and ns",
-                    )
-                    .into())
-                }
-            };
+            let scale = a.time_unit.seconds();
             let mut t = columns.next().expect("time column read");
             let t0 = t[0];
             for v in t.iter_mut() {
@@ -373,7 +361,7 @@ pub fn run(a: &ImuArgs) -> Result<()> {
         .unwrap_or_else(|| "/imu0".into());
     let k = kalibr(&axes, &rostopic, tb.rate_hz());
     if let Some(p) = &a.kalibr {
-        crate::write_atomic(p, yaml(&k, &log.source).as_bytes())?;
+        crate::output::write_atomic(p, yaml(&k, &log.source).as_bytes())?;
     }
     if let Some(t) = &plot {
         for sensor in [Sensor::Gyro, Sensor::Accel] {
@@ -430,7 +418,7 @@ pub fn run(a: &ImuArgs) -> Result<()> {
                 .with_file_name(format!("{stem}-{}.{ext}", sensor.name()));
             let bytes = render_allan(&fig, t.format, t.size)
                 .with_context(|| format!("drawing {}", path.display()))?;
-            crate::write_atomic(&path, &bytes)?;
+            crate::output::write_atomic(&path, &bytes)?;
         }
     }
     if a.json {

@@ -2,8 +2,12 @@
 
 mod args;
 mod args_plot;
+mod args_shared;
+mod choices;
 mod flags;
+mod hiargs;
 mod imu_cmd;
+mod output;
 mod plot_cmd;
 mod progress;
 mod render;
@@ -11,15 +15,15 @@ mod simulate;
 mod store_cmd;
 
 use anyhow::{Context, Result};
-use args::{Cli, Command, OutputArgs, TheoryCommand};
+use args::{Cli, Command, TheoryCommand};
 use clap::Parser;
-use gyronoise::manifest::{analyze, sweep_runs, AnalysisOptions, Manifest};
+use gyronoise::manifest::{analyze, sweep_runs, Manifest};
 use gyronoise::outliers::{OutlierPolicy, OutlierReport};
-use gyronoise::sweep::{fit_sweep, read_sweep_csv, SweepOptions};
-use gyronoise::theory::{lock_in_arw, quantum_arw, Cavity, Dither, Losses};
-use render::Style;
+use gyronoise::read::ReadOptions;
+use gyronoise::sweep::{fit_sweep, read_sweep_csv};
+use gyronoise::theory::{lock_in_arw, quantum_arw};
+use output::{check_outputs, emit, results_then_figure, style, FigureAfterResults};
 use serde_json::json;
-use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -62,56 +66,6 @@ fn clean_message(m: &str) -> String {
         .join("\n")
 }
 
-/// Marks a figure that failed after the results were written: the results are safe,
-/// so the run ends with 1 (a failure, not bad input) whatever the figure's error.
-#[derive(Debug)]
-pub struct FigureAfterResults;
-
-impl std::fmt::Display for FigureAfterResults {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("the results were written, but the figure was not")
-    }
-}
-
-/// Writes the results, then the figure; a figure's failure is reported after the
-/// results are safe (see [`FigureAfterResults`]).
-fn results_then_figure(results: Result<()>, figure: impl FnOnce() -> Result<()>) -> Result<()> {
-    results?;
-    figure().map_err(|e| e.context(FigureAfterResults))
-}
-
-/// Checks every output path before the computation starts.
-fn check_outputs(
-    out: &OutputArgs,
-    plot: Option<&args_plot::PlotTarget>,
-    inputs: &[&Path],
-) -> Result<()> {
-    if let Some(o) = &out.output {
-        gyronoise::output::check_output(gyronoise::Param::Output, o, inputs)?;
-    }
-    if let Some(t) = plot {
-        gyronoise::output::check_output(gyronoise::Param::Plot, &t.path, inputs)?;
-        if let Some(o) = &out.output {
-            if same_file(o, &t.path) {
-                return Err(gyronoise::Error::invalid(
-                    "--plot",
-                    t.path.display(),
-                    "the figure and --output are the same file",
-                )
-                .into());
-            }
-        }
-    }
-    Ok(())
-}
-
-/// True when two output paths name the same file (the same text or, when both exist,
-/// the same file through links).
-fn same_file(a: &Path, b: &Path) -> bool {
-    a == b
-        || matches!((std::fs::canonicalize(a), std::fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y)
-}
-
 /// 2 for bad input (the user can fix it), 1 for anything else.
 fn exit_code(e: &anyhow::Error) -> u8 {
     if e.downcast_ref::<FigureAfterResults>().is_some() {
@@ -133,57 +87,8 @@ fn exit_code(e: &anyhow::Error) -> u8 {
     }
 }
 
-fn style(o: &OutputArgs) -> Style {
-    if o.json {
-        Style::Json
-    } else if o.csv {
-        Style::Csv
-    } else {
-        Style::Table
-    }
-}
-
-/// Writes to standard output, or to a file through [`gyronoise::output`] (an existing
-/// file is never left half-written, a device or a link's target is written in place).
-fn emit(o: &OutputArgs, text: &str) -> Result<()> {
-    match &o.output {
-        None => {
-            let mut out = std::io::stdout().lock();
-            out.write_all(text.as_bytes())?;
-            out.flush()?;
-            Ok(())
-        }
-        Some(path) => write_atomic(path, text.as_bytes()),
-    }
-}
-
-pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    Ok(gyronoise::output::write_file(path, bytes)?)
-}
-
-/// The most worker threads `--threads` accepts.
-const MAX_THREADS: usize = 1024;
-
 fn run(cli: Cli) -> Result<()> {
-    if let Some(n) = cli.threads {
-        if n == 0 {
-            return Err(
-                gyronoise::Error::invalid("--threads", 0, "use at least one thread").into(),
-            );
-        }
-        if n > MAX_THREADS {
-            // Each thread has its own stack and the estimators split work per thread:
-            // 10 000 threads ran for minutes doing nothing useful on a few cores.
-            return Err(gyronoise::Error::invalid(
-                "--threads",
-                n,
-                &format!(
-                    "use at most {MAX_THREADS} (this machine has {} cores)",
-                    std::thread::available_parallelism().map_or(1, |n| n.get())
-                ),
-            )
-            .into());
-        }
+    if let Some(n) = hiargs::threads(cli.threads)? {
         rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build_global()
@@ -192,107 +97,74 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Imu(a) => imu_cmd::run(&a),
         Command::Allan(a) => {
-            let plot = a.plot.target()?;
-            let estimator: gyronoise::Estimator = a.estimator.parse()?;
-            let grid = a.tau.grid()?;
-            gyronoise::confidence::check_confidence(a.confidence)?;
-            use gyronoise::Estimator as E;
-            if a.bias_correction
-                && !matches!(
-                    estimator,
-                    E::Totdev | E::Mtotdev | E::Ttotdev | E::Htotdev | E::Theo1
-                )
-            {
-                return Err(gyronoise::Error::invalid(
-                    "--bias-correction",
-                    estimator.name(),
-                    "bias correction applies to totdev, mtotdev, ttotdev, htotdev and theo1",
-                )
-                .into());
-            }
-            check_outputs(&a.out, plot.as_ref(), &[&a.read.file])?;
-            let gaps_ok = estimator == E::Oavar;
-            let policy: OutlierPolicy = a.outliers.parse()?;
-            let series = read_run(&a.read, gaps_ok, a.out.json)?;
-            let (series, outliers) = screen(series, policy)?;
-            let mut curve = gyronoise::compute(&series, estimator, &grid)?;
+            let o = hiargs::allan(&a)?;
+            let series = read_run(&a.read.file, &o.read, a.out.json)?;
+            let (series, outliers) = screen(series, o.outliers)?;
+            let mut curve = gyronoise::compute(&series, o.estimator, &o.grid)?;
             if series.n_missing() > 0 {
                 eprintln!(
                     "gyronoise: note: {} missing sample(s) skipped (gap-tolerant OAVAR: a term is used only when its window has no gap); no confidence intervals for data with gaps",
                     series.n_missing()
                 );
             } else {
-                annotate(&mut curve, &series, a.confidence)?;
+                annotate(&mut curve, &series, o.confidence)?;
             }
-            if a.bias_correction {
+            if o.bias_correction {
                 gyronoise::variance::apply_bias_correction(&mut curve);
             }
             let src = a.read.file.display().to_string();
-            if let Some(note) = render::allan_outlier_note(Some((&outliers, policy))) {
+            let screened = Some((&outliers, o.outliers));
+            if let Some(note) = render::allan_outlier_note(screened) {
                 eprintln!("gyronoise: warning: {note}");
             }
             results_then_figure(
                 emit(
                     &a.out,
-                    &render::allan(&curve, Some((&outliers, policy)), &src, style(&a.out)),
+                    &render::allan(&curve, screened, &src, style(&a.out)),
                 ),
-                || plot_cmd::plot_allan(plot.as_ref(), &curve, None, &src),
+                || plot_cmd::plot_allan(o.plot.as_ref(), &curve, None, &src),
             )
         }
         Command::Fit(a) => {
-            let plot = a.plot.target()?;
-            let estimator = a.fit.estimator()?;
-            let grid = a.tau.grid()?;
-            let ropts = a.read.options(false)?;
-            check_outputs(&a.out, plot.as_ref(), &[&a.read.file])?;
-            let policy: OutlierPolicy = a.outliers.parse()?;
-            let series = read_run(&a.read, false, a.out.json)?;
-            let (series, outliers) = screen(series, policy)?;
-            let opts = a.fit.options_for(&ropts, &series)?;
-            let mut curve = gyronoise::compute(&series, estimator, &grid)?;
+            let mut o = hiargs::fit(&a)?;
+            let series = read_run(&a.read.file, &o.read, a.out.json)?;
+            let (series, outliers) = screen(series, o.outliers)?;
+            o.fit.counting = gyronoise::uncertainty::Counting::of_input(o.read.input, &series);
+            let mut curve = gyronoise::compute(&series, o.estimator, &o.grid)?;
             annotate(
                 &mut curve,
                 &series,
                 gyronoise::confidence::DEFAULT_CONFIDENCE,
             )?;
-            let mut f = gyronoise::fit::fit(&curve, &opts)?;
-            gyronoise::fit::apply_outliers(&mut f, &outliers, policy);
+            let mut f = gyronoise::fit::fit(&curve, &o.fit)?;
+            gyronoise::fit::apply_outliers(&mut f, &outliers, o.outliers);
             let src = a.read.file.display().to_string();
             results_then_figure(
                 emit(&a.out, &render::fit(&f, &curve, &src, style(&a.out))),
-                || plot_cmd::plot_allan(plot.as_ref(), &curve, Some(&f), &src),
+                || plot_cmd::plot_allan(o.plot.as_ref(), &curve, Some(&f), &src),
             )
         }
         Command::Sweep(a) => {
-            let plot = a.plot.target()?;
-            let sopts = SweepOptions {
-                weight_by_a1_uncertainty: a.weight_by_a1,
-            };
-            let is_manifest = a.input.extension().is_some_and(|e| e == "toml");
-            check_outputs(&a.out, plot.as_ref(), &[&a.input])?;
-            if is_manifest {
+            let o = hiargs::sweep(&a)?;
+            let plot = o.plot.as_ref();
+            if let Some(aopts) = &o.analysis {
                 let manifest = Manifest::load(&a.input)?;
                 let files: Vec<&Path> = manifest.runs.iter().map(|r| r.file.as_path()).collect();
-                check_outputs(&a.out, plot.as_ref(), &files)?;
-                let aopts = AnalysisOptions {
-                    estimator: a.fit.estimator()?,
-                    grid: a.tau.grid()?,
-                    fit: a.fit.options()?,
-                };
-                let analyses = analyze(&manifest, &aopts)?;
+                check_outputs(&a.out, plot, &files)?;
+                let analyses = analyze(&manifest, aopts)?;
                 let runs = sweep_runs(&analyses);
-                let fits = fit_sweep(&runs, sopts)?;
+                let fits = fit_sweep(&runs, o.sweep)?;
                 let details: Vec<render::RunDetail> = order_details(&fits, &analyses);
                 results_then_figure(
                     emit(&a.out, &render::sweep(&fits, Some(&details), style(&a.out))),
-                    || plot_cmd::plot_sweep(plot.as_ref(), &fits),
+                    || plot_cmd::plot_sweep(plot, &fits),
                 )
             } else {
                 let runs = read_sweep_csv(&a.input)?;
-                let fits = fit_sweep(&runs, sopts)?;
+                let fits = fit_sweep(&runs, o.sweep)?;
                 results_then_figure(
                     emit(&a.out, &render::sweep(&fits, None, style(&a.out))),
-                    || plot_cmd::plot_sweep(plot.as_ref(), &fits),
+                    || plot_cmd::plot_sweep(plot, &fits),
                 )
             }
         }
@@ -301,34 +173,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Report(r) => plot_cmd::run_report(r),
         Command::Store(s) => store_cmd::run(s),
         Command::Theory(TheoryCommand::Quantum(q)) => {
-            let losses = match (q.loss, q.q_factor) {
-                (Some(l), _) => Losses::Loss(l),
-                (None, Some(qf)) => Losses::QFactor(qf),
-                (None, None) => unreachable!("clap requires one of --loss, --q-factor"),
-            };
-            let frequency_hz = match (q.frequency, q.wavelength) {
-                (Some(f), _) => f,
-                (None, Some(w)) => {
-                    if !(w.is_finite() && w > 0.0) {
-                        return Err(gyronoise::Error::invalid(
-                            "--wavelength",
-                            w,
-                            "the wavelength must be positive",
-                        )
-                        .into());
-                    }
-                    gyronoise::theory::frequency_from_wavelength_nm(w)
-                }
-                (None, None) => unreachable!("clap requires one of --frequency, --wavelength"),
-            };
-            let cavity = Cavity {
-                modes: q.modes,
-                scale_factor_per_rad: q.scale_factor,
-                path_length_m: q.path_length,
-                losses,
-                power_w: q.power,
-                frequency_hz,
-            };
+            let cavity = hiargs::quantum(&q)?;
             let arw = quantum_arw(&cavity)?;
             let what = if q.modes == 2 {
                 "quantum-limited ARW, two-mode gyro (eq. 6)"
@@ -337,30 +182,11 @@ fn run(cli: Cli) -> Result<()> {
             };
             let inputs = json!({"modes": q.modes, "scale_factor_per_rad": q.scale_factor,
                 "path_length_m": q.path_length, "loss": q.loss, "q_factor": q.q_factor,
-                "power_w": q.power, "frequency_hz": frequency_hz});
+                "power_w": q.power, "frequency_hz": cavity.frequency_hz});
             emit(&q.out, &render::theory(what, &arw, inputs, style(&q.out)))
         }
         Command::Theory(TheoryCommand::LockIn(l)) => {
-            let (dither, what) = match (
-                l.dither_frequency,
-                l.crossing_acceleration,
-                l.dither_amplitude,
-            ) {
-                (Some(f), Some(w), _) => (
-                    Dither::Crossing {
-                        frequency_hz: f,
-                        crossing_acceleration_deg_per_s2: w,
-                    },
-                    "lock-in ARW (eq. 3)",
-                ),
-                (_, _, Some(a)) => (
-                    Dither::Sinusoidal {
-                        amplitude_deg_per_s: a,
-                    },
-                    "lock-in ARW, sinusoidal dither (eq. 3')",
-                ),
-                _ => unreachable!("clap requires a dither description"),
-            };
+            let (dither, what) = hiargs::lock_in(&l);
             let arw = lock_in_arw(l.lock_in_threshold, l.scale_factor, dither)?;
             let inputs = json!({"lock_in_threshold_deg_per_s": l.lock_in_threshold,
                 "scale_factor_per_rad": l.scale_factor, "dither_frequency_hz": l.dither_frequency,
@@ -397,13 +223,12 @@ fn screen(
 }
 
 /// Reads one run, with a progress bar on a terminal (never with `--json`).
-fn read_run(read: &args::ReadArgs, allow_gaps: bool, quiet: bool) -> Result<gyronoise::Series> {
-    let opts = read.options(allow_gaps)?;
+fn read_run(file: &Path, opts: &ReadOptions, quiet: bool) -> Result<gyronoise::Series> {
     let bar = progress::Bar::new(0, "reading", quiet);
     let mut cb = |done: u64, total: u64| bar.update(done, total);
     let mut v = gyronoise::read::read_columns(
-        &read.file,
-        &opts,
+        file,
+        opts,
         std::slice::from_ref(&opts.column),
         Some(&mut cb),
     )?;

@@ -1,13 +1,14 @@
 //! `gyronoise plot …`, `gyronoise report` and the `--plot` flags: library results ->
 //! the report crate's figure conversions -> SVG/PNG/HTML bytes -> a file, atomically.
 
-use crate::args_plot::{PlotCommand, PlotTarget, ReportArgs};
-use crate::write_atomic;
+use crate::args_plot::{PlotCommand, ReportArgs};
+use crate::args_shared::PlotTarget;
+use crate::output::write_atomic;
 use anyhow::{Context, Result};
 use gyronoise::manifest::{analyze, sweep_runs, AnalysisOptions, Manifest, RunAnalysis};
 use gyronoise::model::ModelFit;
 use gyronoise::read::read_series;
-use gyronoise::sweep::{fit_sweep, read_sweep_csv, CampaignFit, SweepOptions};
+use gyronoise::sweep::{fit_sweep, read_sweep_csv, CampaignFit};
 use gyronoise::Curve;
 use gyronoise_plot::{render_allan, render_sweep, PlotError};
 use gyronoise_report::figures::{allan_figure, allan_sweep_figure, sweep_figure, Prepared};
@@ -86,8 +87,8 @@ fn is_manifest(p: &Path) -> bool {
 
 fn analyse_manifest(
     path: &Path,
-    tau: &crate::args::TauArgs,
-    fit: &crate::args::FitFlags,
+    tau: &crate::args_shared::TauArgs,
+    fit: &crate::args_shared::FitFlags,
     output: Option<&Path>,
 ) -> Result<(Manifest, AnalysisOptions, Vec<RunAnalysis>)> {
     let manifest = Manifest::load(path)?;
@@ -97,11 +98,7 @@ fn analyse_manifest(
         inputs.push(path);
         gyronoise::output::check_output(gyronoise::Param::Output, out, &inputs)?;
     }
-    let opts = AnalysisOptions {
-        estimator: fit.estimator()?,
-        grid: tau.grid()?,
-        fit: fit.options()?,
-    };
+    let opts = fit.analysis(tau)?;
     let analyses = analyze(&manifest, &opts)?;
     Ok((manifest, opts, analyses))
 }
@@ -115,7 +112,7 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
             let estimator = if a.fit {
                 a.fit_flags.estimator()?
             } else {
-                a.fit_flags.estimator.parse()?
+                gyronoise::Estimator::from(a.fit_flags.estimator)
             };
             let fit_opts = a.fit.then(|| a.fit_flags.options()).transpose()?;
             let grid = a.tau.grid()?;
@@ -155,11 +152,10 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
         PlotCommand::Sweep(a) => {
             let t = a.fig.target()?;
             gyronoise::output::check_output(gyronoise::Param::Output, &t.path, &[&a.input])?;
-            let sopts = SweepOptions {
-                weight_by_a1_uncertainty: a.weight_by_a1,
-            };
+            let sopts = a.sweep.options();
             let runs = if is_manifest(&a.input) {
-                let (_, _, analyses) = analyse_manifest(&a.input, &a.tau, &a.fit, Some(&t.path))?;
+                let (_, _, analyses) =
+                    analyse_manifest(&a.input, &a.sweep.tau, &a.sweep.fit, Some(&t.path))?;
                 sweep_runs(&analyses)
             } else {
                 read_sweep_csv(&a.input)?
@@ -174,9 +170,7 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
 
 /// `gyronoise report`.
 pub fn run_report(a: ReportArgs) -> Result<()> {
-    let sopts = SweepOptions {
-        weight_by_a1_uncertainty: a.weight_by_a1,
-    };
+    let sopts = a.sweep.options();
     if let Some(p) = &a.output {
         gyronoise::output::check_output(gyronoise::Param::Output, p, &[&a.manifest])?;
     }
@@ -187,7 +181,7 @@ pub fn run_report(a: ReportArgs) -> Result<()> {
         .map(|g| crate::store_cmd::trend_of(a.store.clone(), g))
         .transpose()?;
     let (manifest, opts, analyses) =
-        analyse_manifest(&a.manifest, &a.tau, &a.fit, a.output.as_deref())?;
+        analyse_manifest(&a.manifest, &a.sweep.tau, &a.sweep.fit, a.output.as_deref())?;
     let provenance = Provenance {
         version: env!("CARGO_PKG_VERSION").to_string(),
         command_line: Some(command_line()),

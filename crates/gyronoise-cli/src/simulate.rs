@@ -1,5 +1,6 @@
 //! `gyronoise simulate run|sweep`: arguments and the command.
 
+use crate::choices::{FormatArg, SimOutputArg};
 use crate::progress::Bar;
 use anyhow::Result;
 use clap::{Args, Subcommand};
@@ -49,13 +50,12 @@ pub struct NoiseArgs {
     /// Seed.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// File format: text, f64, f32, i32, i64.
-    #[arg(long, default_value = "text")]
-    pub format: String,
-    /// What to write: counts, rate (deg/h, of the counts) or ideal-rate (deg/h, before
-    /// counting: the sensor's output rate when sensor stages are given).
-    #[arg(long, default_value = "counts")]
-    pub output: String,
+    /// File format.
+    #[arg(long, value_enum, default_value = "text")]
+    pub format: FormatArg,
+    /// What to write.
+    #[arg(long, value_enum, default_value = "counts")]
+    pub output: SimOutputArg,
     /// Sensor-like components and output stages.
     #[command(flatten)]
     pub sensor: SensorArgs,
@@ -235,7 +235,7 @@ pub struct SweepArgs {
 }
 
 fn formats(n: &NoiseArgs) -> Result<(SampleFormat, OutputKind)> {
-    Ok((n.format.parse()?, n.output.parse()?))
+    Ok((n.format.into(), n.output.into()))
 }
 
 /// Runs `simulate`.

@@ -1,11 +1,11 @@
 //! `gyronoise store …`: the results store (arguments, then library calls, then output).
 
-use crate::args::{FitFlags, OutputArgs, TauArgs};
-use crate::{emit, style};
+use crate::args_shared::{OutputArgs, SweepFlags};
+use crate::output::{emit, style};
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
-use gyronoise::manifest::{analyze, sweep_runs, AnalysisOptions, Manifest};
-use gyronoise::sweep::{fit_sweep, read_sweep_csv, SweepOptions};
+use gyronoise::manifest::{analyze, sweep_runs, Manifest};
+use gyronoise::sweep::{fit_sweep, read_sweep_csv};
 use gyronoise_store::{
     CheckReport, DateFlag, FileState, Import, MetaFlags, OpenMode, Store, Trend,
 };
@@ -62,15 +62,9 @@ pub struct AddArgs {
     /// A note kept with new campaigns that have none (operator, conditions).
     #[arg(long)]
     pub note: Option<String>,
-    /// Weight each run by 1/stderr(a1)^2 in the sweep fit.
-    #[arg(long)]
-    pub weight_by_a1: bool,
-    /// The tau grid (manifests).
+    /// The sweep fit and, for a manifest, the per-run analysis.
     #[command(flatten)]
-    pub tau: TauArgs,
-    /// The per-run fit (manifests).
-    #[command(flatten)]
-    pub fit: FitFlags,
+    pub sweep: SweepFlags,
     /// Print what was stored as JSON.
     #[arg(long)]
     pub json: bool,
@@ -114,7 +108,7 @@ pub struct TrendArgs {
     pub out: OutputArgs,
     /// The figure: b0 and b1 against the campaign date, with 1-sigma error bars.
     #[command(flatten)]
-    pub plot: crate::args_plot::PlotFlags,
+    pub plot: crate::args_shared::PlotFlags,
 }
 
 /// `gyronoise store export`.
@@ -258,7 +252,7 @@ pub fn run(a: StoreArgs) -> Result<()> {
                 let fig = gyronoise_report::figures::trend_figure(&t, None);
                 let bytes = gyronoise_plot::render_trend(&fig, target.format, target.size)
                     .with_context(|| format!("drawing {}", target.path.display()))?;
-                crate::write_atomic(&target.path, &bytes)?;
+                crate::output::write_atomic(&target.path, &bytes)?;
             }
             let text = match style(&x.out) {
                 crate::render::Style::Json => json_text(&t)?,
@@ -342,9 +336,7 @@ fn add(path: &std::path::Path, x: AddArgs) -> Result<()> {
             .collect::<gyronoise_store::Result<_>>()?,
         note: x.note.clone(),
     };
-    let sopts = SweepOptions {
-        weight_by_a1_uncertainty: x.weight_by_a1,
-    };
+    let sopts = x.sweep.options();
     // An existing file is checked (a foreign or damaged one refused) before the
     // analysis, so a wrong --store costs nothing; a new store is created only once the
     // import is complete, so a refused import leaves no empty store behind.
@@ -353,11 +345,7 @@ fn add(path: &std::path::Path, x: AddArgs) -> Result<()> {
     }
     let import = if x.input.extension().is_some_and(|e| e == "toml") {
         let manifest = Manifest::load(&x.input)?;
-        let aopts = AnalysisOptions {
-            estimator: x.fit.estimator()?,
-            grid: x.tau.grid()?,
-            fit: x.fit.options()?,
-        };
+        let aopts = x.sweep.analysis()?;
         let analyses = analyze(&manifest, &aopts)?;
         let fits = fit_sweep(&sweep_runs(&analyses), sopts)?;
         Import::from_manifest(&manifest, &analyses, &fits, &aopts, sopts, &flags)?

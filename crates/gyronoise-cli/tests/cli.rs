@@ -918,3 +918,61 @@ fn sinusoid_terms_from_the_cli() {
         .failure()
         .stderr(predicate::str::contains("markov, sine"));
 }
+
+/// Every choice flag lists its values in the help; a value outside them is refused by
+/// clap with exit 2, naming the flag and the value.
+#[test]
+fn help_lists_the_choices() {
+    let help = |args: &[&str]| {
+        let out = gyronoise()
+            .args(args)
+            .assert()
+            .success()
+            .get_output()
+            .clone();
+        // Lines are wrapped to the terminal's width: compare with single spaces.
+        let text = String::from_utf8(out.stdout).unwrap();
+        text.split_whitespace().collect::<Vec<_>>().join(" ")
+    };
+    let fit = help(&["fit", "-h"]);
+    for list in [
+        "[possible values: gls, uncertainty, none]",
+        "[possible values: counting, fit]",
+        "[possible values: true, false]",
+        "[possible values: auto, full]",
+        "[possible values: bootstrap, analytic, independent]",
+        "[possible values: flag, remove, keep]",
+        "[possible values: text, f64, f32, i32, i64]",
+        "[possible values: counts, rate, angle]",
+    ] {
+        assert!(fit.contains(list), "fit -h lacks {list}:\n{fit}");
+    }
+    let allan = help(&["allan", "-h"]);
+    assert!(allan.contains("oavar, avar, classical, mdev"), "{allan}");
+    let long = help(&["fit", "--help"]);
+    assert!(
+        long.contains("gls:") && long.contains("bootstrap:"),
+        "{long}"
+    );
+    assert!(help(&["simulate", "run", "-h"]).contains("counts, rate, ideal-rate"));
+    assert!(help(&["imu", "-h"]).contains("[possible values: s, ms, us, ns]"));
+    let d = tempfile::tempdir().unwrap();
+    file(d.path(), "a.txt", "1\n2\n3\n");
+    bad(
+        &["allan", "a.txt", "--format", "f16"],
+        d.path(),
+        &["--format", "f16", "f64"],
+    );
+    bad(
+        &["allan", "a.txt", "--input", "voltage"],
+        d.path(),
+        &["--input", "voltage"],
+    );
+    // The estimator's aliases and any case are accepted.
+    file(d.path(), "b.txt", "1\n2\n3\n2\n1\n2\n3\n2\n1\n2\n");
+    gyronoise()
+        .current_dir(d.path())
+        .args(["allan", "b.txt", "--estimator", "OADEV", "--taus", "1,2"])
+        .assert()
+        .success();
+}

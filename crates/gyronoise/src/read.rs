@@ -109,15 +109,70 @@ pub enum InputKind {
     Angle(AngleUnit),
 }
 
+/// What a run's samples are, before their unit or scale factor is known: the choice
+/// of [`InputKind`] without its data.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SampleKind {
+    /// Pulse counts per sample interval.
+    Counts,
+    /// Angular rate.
+    Rate,
+    /// Accumulated angle.
+    Angle,
+}
+
+impl SampleKind {
+    /// The name as a manifest writes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            SampleKind::Counts => "counts",
+            SampleKind::Rate => "rate",
+            SampleKind::Angle => "angle",
+        }
+    }
+}
+
+impl FromStr for SampleKind {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        Ok(match s {
+            "counts" => SampleKind::Counts,
+            "rate" => SampleKind::Rate,
+            "angle" => SampleKind::Angle,
+            _ => {
+                return Err(Error::invalid(
+                    Param::Input,
+                    s,
+                    "sample kinds are counts, rate and angle",
+                ))
+            }
+        })
+    }
+}
+
 impl InputKind {
-    /// Builds the kind from what the user typed: `kind` is `counts`, `rate` or `angle`;
-    /// `unit` defaults to deg/h for rates and deg for angles; counts need the scale factor.
+    /// Builds the kind from what the user typed: `kind` is `counts`, `rate` or `angle`
+    /// ([`SampleKind`]); see [`InputKind::from_kind`].
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] naming [`Param::Input`], [`Param::Unit`] or [`Param::ScaleFactor`].
     pub fn from_parts(kind: &str, unit: Option<&str>, scale_factor: Option<f64>) -> Result<Self> {
+        Self::from_kind(kind.parse()?, unit, scale_factor)
+    }
+
+    /// Builds the kind: `unit` defaults to deg/h for rates and deg for angles; counts
+    /// take no unit and need the scale factor.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming [`Param::Unit`] or [`Param::ScaleFactor`].
+    pub fn from_kind(
+        kind: SampleKind,
+        unit: Option<&str>,
+        scale_factor: Option<f64>,
+    ) -> Result<Self> {
         let k = match kind {
-            "counts" => {
+            SampleKind::Counts => {
                 if let Some(u) = unit {
                     return Err(Error::invalid(
                         Param::Unit,
@@ -138,15 +193,8 @@ impl InputKind {
                     })?,
                 }
             }
-            "rate" => InputKind::Rate(unit.unwrap_or("deg/h").parse()?),
-            "angle" => InputKind::Angle(unit.unwrap_or("deg").parse()?),
-            _ => {
-                return Err(Error::invalid(
-                    Param::Input,
-                    kind,
-                    "sample kinds are counts, rate and angle",
-                ))
-            }
+            SampleKind::Rate => InputKind::Rate(unit.unwrap_or("deg/h").parse()?),
+            SampleKind::Angle => InputKind::Angle(unit.unwrap_or("deg").parse()?),
         };
         k.validate()?;
         Ok(k)

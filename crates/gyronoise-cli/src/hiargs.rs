@@ -1,0 +1,200 @@
+//! The second argument stage, after ripgrep's high-level arguments: each command's flags
+//! ([`crate::args`]) checked against each other and turned into the library's options,
+//! before any data are read, so that a bad combination costs nothing. `main` runs the
+//! commands on what these functions return and validates nothing itself.
+
+use crate::args::{AllanArgs, FitArgs, LockInArgs, QuantumArgs, SweepArgs};
+use crate::args_shared::PlotTarget;
+use crate::output::check_outputs;
+use anyhow::Result;
+use gyronoise::manifest::AnalysisOptions;
+use gyronoise::model::FitOptions;
+use gyronoise::outliers::OutlierPolicy;
+use gyronoise::read::ReadOptions;
+use gyronoise::sweep::SweepOptions;
+use gyronoise::theory::{Cavity, Dither, Losses};
+use gyronoise::{Error, Estimator, TauGrid};
+
+/// The most worker threads `--threads` accepts.
+pub const MAX_THREADS: usize = 1024;
+
+/// The checked `--threads`.
+pub fn threads(n: Option<usize>) -> Result<Option<usize>> {
+    match n {
+        Some(0) => Err(Error::invalid("--threads", 0, "use at least one thread").into()),
+        // Each thread has its own stack and the estimators split work per thread:
+        // 10 000 threads ran for minutes doing nothing useful on a few cores.
+        Some(n) if n > MAX_THREADS => Err(Error::invalid(
+            "--threads",
+            n,
+            &format!(
+                "use at most {MAX_THREADS} (this machine has {} cores)",
+                std::thread::available_parallelism().map_or(1, |n| n.get())
+            ),
+        )
+        .into()),
+        n => Ok(n),
+    }
+}
+
+/// `gyronoise allan`, checked.
+pub struct Allan {
+    /// How to read the run.
+    pub read: ReadOptions,
+    /// The estimator.
+    pub estimator: Estimator,
+    /// The tau grid.
+    pub grid: TauGrid,
+    /// The confidence level of the intervals.
+    pub confidence: f64,
+    /// Whether to apply the bias correction (an estimator that has one).
+    pub bias_correction: bool,
+    /// What to do with outliers.
+    pub outliers: OutlierPolicy,
+    /// The figure, when asked for.
+    pub plot: Option<PlotTarget>,
+}
+
+/// Checks `allan`'s flags. Gaps (NaN samples) are read as such only for the
+/// gap-tolerant OAVAR.
+pub fn allan(a: &AllanArgs) -> Result<Allan> {
+    let plot = a.plot.target()?;
+    let estimator = Estimator::from(a.estimator);
+    let grid = a.tau.grid()?;
+    gyronoise::confidence::check_confidence(a.confidence)?;
+    use Estimator as E;
+    if a.bias_correction
+        && !matches!(
+            estimator,
+            E::Totdev | E::Mtotdev | E::Ttotdev | E::Htotdev | E::Theo1
+        )
+    {
+        return Err(Error::invalid(
+            "--bias-correction",
+            estimator.name(),
+            "bias correction applies to totdev, mtotdev, ttotdev, htotdev and theo1",
+        )
+        .into());
+    }
+    check_outputs(&a.out, plot.as_ref(), &[&a.read.file])?;
+    Ok(Allan {
+        read: a.read.options(estimator == E::Oavar)?,
+        estimator,
+        grid,
+        confidence: a.confidence,
+        bias_correction: a.bias_correction,
+        outliers: a.outliers.into(),
+        plot,
+    })
+}
+
+/// `gyronoise fit`, checked.
+pub struct Fit {
+    /// How to read the run (no gaps: the fit needs the whole record).
+    pub read: ReadOptions,
+    /// The variance fitted.
+    pub estimator: Estimator,
+    /// The tau grid.
+    pub grid: TauGrid,
+    /// The fit; [`FitOptions::counting`] is filled once the run is read.
+    pub fit: FitOptions,
+    /// What to do with outliers.
+    pub outliers: OutlierPolicy,
+    /// The figure, when asked for.
+    pub plot: Option<PlotTarget>,
+}
+
+/// Checks `fit`'s flags.
+pub fn fit(a: &FitArgs) -> Result<Fit> {
+    let plot = a.plot.target()?;
+    let estimator = a.fit.estimator()?;
+    let grid = a.tau.grid()?;
+    let read = a.read.options(false)?;
+    check_outputs(&a.out, plot.as_ref(), &[&a.read.file])?;
+    Ok(Fit {
+        read,
+        estimator,
+        grid,
+        fit: a.fit.options()?,
+        outliers: a.outliers.into(),
+        plot,
+    })
+}
+
+/// `gyronoise sweep`, checked.
+pub struct Sweep {
+    /// The sweep fit.
+    pub sweep: SweepOptions,
+    /// The per-run analysis, for a manifest (`None` for a sweep table, whose a1 are given).
+    pub analysis: Option<AnalysisOptions>,
+    /// The figure, when asked for.
+    pub plot: Option<PlotTarget>,
+}
+
+/// Checks `sweep`'s flags; the per-run flags only for a manifest (by extension `.toml`).
+pub fn sweep(a: &SweepArgs) -> Result<Sweep> {
+    let plot = a.plot.target()?;
+    let is_manifest = a.input.extension().is_some_and(|e| e == "toml");
+    check_outputs(&a.out, plot.as_ref(), &[&a.input])?;
+    let analysis = is_manifest.then(|| a.sweep.analysis()).transpose()?;
+    Ok(Sweep {
+        sweep: a.sweep.options(),
+        analysis,
+        plot,
+    })
+}
+
+/// The cavity of `theory quantum` (clap requires one of --loss, --q-factor and one of
+/// --frequency, --wavelength).
+pub fn quantum(q: &QuantumArgs) -> Result<Cavity> {
+    let losses = match (q.loss, q.q_factor) {
+        (Some(l), _) => Losses::Loss(l),
+        (None, Some(qf)) => Losses::QFactor(qf),
+        (None, None) => unreachable!("clap requires one of --loss, --q-factor"),
+    };
+    let frequency_hz = match (q.frequency, q.wavelength) {
+        (Some(f), _) => f,
+        (None, Some(w)) => {
+            if !(w.is_finite() && w > 0.0) {
+                return Err(
+                    Error::invalid("--wavelength", w, "the wavelength must be positive").into(),
+                );
+            }
+            gyronoise::theory::frequency_from_wavelength_nm(w)
+        }
+        (None, None) => unreachable!("clap requires one of --frequency, --wavelength"),
+    };
+    Ok(Cavity {
+        modes: q.modes,
+        scale_factor_per_rad: q.scale_factor,
+        path_length_m: q.path_length,
+        losses,
+        power_w: q.power,
+        frequency_hz,
+    })
+}
+
+/// The dither of `theory lock-in` and the equation it uses (clap requires a dither
+/// description).
+pub fn lock_in(l: &LockInArgs) -> (Dither, &'static str) {
+    match (
+        l.dither_frequency,
+        l.crossing_acceleration,
+        l.dither_amplitude,
+    ) {
+        (Some(f), Some(w), _) => (
+            Dither::Crossing {
+                frequency_hz: f,
+                crossing_acceleration_deg_per_s2: w,
+            },
+            "lock-in ARW (eq. 3)",
+        ),
+        (_, _, Some(a)) => (
+            Dither::Sinusoidal {
+                amplitude_deg_per_s: a,
+            },
+            "lock-in ARW, sinusoidal dither (eq. 3')",
+        ),
+        _ => unreachable!("clap requires a dither description"),
+    }
+}
