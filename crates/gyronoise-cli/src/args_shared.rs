@@ -143,10 +143,7 @@ pub struct FitFlags {
 impl FitFlags {
     /// The library's fit options.
     pub fn options(&self) -> Result<FitOptions> {
-        gyronoise::uncertainty::BootstrapOptions::check_replicates(
-            "--bootstrap-replicates",
-            self.bootstrap_replicates,
-        )?;
+        gyronoise::uncertainty::BootstrapOptions::check_replicates(self.bootstrap_replicates)?;
         Ok(FitOptions {
             weighting: self.weighting.into(),
             nonneg: self.nonneg,

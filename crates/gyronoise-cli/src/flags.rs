@@ -14,6 +14,7 @@ pub fn flag(p: Param) -> &'static str {
         Arw => "--arw",
         B0 => "--b0",
         B1 => "--b1",
+        BootstrapReplicates => "--bootstrap-replicates",
         Bandwidth => "--bandwidth",
         Bias => "--bias",
         BiasInstability => "--bias-instability",

@@ -4,6 +4,7 @@
 //! commands on what these functions return and validates nothing itself.
 
 use crate::args::{AllanArgs, FitArgs, LockInArgs, QuantumArgs, SweepArgs};
+use crate::args_plot::PlotAllanArgs;
 use crate::args_shared::PlotTarget;
 use crate::output::check_outputs;
 use anyhow::Result;
@@ -118,6 +119,38 @@ pub fn fit(a: &FitArgs) -> Result<Fit> {
         fit: a.fit.options()?,
         outliers: a.outliers.into(),
         plot,
+    })
+}
+
+/// `gyronoise plot allan`, checked.
+pub struct PlotAllan {
+    /// The figure.
+    pub target: PlotTarget,
+    /// How to read the run.
+    pub read: ReadOptions,
+    /// The estimator (with `--fit`, one the noise model describes).
+    pub estimator: Estimator,
+    /// The tau grid.
+    pub grid: TauGrid,
+    /// The fit, with `--fit`.
+    pub fit: Option<FitOptions>,
+}
+
+/// Checks `plot allan`'s flags.
+pub fn plot_allan(a: &PlotAllanArgs) -> Result<PlotAllan> {
+    let target = a.fig.target()?;
+    gyronoise::output::check_output(gyronoise::Param::Output, &target.path, &[&a.read.file])?;
+    let estimator = if a.fit {
+        a.fit_flags.estimator()?
+    } else {
+        Estimator::from(a.fit_flags.estimator)
+    };
+    Ok(PlotAllan {
+        fit: a.fit.then(|| a.fit_flags.options()).transpose()?,
+        grid: a.tau.grid()?,
+        read: a.read.options(false)?,
+        target,
+        estimator,
     })
 }
 

@@ -107,20 +107,11 @@ fn analyse_manifest(
 pub fn run_plot(cmd: PlotCommand) -> Result<()> {
     match cmd {
         PlotCommand::Allan(a) => {
-            let t = a.fig.target()?;
-            gyronoise::output::check_output(gyronoise::Param::Output, &t.path, &[&a.read.file])?;
-            let estimator = if a.fit {
-                a.fit_flags.estimator()?
-            } else {
-                gyronoise::Estimator::from(a.fit_flags.estimator)
-            };
-            let fit_opts = a.fit.then(|| a.fit_flags.options()).transpose()?;
-            let grid = a.tau.grid()?;
-            let series = read_series(&a.read.file, &a.read.options(false)?)?;
-            let curve = gyronoise::compute(&series, estimator, &grid)?;
-            let fit = fit_opts
-                .map(|o| gyronoise::fit::fit(&curve, &o))
-                .transpose()?;
+            let o = crate::hiargs::plot_allan(&a)?;
+            let t = o.target;
+            let series = read_series(&a.read.file, &o.read)?;
+            let curve = gyronoise::compute(&series, o.estimator, &o.grid)?;
+            let fit = o.fit.map(|f| gyronoise::fit::fit(&curve, &f)).transpose()?;
             let label = file_label(&a.read.file.display().to_string());
             let fig = allan_figure(&label, &curve, fit.as_ref(), a.fig.title.clone());
             notes(&fig);

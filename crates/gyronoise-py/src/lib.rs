@@ -384,7 +384,7 @@ struct FitArgs<'a> {
 
 impl FitArgs<'_> {
     fn options(&self) -> gyronoise::Result<FitOptions> {
-        BootstrapOptions::check_replicates("bootstrap_replicates", self.replicates)?;
+        BootstrapOptions::check_replicates(self.replicates)?;
         Ok(FitOptions {
             weighting: self.weighting.parse::<Weighting>()?,
             nonneg: self.nonneg,

@@ -162,9 +162,11 @@ pub enum Param {
     Quantization,
     /// How the fit's standard errors are computed.
     Uncertainty,
-    /// A parameter named by the caller: a field of the library's own types (the
-    /// covariance model's `t_c_s`), or, in the model and fit modules' sites not yet
-    /// typed, a front end's spelling; printed as given.
+    /// The number of bootstrap replicates.
+    BootstrapReplicates,
+    /// A parameter named by the caller, printed as given: a field of the library's own
+    /// types (the covariance model's `t_c_s`), or a front end's own flag (the CLI's
+    /// `--threads`).
     Named(&'static str),
 }
 
@@ -237,6 +239,7 @@ impl Param {
             Weighting => "weighting",
             Quantization => "quantization",
             Uncertainty => "uncertainty",
+            BootstrapReplicates => "bootstrap_replicates",
             Named(s) => s,
         }
     }
@@ -244,7 +247,7 @@ impl Param {
 
 impl Param {
     /// Every parameter with a neutral name of its own (all but [`Param::Named`]).
-    pub const ALL: [Param; 63] = {
+    pub const ALL: [Param; 64] = {
         use Param::*;
         [
             Tau0,
@@ -310,6 +313,7 @@ impl Param {
             Weighting,
             Quantization,
             Uncertainty,
+            BootstrapReplicates,
         ]
     };
 

@@ -1,7 +1,7 @@
 //! How the standard errors of a fit are obtained: the options and the record of what
 //! was done. The bootstrap itself is [`crate::uncertainty`], above the fit.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 use crate::series::Series;
 use serde::{Deserialize, Serialize};
 use std::str::FromStr;
@@ -110,17 +110,16 @@ pub struct BootstrapOptions {
 }
 
 impl BootstrapOptions {
-    /// Refuses fewer than [`MIN_REPLICATES`] replicates (`name` is the flag or keyword
-    /// that set them): the standard error of a standard error from `B` replicates is
+    /// Refuses fewer than [`MIN_REPLICATES`] replicates: the standard error of a standard error from `B` replicates is
     /// about `1 / sqrt(2 B)`, and 2 replicates moved a1 by 1.8 sigma through the
     /// bootstrap's bias correction.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] below the minimum.
-    pub fn check_replicates(name: &'static str, replicates: usize) -> Result<()> {
+    /// [`Error::InvalidParameter`] naming [`Param::BootstrapReplicates`] below the minimum.
+    pub fn check_replicates(replicates: usize) -> Result<()> {
         if replicates < MIN_REPLICATES {
             return Err(Error::invalid(
-                name,
+                Param::BootstrapReplicates,
                 replicates,
                 &format!(
                     "use at least {MIN_REPLICATES}: the standard error of a standard error from B replicates is about 1/sqrt(2 B), {:.0} % at {MIN_REPLICATES}",
