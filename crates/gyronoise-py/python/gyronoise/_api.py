@@ -318,8 +318,10 @@ class FitResult:
         unresolved term, a skipped bootstrap are said there)
     covariance : 5 x 5 array of a0..a4
     curve : the :class:`AllanResult` the fit was made to
-    warnings : the fit's warnings as the CLI prints them (``raw["warnings"]`` has each as a
-        structured dict, ``{"kind": ..., ...}``, for code that acts on them)
+    warnings : the fit's warnings as the CLI prints them, except that a parameter a warning
+        points to is named by its keyword here (``tau_min``, ``quantization="fit"``) where
+        the CLI gives its flag; ``raw["warnings"]`` has each as a structured dict,
+        ``{"kind": ..., ...}``, for code that acts on them
     raw : the library's fit as a dict
     """
 
