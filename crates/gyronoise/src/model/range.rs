@@ -46,6 +46,16 @@ pub enum RangeChoice {
     Full,
 }
 
+impl RangeChoice {
+    /// The name as a manifest and the command line write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            RangeChoice::Auto => "auto",
+            RangeChoice::Full => "full",
+        }
+    }
+}
+
 impl FromStr for RangeChoice {
     type Err = crate::error::Error;
     fn from_str(s: &str) -> Result<Self> {
@@ -83,7 +93,7 @@ pub(crate) fn choose(
     let allowed = |dropped: usize| {
         dropped < taus.len()
             && taus.len() - dropped >= MIN_POINTS_PER_TERM * n_terms
-            && taus[dropped] <= MAX_START_TAU0 * curve.tau0_s * (1.0 + 1e-9)
+            && taus[dropped] <= MAX_START_TAU0 * curve.tau0_s * (1.0 + crate::prec::TAU_MATCH_REL)
     };
     let fit_from = |dropped: usize| -> Option<ModelFit> {
         let o = FitOptions {
