@@ -9,7 +9,7 @@ use crate::model::{
 };
 use crate::outliers::{OutlierPolicy, OutlierReport};
 use crate::uncertainty::analytic::apply_analytic;
-use crate::uncertainty::{affordable_replicates, bootstrap};
+use crate::uncertainty::{affordable_replicates, bootstrap, simulated_coefficient};
 use crate::variance::Curve;
 
 /// Fits eq. 1 to `curve`, with the standard errors `opts.uncertainty` asks for (by
@@ -140,6 +140,15 @@ fn apply_bootstrap(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
     // noise), kept non-negative; the corrected value carries the Monte Carlo error of
     // `mean(v*)`, `se^2 / B`, in its standard error.
     let may_correct = !rejected && bs.info.counting_simulated && k <= 1.0;
+    // A nuisance term the first fit did not resolve is simulated as zero
+    // (`simulated_coefficient`): the replicates' spread of it is its spread when it is
+    // absent, which is smaller than at its fitted value (its own noise is missing from
+    // the replicates) and no error of it. Measured: white noise plus a rate random walk
+    // at 100 Hz, 0.3 h (examples/imu_csv.py): the replicates' a3 spread was 0.7 % of a3
+    // where the least-squares error was over 50 %, which marked a K 13 % off "resolved".
+    let simulated_as_zero = |j: usize| {
+        f.coefficients[j].value.unwrap_or(0.0) > 0.0 && simulated_coefficient(f, j) == 0.0
+    };
     let mut corrected = Vec::new();
     let mut corrected_index = [false; 5];
     let values: Vec<(usize, Option<f64>)> = (0..5)
@@ -149,7 +158,12 @@ fn apply_bootstrap(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
             let v = c.value.unwrap_or(0.0);
             let bias = bs.info.replicate_mean[j].unwrap_or(v) - v;
             let se = covariance[j][j].max(0.0).sqrt();
-            let v = if may_correct && !c.at_bound && bias.abs() > 0.25 * se && v - bias >= 0.0 {
+            let v = if may_correct
+                && !simulated_as_zero(j)
+                && !c.at_bound
+                && bias.abs() > 0.25 * se
+                && v - bias >= 0.0
+            {
                 corrected.push((Term::from_index(j), -bias));
                 corrected_index[j] = true;
                 v - bias
@@ -165,19 +179,27 @@ fn apply_bootstrap(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
             covariance[j][j] *= 1.0 + 1.0 / replicates;
         }
     }
-    // A coefficient held at the bound was simulated as zero, so its replicates say
-    // little about how large it could be: keep the larger of the bootstrap error and
-    // its marginal least-squares error in the fit with every requested term.
+    // A coefficient held at the bound, or not resolved by the first fit, was simulated
+    // as zero, so its replicates say little about how large it could be: keep the
+    // larger of the bootstrap error and its least-squares error (for one at the bound,
+    // the marginal one in the fit with every requested term).
     let stderr: Vec<Option<f64>> = values
         .iter()
         .map(|&(j, v)| {
             let boot = covariance[j][j].max(0.0).sqrt();
+            let first = f.coefficients[j].stderr.unwrap_or(0.0);
             Some(match v {
+                Some(_) if simulated_as_zero(j) => boot.max(first),
                 Some(_) => boot,
-                None => boot.max(f.coefficients[j].stderr.unwrap_or(0.0)),
+                None => boot.max(first),
             })
         })
         .collect();
+    for (&(j, _), se) in values.iter().zip(&stderr) {
+        if let Some(se) = se {
+            covariance[j][j] = se * se;
+        }
+    }
     let (mut coefficients, mut warnings) = judge(&values, &stderr);
     for j in 0..5 {
         if f.coefficients[j].fixed {

@@ -642,12 +642,19 @@ pub(crate) fn choose(
 /// its amplitude is off the bound, its `T_c` is filter-like
 /// ([`FILTER_T_C_OVER_TAU_MIN`]), and its range starts earlier (the widest adequate
 /// range, as for eq. 1 alone). N is then the white level at `tau >> T_c`.
+///
+/// Not for a counts readout: there the short-tau shape is the counting error, which the
+/// counting model describes and the automatic range leaves to it, and a Markov term
+/// would split the white level a1 that the sweep reads.
 fn widened_by_filter(
     curve: &Curve,
     opts: &FitOptions,
     fit_terms: &dyn Fn(&Curve, &FitOptions) -> Result<ModelFit>,
     base: ModelFit,
 ) -> ModelFit {
+    if opts.counting.is_some() {
+        return base;
+    }
     let Some(p_full) = base.warnings.iter().find_map(|w| match w {
         FitWarning::RangeChosen { p_value_full, .. } => Some(*p_value_full),
         _ => None,
