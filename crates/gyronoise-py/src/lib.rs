@@ -452,6 +452,12 @@ fn fit<'py>(
             "warnings": f.warnings.iter().map(|w| respell(&w.to_string())).collect::<Vec<_>>(),
             "a1_1e8_deg2_per_h": f.a1_paper_units(),
             "uncertainty_method": gyronoise::uncertainty::describe(&f.uncertainty),
+            // Whether each IEEE term is resolved, as the CLI's JSON gives it beside each
+            // term (N with a filter Markov is judged as the total white level).
+            "terms_resolved": Term::ALL
+                .iter()
+                .map(|&t| (t.ieee_key().to_string(), serde_json::Value::Bool(f.term_resolved(t))))
+                .collect::<serde_json::Map<_, _>>(),
         }))
         .map_err(|e| Error::Numerical(format!("serialising the fit: {e}")))?;
         Ok((json, curve))

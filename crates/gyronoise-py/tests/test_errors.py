@@ -17,13 +17,17 @@ def cli_error(cli, *args):
     return r.stderr[len(prefix):].strip()
 
 
-def test_unknown_estimator_has_the_cli_message(cli):
-    msg = cli_error(cli, "allan", DATA / "phasedat" / "PHASE.DAT", "--estimator", "theo2")
+def test_unknown_estimator_is_refused_naming_the_value(cli):
+    # The CLI's --estimator is a closed choice: its parser refuses the value and lists
+    # the estimators (exit 2); the package names its keyword and the value.
+    r = subprocess.run([cli, "allan", str(DATA / "phasedat" / "PHASE.DAT"),
+                        "--estimator", "theo2"], capture_output=True, text=True)
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    assert "'theo2'" in r.stderr and "--estimator" in r.stderr, r.stderr
+    assert "oavar" in r.stderr and "theo1" in r.stderr, r.stderr
     with pytest.raises(ValueError) as e:
         gyronoise.allan(np.ones(100), estimator="theo2")
-    # The same message, naming the keyword where the CLI names its flag.
-    assert msg.startswith("invalid --estimator = theo2")
-    assert str(e.value) == msg.replace("invalid --estimator", "invalid estimator", 1)
+    assert str(e.value).startswith("invalid estimator = theo2"), str(e.value)
 
 
 def test_bad_taus_and_confidence_have_the_cli_messages(cli):

@@ -312,7 +312,8 @@ class FitResult:
     terms : dict of the noise terms with standard errors, keyed ``arw_deg_per_sqrt_h``,
         ``bias_instability_deg_per_h``, ``quantization_deg``,
         ``rate_random_walk_deg_per_h_per_sqrt_h``, ``rate_ramp_deg_per_h2``; each
-        ``{"value": ..., "stderr": ...}``
+        ``{"value": ..., "stderr": ..., "resolved": ...}`` (N with a filter-like Markov
+        term is the white level at tau >> T_c, judged as such)
     resolved : dict name -> bool (off the bound and its 95 % interval excludes zero)
     adequacy : dict with ``reduced_chi2`` and the fit's ``warnings`` (a poor fit, an
         unresolved term, a skipped bootstrap are said there)
@@ -344,7 +345,9 @@ class FitResult:
             )
             for j, c in enumerate(f["coefficients"])
         }
-        self.terms: Dict[str, Dict[str, Optional[float]]] = dict(f["terms"])
+        self.terms: Dict[str, Dict[str, Any]] = {
+            k: dict(v, resolved=bool(d["terms_resolved"][k])) for k, v in f["terms"].items()
+        }
         self.resolved: Dict[str, bool] = {k: c.resolved for k, c in self.coefficients.items()}
         self.reduced_chi2: float = f["reduced_chi2"]
         self.warnings: List[str] = list(d["warnings"])
