@@ -588,52 +588,89 @@ pub fn annotate_with(
     kind: EdfKind,
     options: &AnnotateOptions,
 ) -> Result<()> {
-    let levels = Chi2Levels::new(options.confidence)?;
-    if options.alpha.is_none() && series.n_missing() > 0 {
-        return Err(Error::invalid(
-            Param::Alpha,
-            "auto",
-            "noise identification needs a series without gaps; state the noise exponent",
-        ));
-    }
-    let n = series.n_samples();
-    let x = series.phase();
-    let ms: Vec<usize> = curve.points.iter().map(|p| p.m).collect();
-    let ids: Vec<Option<i32>> = match options.alpha {
-        Some(a) => vec![Some(a); ms.len()],
-        None => noise_id::identify_curve_stepped(
-            x,
-            series.rate_offset() * series.tau0_s(),
-            series.tau0_s(),
-            &ms,
-            kind.d_max(),
-            options.input,
-        )
-        .into_iter()
-        .map(|id| id.map(|i| i.alpha))
-        .collect(),
-    };
-    // Points in parallel (each on its own; a dense grid has N/2 of them).
-    use rayon::prelude::*;
-    curve
-        .points
-        .par_iter_mut()
-        .zip(ids)
-        .try_for_each(|(p, alpha)| -> Result<()> {
-            p.alpha = alpha;
-            p.edf = None;
-            p.ci_low = None;
-            p.ci_high = None;
-            let Some(a) = alpha else { return Ok(()) };
-            let Some(e) = edf(kind, a, p.m, n) else {
-                return Ok(());
-            };
-            let (lo, hi) = levels.bounds(p.deviation, e)?;
-            p.edf = Some(e);
-            p.ci_low = Some(lo);
-            p.ci_high = Some(hi);
-            Ok(())
+    Annotator::new(series, kind, options)?.annotate(&mut curve.points)
+}
+
+/// [`annotate_with`] chunk by chunk along a curve (the points of each chunk by
+/// increasing factor, after those of the chunk before): what a point's noise type takes
+/// from the points before it is carried from one chunk to the next, so the chunks are
+/// annotated as the whole curve would be (a dense grid's points need not all be held).
+pub(crate) struct Annotator<'a> {
+    kind: EdfKind,
+    levels: Chi2Levels,
+    alpha: Option<i32>,
+    n: usize,
+    ids: noise_id::CurveIds<'a>,
+}
+
+impl<'a> Annotator<'a> {
+    /// # Errors
+    /// As [`annotate_with`].
+    pub(crate) fn new(
+        series: &'a Series,
+        kind: EdfKind,
+        options: &AnnotateOptions,
+    ) -> Result<Self> {
+        let levels = Chi2Levels::new(options.confidence)?;
+        if options.alpha.is_none() && series.n_missing() > 0 {
+            return Err(Error::invalid(
+                Param::Alpha,
+                "auto",
+                "noise identification needs a series without gaps; state the noise exponent",
+            ));
+        }
+        Ok(Annotator {
+            kind,
+            levels,
+            alpha: options.alpha,
+            n: series.n_samples(),
+            ids: noise_id::CurveIds::new(
+                series.phase(),
+                series.rate_offset() * series.tau0_s(),
+                series.tau0_s(),
+                kind.d_max(),
+                options.input,
+            ),
         })
+    }
+
+    /// Fills the points' `alpha`, `edf`, `ci_low` and `ci_high`.
+    ///
+    /// # Errors
+    /// As [`annotate_with`].
+    pub(crate) fn annotate(&mut self, points: &mut [crate::CurvePoint]) -> Result<()> {
+        let ms: Vec<usize> = points.iter().map(|p| p.m).collect();
+        let ids: Vec<Option<i32>> = match self.alpha {
+            Some(a) => vec![Some(a); ms.len()],
+            None => self
+                .ids
+                .next(&ms)
+                .into_iter()
+                .map(|id| id.map(|i| i.alpha))
+                .collect(),
+        };
+        let (kind, n, levels) = (self.kind, self.n, self.levels);
+        // Points in parallel (each on its own; a dense grid has N/2 of them).
+        use rayon::prelude::*;
+        points
+            .par_iter_mut()
+            .zip(ids)
+            .try_for_each(|(p, alpha)| -> Result<()> {
+                p.alpha = alpha;
+                p.edf = None;
+                p.ci_low = None;
+                p.ci_high = None;
+                let Some(a) = alpha else { return Ok(()) };
+                let Some(e) = edf(kind, a, p.m, n) else {
+                    return Ok(());
+                };
+                let (lo, hi) = levels.bounds(p.deviation, e)?;
+                p.edf = Some(e);
+                p.ci_low = Some(lo);
+                p.ci_high = Some(hi);
+                Ok(())
+            })
+    }
 }
 
 #[cfg(test)]

@@ -32,9 +32,10 @@
 //! Cost along a dense curve. The ACF and B1 steps cost O(N/m) per point; R(n) costs
 //! O(N) (it needs the Allan and modified Allan variances at m), and on the `all` grid
 //! B1 says "PM" at thousands of points of the B1 range `N/30 < m <= N/10`. There the
-//! R(n) step is batched: the two sums for every factor of the range at once, with
-//! rounding bounds, O(N log^2 N) (the expanded lag sums of
-//! `crate::variance::oavar_many`, applied to both); a verdict is
+//! R(n) step is batched: the two sums for a whole band of factors at once, with
+//! rounding bounds, O(N log^2 N) over the range (the expanded lag sums of the
+//! all-at-once Allan and modified Allan variances, `crate::variance::RnSums`); a
+//! verdict is
 //! taken from them only where it is certain (the ratio, widened by its bounds and
 //! 1e-6, lies on one side of the boundary), else from the direct R(n). The verdicts,
 //! and so the identified types, are the ones the point-by-point method gives (tested
@@ -402,41 +403,41 @@ fn finish_rn(rn: Option<i32>) -> NoiseId {
     }
 }
 
-/// [`rn_alpha`] at every factor of `ms`, with the same verdicts. Few factors: one
-/// O(N) [`rn_alpha`] each. Many (a dense grid has thousands in the B1 range
-/// `N/30 < m <= N/10`): the Allan and modified Allan sums of all of them at once,
-/// O(N log^2 N) ([`crate::variance::mvar_sums_many`]), each with a rounding bound; the
-/// verdict `r < boundary` is taken from them when the whole interval that the bounds
-/// allow for `r`, widened by [`RN_MANY_MARGIN`], lies on one side of the boundary, and
-/// from [`rn_alpha`] itself otherwise. So the verdicts are those of [`rn_alpha`]
-/// except where its own sums would be off by more than the margin.
-fn rn_alpha_many(x: &[f64], ms: &[usize]) -> Vec<Option<i32>> {
+/// [`rn_alpha`] at every factor of `ms` (increasing), with the same verdicts. Few
+/// factors: one O(N) [`rn_alpha`] each. Many (a dense grid has thousands in the B1 range
+/// `N/30 < m <= N/10`), or factors whose band of sums is at hand already: the Allan and
+/// modified Allan sums, O(N log^2 N) for a whole band of factors
+/// ([`crate::variance::RnSums`]), each with a rounding bound; the verdict `r < boundary`
+/// is taken from them when the whole interval that the bounds allow for `r`, widened by
+/// [`RN_MANY_MARGIN`], lies on one side of the boundary, and from [`rn_alpha`] itself
+/// otherwise. So the verdicts are those of [`rn_alpha`] except where its own sums would
+/// be off by more than the margin, however the factors are batched.
+fn rn_alpha_many<'a>(
+    x: &'a [f64],
+    ms: &[usize],
+    sums: &mut Option<crate::variance::RnSums<'a>>,
+) -> Vec<Option<i32>> {
     use rayon::prelude::*;
     let n = x.len().saturating_sub(1);
     let ok = |m: usize| m >= 1 && 3 * m <= n;
-    let (lo, hi) = (
-        ms.iter().copied().filter(|&m| ok(m)).min(),
-        ms.iter().copied().filter(|&m| ok(m)).max(),
-    );
-    let (Some(lo), Some(hi)) = (lo, hi) else {
-        return ms.iter().map(|_| None).collect();
-    };
+    let at_hand = sums
+        .as_ref()
+        .is_some_and(|s| ms.iter().all(|&m| !ok(m) || s.has(m)));
     // Direct: two O(N) passes per factor; batched: about that of RN_MANY_MIN factors.
-    if ms.len() < RN_MANY_MIN || n < 1024 {
+    if ms.is_empty() || n < 1024 || (ms.len() < RN_MANY_MIN && !at_hand) {
         return ms.par_iter().map(|&m| rn_alpha(x, m)).collect();
     }
-    let [s2, b2, s3, b3] = crate::variance::mvar_sums_many(x, lo, hi);
+    let sums = sums.get_or_insert_with(|| crate::variance::RnSums::new(x));
+    let at: Vec<Option<[f64; 4]>> = ms.iter().map(|&m| ok(m).then(|| sums.at(m))).collect();
     ms.par_iter()
-        .map(|&m| {
-            if !ok(m) {
-                return None;
-            }
-            let i = m - lo;
+        .zip(at)
+        .map(|(&m, at)| {
+            let [s2, b2, s3, b3] = at?;
             let (t2, t3) = ((n - 2 * m + 1) as f64, (n - 3 * m + 1) as f64);
             let mm = (m * m) as f64;
-            if s2[i] - b2[i] > 0.0 {
-                let r_lo = ((s3[i] - b3[i]).max(0.0) / (t3 * mm)) / ((s2[i] + b2[i]) / t2);
-                let r_hi = ((s3[i] + b3[i]) / (t3 * mm)) / ((s2[i] - b2[i]) / t2);
+            if s2 - b2 > 0.0 {
+                let r_lo = ((s3 - b3).max(0.0) / (t3 * mm)) / ((s2 + b2) / t2);
+                let r_hi = ((s3 + b3) / (t3 * mm)) / ((s2 - b2) / t2);
                 let boundary = rn_boundary(m);
                 if r_hi * (1.0 + RN_MANY_MARGIN) < boundary {
                     return Some(2);
@@ -465,78 +466,109 @@ pub fn identify_curve(
     d_max: u32,
     input: NoiseInput,
 ) -> Vec<Option<NoiseId>> {
-    identify_curve_stepped(x, 0.0, tau0_s, ms, d_max, input)
+    CurveIds::new(x, 0.0, tau0_s, d_max, input).next(ms)
 }
 
-/// [`identify_curve`] on the phase `x_k + step * k` (see [`identify_stepped`]).
-pub(crate) fn identify_curve_stepped(
-    x: &[f64],
+/// [`identify_curve`] taken in consecutive runs of factors: what a point's type depends
+/// on from the points before it (whether one of them had enough averages, the type
+/// carried forward) is kept from one run to the next, so the runs give the types the
+/// whole curve would, however it is cut.
+pub(crate) struct CurveIds<'a> {
+    x: &'a [f64],
     step: f64,
     tau0_s: f64,
-    ms: &[usize],
     d_max: u32,
     input: NoiseInput,
-) -> Vec<Option<NoiseId>> {
-    use rayon::prelude::*;
-    let n = x.len().saturating_sub(1);
-    // Each point's own identification is independent: compute them in parallel, then
-    // carry forward in order. A point with fewer than MIN_B1_AVERAGES averages takes the
-    // previous point's type unless its own comes from the ACF, which needs at least
-    // MIN_ACF_POINTS > MIN_B1_AVERAGES points, so its own is computed only when there is
-    // no previous point to carry from (the B1/R(n) estimate there costs O(N) per point).
-    let few = |m: usize| m > 0 && n / m < MIN_B1_AVERAGES;
-    let first_ok = ms.iter().position(|&m| !few(m));
-    // The R(n) step (O(N) each) is batched over the points that need it
-    // ([`rn_alpha_many`]; a dense grid has thousands).
-    let partials: Vec<Option<Partial>> = ms
-        .par_iter()
-        .enumerate()
-        .map(|(k, &m)| {
-            if few(m) && first_ok.is_some_and(|f| f < k) {
-                None
-            } else {
-                identify_partial(x, step, tau0_s, m, d_max, input)
-            }
-        })
-        .collect();
-    let need: Vec<usize> = ms
-        .iter()
-        .zip(&partials)
-        .filter(|(_, p)| matches!(p, Some(Partial::NeedsRn)))
-        .map(|(&m, _)| m)
-        .collect();
-    let mut rn = rn_alpha_many(x, &need).into_iter();
-    let owns: Vec<Option<NoiseId>> = partials
-        .into_iter()
-        .map(|p| match p? {
-            Partial::Done(id) => Some(id),
-            Partial::NeedsRn => Some(finish_rn(rn.next().expect("one verdict per point"))),
-        })
-        .collect();
-    let mut out = Vec::with_capacity(ms.len());
-    let mut prev: Option<NoiseId> = None;
-    for (&m, mut own) in ms.iter().zip(owns) {
-        let few = few(m);
-        if few && own.is_none() && prev.is_none() {
-            own = identify_stepped(x, step, tau0_s, m, d_max, input);
+    /// A point with at least [`MIN_B1_AVERAGES`] averages came before.
+    seen_ok: bool,
+    prev: Option<NoiseId>,
+    sums: Option<crate::variance::RnSums<'a>>,
+}
+
+impl<'a> CurveIds<'a> {
+    /// The identification on the phase `x_k + step * k` (see [`identify_stepped`]).
+    pub(crate) fn new(x: &'a [f64], step: f64, tau0_s: f64, d_max: u32, input: NoiseInput) -> Self {
+        CurveIds {
+            x,
+            step,
+            tau0_s,
+            d_max,
+            input,
+            seen_ok: false,
+            prev: None,
+            sums: None,
         }
-        let carry = |p: NoiseId| NoiseId {
-            alpha: p.alpha,
-            alpha_est: f64::from(p.alpha),
-            method: NoiseMethod::Carried,
-        };
-        let id = match (own, prev) {
-            (Some(o), Some(p)) if few && o.method != NoiseMethod::Acf => Some(carry(p)),
-            // Too few averages for any estimate (fewer than two): carry as well.
-            (None, Some(p)) if few => Some(carry(p)),
-            (o, _) => o,
-        };
-        if id.is_some() {
-            prev = id;
-        }
-        out.push(id);
     }
-    out
+
+    /// The types at the next factors `ms` (increasing, above the previous run's).
+    pub(crate) fn next(&mut self, ms: &[usize]) -> Vec<Option<NoiseId>> {
+        use rayon::prelude::*;
+        let (x, step, tau0_s, d_max, input) =
+            (self.x, self.step, self.tau0_s, self.d_max, self.input);
+        let n = x.len().saturating_sub(1);
+        // Each point's own identification is independent: compute them in parallel,
+        // then carry forward in order. A point with fewer than MIN_B1_AVERAGES averages
+        // takes the previous point's type unless its own comes from the ACF, which needs
+        // at least MIN_ACF_POINTS > MIN_B1_AVERAGES points, so its own is computed only
+        // when there is no previous point to carry from (the B1/R(n) estimate there
+        // costs O(N) per point).
+        let few = |m: usize| m > 0 && n / m < MIN_B1_AVERAGES;
+        let first_ok = ms.iter().position(|&m| !few(m));
+        let seen_ok = self.seen_ok;
+        // The R(n) step (O(N) each) is batched over the points that need it
+        // ([`rn_alpha_many`]; a dense grid has thousands).
+        let partials: Vec<Option<Partial>> = ms
+            .par_iter()
+            .enumerate()
+            .map(|(k, &m)| {
+                if few(m) && (seen_ok || first_ok.is_some_and(|f| f < k)) {
+                    None
+                } else {
+                    identify_partial(x, step, tau0_s, m, d_max, input)
+                }
+            })
+            .collect();
+        let need: Vec<usize> = ms
+            .iter()
+            .zip(&partials)
+            .filter(|(_, p)| matches!(p, Some(Partial::NeedsRn)))
+            .map(|(&m, _)| m)
+            .collect();
+        let mut rn = rn_alpha_many(x, &need, &mut self.sums).into_iter();
+        let owns: Vec<Option<NoiseId>> = partials
+            .into_iter()
+            .map(|p| match p? {
+                Partial::Done(id) => Some(id),
+                Partial::NeedsRn => Some(finish_rn(rn.next().expect("one verdict per point"))),
+            })
+            .collect();
+        let mut out = Vec::with_capacity(ms.len());
+        let mut prev = self.prev;
+        for (&m, mut own) in ms.iter().zip(owns) {
+            let few = few(m);
+            if few && own.is_none() && prev.is_none() {
+                own = identify_stepped(x, step, tau0_s, m, d_max, input);
+            }
+            let carry = |p: NoiseId| NoiseId {
+                alpha: p.alpha,
+                alpha_est: f64::from(p.alpha),
+                method: NoiseMethod::Carried,
+            };
+            let id = match (own, prev) {
+                (Some(o), Some(p)) if few && o.method != NoiseMethod::Acf => Some(carry(p)),
+                // Too few averages for any estimate (fewer than two): carry as well.
+                (None, Some(p)) if few => Some(carry(p)),
+                (o, _) => o,
+            };
+            if id.is_some() {
+                prev = id;
+            }
+            out.push(id);
+        }
+        self.prev = prev;
+        self.seen_ok |= first_ok.is_some();
+        out
+    }
 }
 
 #[cfg(test)]
@@ -570,7 +602,7 @@ mod tests {
         for (name, x) in series(3000, 5) {
             let n = x.len() - 1;
             let ms: Vec<usize> = (1..=n / 3 + 2).collect();
-            let many = rn_alpha_many(&x, &ms);
+            let many = rn_alpha_many(&x, &ms, &mut None);
             for (&m, got) in ms.iter().zip(&many) {
                 assert_eq!(*got, rn_alpha(&x, m), "{name} m={m}");
             }
@@ -633,5 +665,22 @@ mod tests {
         }
         // The batched R(n) step was exercised (a curve with well over RN_MANY_MIN points).
         assert!(with_rn > 2 * RN_MANY_MIN, "{with_rn}");
+    }
+
+    /// A curve identified in runs of factors (a streamed curve) gets the types of the
+    /// curve identified at once, whatever the runs: the carried type, the first point
+    /// with enough averages and the batched R(n) sums cross the cuts.
+    #[test]
+    fn runs_give_the_whole_curves_types() {
+        for (name, x) in series(4000, 9) {
+            let n = x.len() - 1;
+            let ms: Vec<usize> = (1..=n / 2).collect();
+            let want = identify_curve(&x, 1.0, &ms, 2, NoiseInput::Phase);
+            for run in [1usize, 7, 64, 150, 1000] {
+                let mut ids = CurveIds::new(&x, 0.0, 1.0, 2, NoiseInput::Phase);
+                let got: Vec<Option<NoiseId>> = ms.chunks(run).flat_map(|c| ids.next(c)).collect();
+                assert_eq!(got, want, "{name} runs of {run}");
+            }
+        }
     }
 }

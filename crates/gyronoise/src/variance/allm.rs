@@ -1,22 +1,20 @@
-//! The overlapping Allan variance at many averaging factors at once (the `all` grid),
-//! O(N log^2 N) for all of them instead of O(N) each.
+//! The overlapping Allan variance, the modified Allan variance and the overlapping
+//! Hadamard variance at many averaging factors at once (the `all` grid), O(N log^2 N)
+//! for all of them instead of O(N) each, in memory bounded by a fraction of the series.
 //!
 //! NIST SP 1065 eq. 11 needs, at factor m, the sum
 //! `S(m) = sum_{i=0}^{N-2m} (x_{i+2m} - 2 x_{i+m} + x_i)^2` over the `N + 1` phase
-//! points. Expanding the square ([`stencil_sums`] with the stencil `(1, -2, 1)`):
+//! points: a stencil sum with the stencil `(1, -2, 1)`, expanded into windows of the
+//! prefix sums of `x^2` and lag sums `sum x_p x_{p+m}`, `sum x_p x_{p+2m}` over ranges of
+//! `p` that depend on m. [`super::bands`] evaluates them band of factors by band of
+//! factors from block transforms of the series; MVAR (SP 1065 eq. 14) is the stencil
+//! `(-1, 3, -3, 1)` on the running sum of the phase, OHVAR (eq. 20) the same stencil on
+//! the phase.
 //!
-//! * the squares are windows of `sum x_j^2`: differences of one prefix-sum array;
-//! * `sum_i x_{i+2m} x_i = R(2m)`, the full autocorrelation `R(L) = sum_j x_j x_{j+L}`
-//!   (one FFT for every lag);
-//! * `sum_i x_{i+m} x_i = R(m) - T(m)` and `sum_i x_{i+2m} x_{i+m} = R(m) - H(m)`, where
-//!   `H(m) = sum_{j<m} x_j x_{j+m}` are the first m lag-m products and `T(m)` the last
-//!   m; `H` for every m is a triangle of products summed by divide and conquer with FFT
-//!   cross-correlations ([`super::fastsum::lag_head_sums`], O(N log^2 N)), `T` the same
-//!   on the reversed series.
-//!
-//! Before expanding, a least-squares line is removed from the phase: the second
-//! difference annihilates lines, so `S(m)` is unchanged in exact arithmetic, and a drift
-//! (a rate offset) would otherwise make every expanded term huge.
+//! Before expanding, a least-squares line is removed from the phase (a quadratic for the
+//! third differences): the differences annihilate it, so `S(m)` is unchanged in exact
+//! arithmetic, and a drift (a rate offset) would otherwise make every expanded term huge.
+//! The detrended sequences are generated piece by piece ([`super::seq`]), never stored.
 //!
 //! **Cancellation.** Each `S(m)` is then a difference of terms of the order of
 //! `sum x^2`. Every term carries a rounding bound (FFT outputs: a small multiple of
@@ -28,20 +26,19 @@
 //! then costs O(N^2) as before (correct, not fast). Series with gaps keep the direct,
 //! gap-tolerant path ([`super::oavar_gaps`]).
 //!
-//! The modified Allan variance sums at many factors ([`mvar_sums_many`], for the R(n)
-//! noise identification on dense grids) use the same machinery with the stencil
-//! `(-1, 3, -3, 1)` on the running sum of the phase (SP 1065 eq. 14 in its
-//! phase-sum form).
+//! The modified Allan variance sums at many factors ([`RnSums`], for the R(n) noise
+//! identification on dense grids) use the same machinery.
 //!
-//! Everything here is summed in a fixed order (parallel work is split into independent
-//! jobs, each sequential), so the results do not depend on the number of threads.
+//! Every value depends on the series and the factor only (not on which other factors
+//! are asked for, in which order, or on the number of threads): the results of a grid
+//! taken in pieces are those of the grid taken at once.
 
 use super::allan::oavar;
-use super::fastsum::{
-    autocorr, autocorr_fft_size, lag_head_sums, prefix_squares, FFT_ERR_PER_LOG2,
-};
+pub(crate) use super::bands::BandSums;
+use super::bands::Engine;
 use super::hadamard::ohvar;
 use super::modified::mvar;
+use super::seq::{Detrended, Prefix, RunningSumPoly};
 use rayon::prelude::*;
 
 /// An expanded sum is used only when its rounding bound is at most this fraction of
@@ -50,367 +47,291 @@ pub const MANY_MAX_REL: f64 = 1e-10;
 
 /// `v` less its least-squares polynomial of degree `deg` (0, 1 or 2), fitted on the
 /// orthogonal basis `1, t, t^2 - mean(t^2)` with `t = k - (n - 1)/2` (the three are
-/// mutually orthogonal on the symmetric grid), one coefficient after the other.
+/// mutually orthogonal on the symmetric grid), one coefficient after the other: the
+/// array [`Detrended`] generates piece by piece (the tests' reference).
+#[cfg(test)]
 pub(crate) fn remove_poly(v: &[f64], deg: usize) -> Vec<f64> {
-    let n = v.len();
-    if n == 0 {
-        return Vec::new();
-    }
-    let nf = n as f64;
-    let kbar = (nf - 1.0) / 2.0;
-    let mean = v.iter().sum::<f64>() / nf;
-    let mut out: Vec<f64> = v.iter().map(|&a| a - mean).collect();
-    if deg >= 1 && n > 1 {
-        let (mut sxy, mut sxx) = (0.0, 0.0);
-        for (k, &a) in out.iter().enumerate() {
-            let t = k as f64 - kbar;
-            sxy += t * a;
-            sxx += t * t;
-        }
-        let slope = sxy / sxx;
-        for (k, a) in out.iter_mut().enumerate() {
-            *a -= slope * (k as f64 - kbar);
-        }
-    }
-    if deg >= 2 && n > 2 {
-        let t2bar = (nf * nf - 1.0) / 12.0;
-        let p2 = |k: usize| {
-            let t = k as f64 - kbar;
-            t * t - t2bar
-        };
-        let (mut sxy, mut sxx) = (0.0, 0.0);
-        for (k, &a) in out.iter().enumerate() {
-            let p = p2(k);
-            sxy += p * a;
-            sxx += p * p;
-        }
-        let c = sxy / sxx;
-        for (k, a) in out.iter_mut().enumerate() {
-            *a -= c * p2(k);
-        }
-    }
-    out
-}
-
-/// `S(m) = sum_{i=0}^{L-1-K m} (sum_{k=0}^{K} c_k w_{i + k m})^2` for every `m` in
-/// `m_lo..=m_hi` (`L = w.len()`, `K = c.len() - 1`, `K m_hi < L`), with a bound on
-/// each one's rounding error: `(values, bounds)`, indexed by `m - m_lo`.
-///
-/// With `T = L - K m` terms, `S(m) = sum_k c_k^2 (Q(T + k m) - Q(k m))
-/// + 2 sum_{a<b} c_a c_b X_ab(m)`, where `Q` is the prefix sum of `w^2` and
-/// `X_ab(m) = sum_{i<T} w_{i+am} w_{i+bm}` is the lag-`(b-a)m` autocorrelation less its
-/// first `a m` products (a head, [`lag_head_sums`] of `w`) and its last `(K-b) m`
-/// (a head of the reversed `w`).
-pub(crate) fn stencil_sums(w: &[f64], c: &[f64], m_lo: usize, m_hi: usize) -> (Vec<f64>, Vec<f64>) {
-    let len = w.len();
-    let big_k = c.len() - 1;
-    assert!(big_k >= 1 && m_lo >= 1 && m_lo <= m_hi && big_k * m_hi < len);
-    let q = prefix_squares(w);
-    let wr: Vec<f64> = w.iter().rev().copied().collect();
-    let qr = prefix_squares(&wr);
-    // The heads (reversed = tails) each pair needs: (reversed, a, k).
-    let mut jobs = Vec::new();
-    for a in 0..=big_k {
-        for b in a + 1..=big_k {
-            if a > 0 {
-                jobs.push((false, a, b - a));
-            }
-            if big_k > b {
-                jobs.push((true, big_k - b, b - a));
-            }
-        }
-    }
-    jobs.sort_unstable();
-    jobs.dedup();
-    let (r, heads) = rayon::join(
-        || autocorr(w, big_k * m_hi),
-        || {
-            jobs.par_iter()
-                .map(|&(rev, a, k)| {
-                    if rev {
-                        lag_head_sums(&wr, &qr, a, k, m_lo, m_hi)
-                    } else {
-                        lag_head_sums(w, &q, a, k, m_lo, m_hi)
-                    }
-                })
-                .collect::<Vec<_>>()
-        },
-    );
-    let head = |rev: bool, a: usize, k: usize| {
-        let i = jobs
-            .binary_search(&(rev, a, k))
-            .expect("every needed head was computed");
-        &heads[i]
-    };
-    let energy = q[len];
-    let eps = f64::EPSILON;
-    let r_err = match autocorr_fft_size(len, big_k * m_hi) {
-        0 => len as f64 * eps * energy,
-        size => FFT_ERR_PER_LOG2 * eps * (size as f64).log2() * energy,
-    };
-    // Each compensated prefix sum is within about 2 eps of itself; a window is two.
-    let q_err = 4.0 * eps * energy;
-    let n_terms = (big_k + 1 + big_k * (big_k + 1) / 2) as f64;
-    let mut vals = Vec::with_capacity(m_hi - m_lo + 1);
-    let mut bnds = Vec::with_capacity(m_hi - m_lo + 1);
-    for m in m_lo..=m_hi {
-        let t = len - big_k * m;
-        let (mut s, mut mag, mut err) = (0.0, 0.0, 0.0);
-        for (k, &ck) in c.iter().enumerate() {
-            let v = ck * ck * (q[t + k * m] - q[k * m]);
-            s += v;
-            mag += v.abs();
-            err += ck * ck * q_err;
-        }
-        for a in 0..=big_k {
-            for b in a + 1..=big_k {
-                let lag = (b - a) * m;
-                let mut x = r[lag];
-                let mut xm = r[lag].abs();
-                let mut e = r_err;
-                if a > 0 {
-                    let (hv, hb) = head(false, a, b - a);
-                    x -= hv[m - m_lo];
-                    xm += hv[m - m_lo].abs();
-                    e += hb[m - m_lo];
-                }
-                if big_k > b {
-                    let (tv, tb) = head(true, big_k - b, b - a);
-                    x -= tv[m - m_lo];
-                    xm += tv[m - m_lo].abs();
-                    e += tb[m - m_lo];
-                }
-                let f = 2.0 * c[a] * c[b];
-                s += f * x;
-                mag += f.abs() * xm;
-                err += f.abs() * e;
-            }
-        }
-        err += n_terms * eps * mag;
-        vals.push(s);
-        bnds.push(err);
-    }
-    (vals, bnds)
-}
-
-/// Whether `oavar_many` is expected to beat the direct per-tau sums for the factors
-/// `ms` on `n` rate samples: the direct sums cost one multiply-add per term, the
-/// expanded form about `3 N log2(N)^2` of them (measured at N = 1e5, release build; 4
-/// is used) plus the
-/// direct fallbacks (unknown in advance; taken as 300 factors, a few hundred small
-/// factors being typical: about 60 for white FM, 340 for random walk FM at N = 2e4).
-pub fn oavar_many_is_faster(n: usize, ms: &[usize]) -> bool {
-    let direct: f64 = ms
-        .iter()
-        .filter(|&&m| m >= 1 && 2 * m <= n)
-        .map(|&m| (n - 2 * m + 1) as f64)
-        .sum();
-    many_is_faster(n, direct)
+    let fit = super::seq::PolyFit::fit(v.len(), deg, || v.iter().copied());
+    v.iter()
+        .enumerate()
+        .map(|(k, &a)| fit.apply(k, a))
+        .collect()
 }
 
 /// Cost of `oavar_many` in units of one direct term, per `N log2(N)^2`.
 const MANY_COST_PER_N_LOG2SQ: f64 = 4.0;
+
+/// The all-at-once form of one estimator on a record without gaps: the stencil sums of
+/// its detrended sequence, band by band ([`Engine`]), each factor's value taken from
+/// them where the rounding bound allows and from the direct sum elsewhere.
+pub(crate) struct Dense<'a> {
+    x: &'a [f64],
+    tau0: f64,
+    form: Form<'a>,
+}
+
+enum Form<'a> {
+    /// OAVAR: `(1, -2, 1)` on the phase less a line.
+    Oavar(Engine<Detrended<'a>>),
+    /// MVAR: `(-1, 3, -3, 1)` on the running sum of the phase less a line, less a
+    /// quadratic; the bounds widened for the running sum's rounding (`d_run`) and the
+    /// line's (`16 m eps max|x|` per window).
+    Mvar {
+        eng: Engine<RunningSumPoly<Detrended<'a>>>,
+        d_run: f64,
+        x_max: f64,
+    },
+    /// OHVAR: `(-1, 3, -3, 1)` on the phase less a quadratic; the bounds widened for the
+    /// quadratic's removal (`32 eps max|x|` per third difference).
+    Ohvar { eng: Engine<Detrended<'a>>, d: f64 },
+}
+
+impl<'a> Dense<'a> {
+    /// The overlapping Allan variance (SP 1065 eq. 11).
+    pub(crate) fn oavar(x: &'a [f64], tau0_s: f64) -> Self {
+        Dense {
+            x,
+            tau0: tau0_s,
+            form: Form::Oavar(Engine::new(Detrended::new(x, 1), &[1.0, -2.0, 1.0])),
+        }
+    }
+
+    /// The modified Allan variance (SP 1065 §5.2.5 eq. 14): the window sums of second
+    /// differences are third differences of the running sum.
+    pub(crate) fn mvar(x: &'a [f64], tau0_s: f64) -> Self {
+        let run = RunningSumPoly::new(Detrended::new(x, 1));
+        let d_run = 16.0 * f64::EPSILON * run.c_max();
+        let x_max = Detrended::new(x, 0).x_max();
+        Dense {
+            x,
+            tau0: tau0_s,
+            form: Form::Mvar {
+                eng: Engine::new(run, &[-1.0, 3.0, -3.0, 1.0]),
+                d_run,
+                x_max,
+            },
+        }
+    }
+
+    /// The overlapping Hadamard variance (SP 1065 §5.2.9 eq. 20).
+    pub(crate) fn ohvar(x: &'a [f64], tau0_s: f64) -> Self {
+        let w = Detrended::new(x, 2);
+        let d = 32.0 * f64::EPSILON * w.x_max();
+        Dense {
+            x,
+            tau0: tau0_s,
+            form: Form::Ohvar {
+                eng: Engine::new(w, &[-1.0, 3.0, -3.0, 1.0]),
+                d,
+            },
+        }
+    }
+
+    /// The band of the engine that holds factor `m`, `None` for a factor the estimator
+    /// cannot take.
+    pub(crate) fn band_of(&self, m: usize) -> Option<usize> {
+        let (m_max, g) = match &self.form {
+            Form::Oavar(e) => (e.m_max(), e.band_of(m)),
+            Form::Mvar { eng, .. } => (eng.m_max(), eng.band_of(m)),
+            Form::Ohvar { eng, .. } => (eng.m_max(), eng.band_of(m)),
+        };
+        (m >= 1 && m <= m_max).then_some(g)
+    }
+
+    /// The stencil sums of band `g`, with the bounds widened as the form needs.
+    pub(crate) fn band(&self, g: usize) -> BandSums {
+        let len = self.x.len();
+        match &self.form {
+            Form::Oavar(e) => e.band(g),
+            Form::Mvar { eng, d_run, x_max } => {
+                let mut band = eng.band(g);
+                // The running sum's rounding, then the line's (see `Form::Mvar`).
+                widen_bounds(&mut band, |m| (len - 3 * m + 1) as f64, |_| *d_run);
+                let d = |m: usize| 16.0 * m as f64 * f64::EPSILON * x_max;
+                widen_bounds(&mut band, |m| (len - 3 * m + 1) as f64, d);
+                band
+            }
+            Form::Ohvar { eng, d } => {
+                let mut band = eng.band(g);
+                widen_bounds(&mut band, |m| (len - 3 * m) as f64, |_| *d);
+                band
+            }
+        }
+    }
+
+    /// The values at the factors `ms`, all of them in the band `band` (or refused,
+    /// `None`).
+    pub(crate) fn values(&self, band: &BandSums, ms: &[usize]) -> Vec<Option<(f64, usize)>> {
+        let (x, tau0) = (self.x, self.tau0);
+        ms.par_iter()
+            .map(|&m| {
+                self.band_of(m)?;
+                let i = m - band.m0;
+                let (sm, bm) = (band.s[i], band.b[i]);
+                if sm > 0.0 && bm <= MANY_MAX_REL * sm {
+                    return Some(self.value(m, sm));
+                }
+                match &self.form {
+                    Form::Oavar(_) => oavar(x, tau0, m),
+                    Form::Mvar { .. } => mvar(x, tau0, m),
+                    Form::Ohvar { .. } => ohvar(x, tau0, m),
+                }
+            })
+            .collect()
+    }
+
+    /// The variance and number of terms from the stencil sum `sm` at factor `m`.
+    fn value(&self, m: usize, sm: f64) -> (f64, usize) {
+        let len = self.x.len();
+        let tau = m as f64 * self.tau0;
+        match &self.form {
+            Form::Oavar(_) => {
+                let terms = len - 1 - 2 * m + 1;
+                (sm / (2.0 * tau * tau * terms as f64), terms)
+            }
+            Form::Mvar { .. } => {
+                let terms = len - 3 * m + 1;
+                let mf = m as f64;
+                (sm / (2.0 * mf * mf * tau * tau * terms as f64), terms)
+            }
+            Form::Ohvar { .. } => {
+                let terms = len - 3 * m;
+                (sm / (6.0 * tau * tau * terms as f64), terms)
+            }
+        }
+    }
+
+    /// The values at `ms` (any order), band by band.
+    #[cfg(test)]
+    pub(crate) fn values_of(&self, ms: &[usize]) -> Vec<Option<(f64, usize)>> {
+        let mut order: Vec<usize> = (0..ms.len()).collect();
+        order.sort_by_key(|&i| ms[i]);
+        let mut out = vec![None; ms.len()];
+        let mut k = 0;
+        while k < order.len() {
+            let Some(g) = self.band_of(ms[order[k]]) else {
+                k += 1;
+                continue;
+            };
+            let mut e = k;
+            while e < order.len() && self.band_of(ms[order[e]]) == Some(g) {
+                e += 1;
+            }
+            let group: Vec<usize> = order[k..e].iter().map(|&i| ms[i]).collect();
+            let band = self.band(g);
+            for (&i, v) in order[k..e].iter().zip(self.values(&band, &group)) {
+                out[i] = v;
+            }
+            k = e;
+        }
+        out
+    }
+}
 
 /// Overlapping Allan variance (SP 1065 eq. 11) at every factor of `ms` (sorted or not),
 /// as [`oavar`] gives it but O(N log^2 N) for all of them (see the module
 /// documentation): `S(m)` from the expanded lag sums where their rounding bound is
 /// within `MANY_MAX_REL` of the result, else the direct sum. The results agree with
 /// [`oavar`] to about 1e-10 relative; `None` where [`oavar`] gives `None`.
-pub fn oavar_many(x: &[f64], tau0_s: f64, ms: &[usize]) -> Vec<Option<(f64, usize)>> {
-    let n = x.len().saturating_sub(1);
-    let ok = |m: usize| m >= 1 && 2 * m <= n;
-    let Some((lo, hi)) = factor_range(ms, ok) else {
-        return vec![None; ms.len()];
-    };
-    let z = remove_poly(x, 1);
-    let (s, b) = stencil_sums(&z, &[1.0, -2.0, 1.0], lo, hi);
-    from_many_sums(
-        ms,
-        lo,
-        (&s, &b),
-        ok,
-        |m, sm| {
-            let terms = n - 2 * m + 1;
-            let tau = m as f64 * tau0_s;
-            (sm / (2.0 * tau * tau * terms as f64), terms)
-        },
-        |m| oavar(x, tau0_s, m),
-    )
+#[cfg(test)]
+pub(crate) fn oavar_many(x: &[f64], tau0_s: f64, ms: &[usize]) -> Vec<Option<(f64, usize)>> {
+    Dense::oavar(x, tau0_s).values_of(ms)
 }
 
-/// For `m` in `m_lo..=m_hi` (`3 m_hi <= N`): the sums behind the R(n) ratio of
-/// [`crate::confidence::noise_id::rn_alpha`], each with its rounding bound:
+/// Modified Allan variance (SP 1065 §5.2.5 eq. 14) at every factor of `ms`, as [`mvar`]
+/// gives it but O(N log^2 N) for all of them ([`Dense::mvar`]), each factor checked
+/// against its rounding bound and computed directly where the bound exceeds
+/// `MANY_MAX_REL`. Agrees with [`mvar`] to about 1e-10 relative.
+#[cfg(test)]
+pub(crate) fn mvar_many(x: &[f64], tau0_s: f64, ms: &[usize]) -> Vec<Option<(f64, usize)>> {
+    Dense::mvar(x, tau0_s).values_of(ms)
+}
+
+/// Overlapping Hadamard variance (SP 1065 §5.2.9 eq. 20) at every factor of `ms`, as
+/// [`ohvar`] gives it but O(N log^2 N) for all of them ([`Dense::ohvar`]). Agrees with
+/// [`ohvar`] to about 1e-10 relative.
+#[cfg(test)]
+pub(crate) fn ohvar_many(x: &[f64], tau0_s: f64, ms: &[usize]) -> Vec<Option<(f64, usize)>> {
+    Dense::ohvar(x, tau0_s).values_of(ms)
+}
+
+/// The sums behind the R(n) ratio of [`crate::confidence::noise_id::rn_alpha`] at many
+/// factors (`3 m <= N`), each with its rounding bound:
 /// `S2(m) = sum_{i=0}^{N-2m} (x_{i+2m} - 2 x_{i+m} + x_i)^2` (the Allan sum) and
 /// `S3(m) = sum_{j=0}^{N-3m} (sum_{i=j}^{j+m-1} x_{i+2m} - 2 x_{i+m} + x_i)^2` (the
 /// modified Allan sum, SP 1065 eq. 14, over `N - 3m + 1` windows as `rn_alpha` takes
 /// them). The window sum of second differences is the third difference
-/// `C_{j+3m} - 3 C_{j+2m} + 3 C_{j+m} - C_j` of the running sum `C_k = sum_{i<k} x_i`,
-/// so `S3` is [`stencil_sums`] of `C` with `(-1, 3, -3, 1)`. A line is removed from `x`
-/// (it leaves every window unchanged) before `C` is formed (compensated), and a
-/// quadratic from `C` (the third difference annihilates quadratics).
-/// Returns `(S2, bound, S3, bound)` indexed by `m - m_lo`.
-pub(crate) fn mvar_sums_many(x: &[f64], m_lo: usize, m_hi: usize) -> [Vec<f64>; 4] {
-    let n = x.len() - 1;
-    assert!(m_lo >= 1 && m_lo <= m_hi && 3 * m_hi <= n);
-    let z = remove_poly(x, 1);
-    let ((s2, b2), (s3, b3)) = rayon::join(
-        || stencil_sums(&z, &[1.0, -2.0, 1.0], m_lo, m_hi),
-        || window_second_diff_sums(&z[..n], m_lo, m_hi),
-    );
-    [s2, b2, s3, b3]
+/// `C_{j+3m} - 3 C_{j+2m} + 3 C_{j+m} - C_j` of the running sum `C_k = sum_{i<k} x_i`
+/// of `x_0 .. x_{N-1}`, so `S3` is the stencil `(-1, 3, -3, 1)` on `C`. A line is
+/// removed from `x` (it leaves every window unchanged) before `C` is formed
+/// (compensated), and a quadratic from `C` (the third difference annihilates
+/// quadratics); the running sum's own rounding (about 2 eps |C_k| each) moves every
+/// third difference by at most 16 eps max|C|, which widens the bound. The last band of
+/// each sum is kept, as a dense curve asks for its factors in order.
+pub(crate) struct RnSums<'a> {
+    n: usize,
+    s2: Engine<Detrended<'a>>,
+    s3: Engine<RunningSumPoly<Prefix<Detrended<'a>>>>,
+    d_run: f64,
+    last2: Option<(usize, BandSums)>,
+    last3: Option<(usize, BandSums)>,
 }
 
-/// `S3(m) = sum_j (sum_{i=j}^{j+m-1} z_{i+2m} - 2 z_{i+m} + z_i)^2` over every window
-/// that fits in `z`, for `m` in `m_lo..=m_hi`, with rounding bounds: the window sum of
-/// second differences is the third difference `C_{j+3m} - 3 C_{j+2m} + 3 C_{j+m} - C_j`
-/// of the running sum `C_k = sum_{i<k} z_i` (`k = 0..=len`, compensated), so `S3` is
-/// [`stencil_sums`] of `C` with `(-1, 3, -3, 1)`, after a quadratic is removed from `C`
-/// (the third difference annihilates quadratics). The running sum's own rounding (about
-/// 2 eps |C_k| each) moves every third difference by at most 16 eps max|C|; its effect
-/// on `S3` is added to the bound.
-fn window_second_diff_sums(z: &[f64], m_lo: usize, m_hi: usize) -> (Vec<f64>, Vec<f64>) {
-    let mut cs = Vec::with_capacity(z.len() + 1);
-    let (mut s, mut comp) = (0.0f64, 0.0f64);
-    cs.push(0.0);
-    for &v in z {
-        let u = s + v;
-        comp += if s.abs() >= v.abs() {
-            (s - u) + v
-        } else {
-            (v - u) + s
-        };
-        s = u;
-        cs.push(s + comp);
+impl<'a> RnSums<'a> {
+    pub(crate) fn new(x: &'a [f64]) -> Self {
+        let n = x.len().saturating_sub(1);
+        let z = Detrended::new(x, 1);
+        let run = RunningSumPoly::new(Prefix { inner: z, n });
+        RnSums {
+            n,
+            d_run: 16.0 * f64::EPSILON * run.c_max(),
+            s2: Engine::new(z, &[1.0, -2.0, 1.0]),
+            s3: Engine::new(run, &[-1.0, 3.0, -3.0, 1.0]),
+            last2: None,
+            last3: None,
+        }
     }
-    let w = remove_poly(&cs, 2);
-    let (s3, b3) = stencil_sums(&w, &[-1.0, 3.0, -3.0, 1.0], m_lo, m_hi);
-    let cmax = cs.iter().fold(0.0f64, |a, &v| a.max(v.abs()));
-    let d = 16.0 * f64::EPSILON * cmax;
-    let b3 = widen_bounds(&s3, &b3, |i| (w.len() - 3 * (m_lo + i)) as f64, |_| d);
-    (s3, b3)
+
+    /// Whether the band of `m` is at hand already.
+    pub(crate) fn has(&self, m: usize) -> bool {
+        let (g2, g3) = (self.s2.band_of(m), self.s3.band_of(m));
+        self.last2.as_ref().is_some_and(|(g, _)| *g == g2)
+            && self.last3.as_ref().is_some_and(|(g, _)| *g == g3)
+    }
+
+    /// `[S2, bound, S3, bound]` at `m` (`1 <= m`, `3 m <= N`).
+    pub(crate) fn at(&mut self, m: usize) -> [f64; 4] {
+        debug_assert!(m >= 1 && 3 * m <= self.n);
+        let g2 = self.s2.band_of(m);
+        if self.last2.as_ref().is_none_or(|(g, _)| *g != g2) {
+            self.last2 = Some((g2, self.s2.band(g2)));
+        }
+        let g3 = self.s3.band_of(m);
+        if self.last3.as_ref().is_none_or(|(g, _)| *g != g3) {
+            let mut band = self.s3.band(g3);
+            let len3 = self.n + 1;
+            let d = self.d_run;
+            widen_bounds(&mut band, |m| (len3 - 3 * m) as f64, |_| d);
+            self.last3 = Some((g3, band));
+        }
+        let (b2, b3) = (
+            &self.last2.as_ref().expect("just set").1,
+            &self.last3.as_ref().expect("just set").1,
+        );
+        let (i2, i3) = (m - b2.m0, m - b3.m0);
+        [b2.s[i2], b2.b[i2], b3.s[i3], b3.b[i3]]
+    }
 }
 
-/// Bounds `b` on sums of `terms(i)` squares `s`, widened for an error of at most `d(i)`
-/// in each squared value: `|(v + e)^2 - v^2| <= 2 |e| |v| + e^2`, and `sum |v| <=
+/// Bounds on sums of `terms(m)` squares, widened for an error of at most `d(m)` in each
+/// squared value: `|(v + e)^2 - v^2| <= 2 |e| |v| + e^2`, and `sum |v| <=
 /// sqrt(terms s)`.
-fn widen_bounds(
-    s: &[f64],
-    b: &[f64],
-    terms: impl Fn(usize) -> f64,
-    d: impl Fn(usize) -> f64,
-) -> Vec<f64> {
-    b.iter()
-        .zip(s)
-        .enumerate()
-        .map(|(i, (&b, &s))| {
-            let (t, d) = (terms(i), d(i));
-            b + 2.0 * d * (t * s.abs()).sqrt() + t * d * d
-        })
-        .collect()
-}
-
-/// The factors of `ms` that `ok` admits, as their range `(lo, hi)`.
-fn factor_range(ms: &[usize], ok: impl Fn(usize) -> bool) -> Option<(usize, usize)> {
-    let lo = ms.iter().copied().filter(|&m| ok(m)).min()?;
-    let hi = ms.iter().copied().filter(|&m| ok(m)).max()?;
-    Some((lo, hi))
-}
-
-/// Each factor's value from the all-at-once sums `(s, b)` (indexed by `m - lo`) where
-/// the bound is within `MANY_MAX_REL` of the sum, else from `direct`; `None` where
-/// `ok` refuses the factor.
-fn from_many_sums(
-    ms: &[usize],
-    lo: usize,
-    (s, b): (&[f64], &[f64]),
-    ok: impl Fn(usize) -> bool + Sync,
-    value: impl Fn(usize, f64) -> (f64, usize) + Sync,
-    direct: impl Fn(usize) -> Option<(f64, usize)> + Sync,
-) -> Vec<Option<(f64, usize)>> {
-    ms.par_iter()
-        .map(|&m| {
-            if !ok(m) {
-                return None;
-            }
-            let (sm, bm) = (s[m - lo], b[m - lo]);
-            if sm > 0.0 && bm <= MANY_MAX_REL * sm {
-                Some(value(m, sm))
-            } else {
-                direct(m)
-            }
-        })
-        .collect()
-}
-
-/// Modified Allan variance (SP 1065 §5.2.5 eq. 14) at every factor of `ms`, as [`mvar`] gives
-/// it but O(N log^2 N) for all of them: the window sums of second differences are third
-/// differences of the running sum (`window_second_diff_sums`, on the phase less a
-/// line, which leaves every second difference unchanged), each factor checked against
-/// its rounding bound (widened for the line's removal) and computed directly where the
-/// bound exceeds `MANY_MAX_REL`. Agrees with [`mvar`] to about 1e-10 relative.
-pub fn mvar_many(x: &[f64], tau0_s: f64, ms: &[usize]) -> Vec<Option<(f64, usize)>> {
-    let len = x.len();
-    let ok = |m: usize| m >= 1 && 3 * m <= len;
-    let Some((lo, hi)) = factor_range(ms, ok) else {
-        return vec![None; ms.len()];
-    };
-    let z = remove_poly(x, 1);
-    let (s, b) = window_second_diff_sums(&z, lo, hi);
-    // The line's removal rounds each z by at most about 4 eps max|x| (the line stays
-    // within about the range of x); a window sum of m second differences moves by at
-    // most 4 m times that.
-    let xmax = x.iter().fold(0.0f64, |a, &v| a.max(v.abs()));
-    let d = |i: usize| 16.0 * (lo + i) as f64 * f64::EPSILON * xmax;
-    let b = widen_bounds(&s, &b, |i| (len - 3 * (lo + i) + 1) as f64, d);
-    from_many_sums(
-        ms,
-        lo,
-        (&s, &b),
-        ok,
-        |m, sm| {
-            let terms = len - 3 * m + 1;
-            let (mf, tau) = (m as f64, m as f64 * tau0_s);
-            (sm / (2.0 * mf * mf * tau * tau * terms as f64), terms)
-        },
-        |m| mvar(x, tau0_s, m),
-    )
-}
-
-/// Overlapping Hadamard variance (SP 1065 §5.2.9 eq. 20) at every factor of `ms`, as [`ohvar`]
-/// gives it but O(N log^2 N) for all of them: the stencil sums of the phase less a
-/// quadratic (which the third difference annihilates) with `(-1, 3, -3, 1)`, each factor
-/// checked against its rounding bound (widened for the quadratic's removal) and computed
-/// directly where the bound exceeds `MANY_MAX_REL`. Agrees with [`ohvar`] to about
-/// 1e-10 relative.
-pub fn ohvar_many(x: &[f64], tau0_s: f64, ms: &[usize]) -> Vec<Option<(f64, usize)>> {
-    let len = x.len();
-    let ok = |m: usize| m >= 1 && 3 * m < len;
-    let Some((lo, hi)) = factor_range(ms, ok) else {
-        return vec![None; ms.len()];
-    };
-    let w = remove_poly(x, 2);
-    let (s, b) = stencil_sums(&w, &[-1.0, 3.0, -3.0, 1.0], lo, hi);
-    // The removal rounds each w by at most about 4 eps max|x|; a third difference moves
-    // by at most 8 times that.
-    let xmax = x.iter().fold(0.0f64, |a, &v| a.max(v.abs()));
-    let b = widen_bounds(
-        &s,
-        &b,
-        |i| (len - 3 * (lo + i)) as f64,
-        |_| 32.0 * f64::EPSILON * xmax,
-    );
-    from_many_sums(
-        ms,
-        lo,
-        (&s, &b),
-        ok,
-        |m, sm| {
-            let terms = len - 3 * m;
-            let tau = m as f64 * tau0_s;
-            (sm / (6.0 * tau * tau * terms as f64), terms)
-        },
-        |m| ohvar(x, tau0_s, m),
-    )
+fn widen_bounds(band: &mut BandSums, terms: impl Fn(usize) -> f64, d: impl Fn(usize) -> f64) {
+    let m0 = band.m0;
+    for (i, (b, &s)) in band.b.iter_mut().zip(&band.s).enumerate() {
+        let (t, d) = (terms(m0 + i), d(m0 + i));
+        *b += 2.0 * d * (t * s.abs()).sqrt() + t * d * d;
+    }
 }
 
 /// Whether the all-at-once sums (`oavar_many`, `mvar_many`, `ohvar_many`) are expected
@@ -439,7 +360,7 @@ mod tests {
 
     /// Direct sums of the stencil, each term in double-double (TwoSum and fused
     /// multiply-add products), so the reference is accurate to a few ulps even where the
-    /// stencil cancels: for checking [`stencil_sums`] and its bound.
+    /// stencil cancels: for checking the expanded sums and their bounds.
     fn direct_stencil(w: &[f64], c: &[f64], m: usize) -> f64 {
         let k = c.len() - 1;
         let (mut hi, mut lo) = (0.0f64, 0.0f64);
@@ -498,34 +419,6 @@ mod tests {
     }
 
     #[test]
-    fn stencil_sums_match_direct_and_bound_holds() {
-        for (seed, n) in [(1u64, 200usize), (2, 517), (3, 1000), (4, 1999)] {
-            let r = white(n, seed);
-            let x = phase_from_rate(&r, 1.0);
-            let rw = phase_from_rate(&cumsum(&r), 1.0);
-            for w in [remove_poly(&x, 1), remove_poly(&rw, 1), remove_poly(&r, 0)] {
-                for c in [&[1.0, -2.0, 1.0][..], &[-1.0, 3.0, -3.0, 1.0], &[1.0, -1.0]] {
-                    let kk = c.len() - 1;
-                    let hi = (w.len() - 1) / kk;
-                    for lo in [1usize, hi / 3] {
-                        let (v, b) = stencil_sums(&w, c, lo.max(1), hi);
-                        for m in lo.max(1)..=hi {
-                            let d = direct_stencil(&w, c, m);
-                            let (vm, bm) = (v[m - lo.max(1)], b[m - lo.max(1)]);
-                            // The bound must cover the error (the direct sum's own error is
-                            // far below it at these sizes: add a few ulps of d).
-                            assert!(
-                                (vm - d).abs() <= bm + 1e-13 * d.abs(),
-                                "n={n} K={kk} m={m}: {vm} vs {d}, bound {bm}"
-                            );
-                        }
-                    }
-                }
-            }
-        }
-    }
-
-    #[test]
     fn remove_poly_removes_polynomials() {
         let n = 101;
         let v: Vec<f64> = (0..n)
@@ -569,10 +462,23 @@ mod tests {
         }
     }
 
+    /// The expanded Allan sums and their bounds at every factor, band by band.
+    fn allan_sums(x: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let e = Engine::new(Detrended::new(x, 1), &[1.0, -2.0, 1.0]);
+        let (mut s, mut b) = (Vec::new(), Vec::new());
+        for g in 0..=e.band_of(e.m_max()) {
+            let band = e.band(g);
+            s.extend(band.s);
+            b.extend(band.b);
+        }
+        assert_eq!(s.len(), e.m_max());
+        (s, b)
+    }
+
     /// How many factors of the full grid the expanded sums serve (the rest fall back).
     fn served(x: &[f64], n: usize) -> usize {
-        let z = remove_poly(x, 1);
-        let (s, b) = stencil_sums(&z, &[1.0, -2.0, 1.0], 1, n / 2);
+        let (s, b) = allan_sums(x);
+        assert_eq!(s.len(), n / 2);
         s.iter()
             .zip(&b)
             .filter(|(s, b)| **s > 0.0 && **b <= MANY_MAX_REL * **s)
@@ -589,8 +495,7 @@ mod tests {
         let (wfm, rw) = (fallbacks(&k[0].1), fallbacks(&k[2].1));
         assert!(wfm < 200, "white FM falls back at {wfm} factors");
         assert!(rw > 3 * wfm, "random walk FM falls back at {rw} factors");
-        let z = remove_poly(&k[2].1, 1);
-        let (s, b) = stencil_sums(&z, &[1.0, -2.0, 1.0], 1, 300);
+        let (s, b) = allan_sums(&k[2].1);
         assert!(
             (0..300).all(|i| b[i] > MANY_MAX_REL * s[i]),
             "m <= 300 must fall back"
@@ -614,7 +519,7 @@ mod tests {
         for (seed, n) in [(1u64, 3000usize), (2, 8191)] {
             for (name, x) in kinds(n, seed) {
                 let z = remove_poly(&x, 1);
-                let (v, b) = stencil_sums(&z, &[1.0, -2.0, 1.0], 1, n / 2);
+                let (v, b) = allan_sums(&x);
                 let mut worst = 0.0f64;
                 for m in (1..=n / 2).step_by(7) {
                     let d = direct_stencil(&z, &[1.0, -2.0, 1.0], m);
@@ -645,25 +550,21 @@ mod tests {
         for (name, x) in kinds(3001, 41) {
             let n = x.len() - 1;
             let (lo, hi) = (n / 30, n / 3);
-            let [s2, b2, s3, b3] = mvar_sums_many(&x, lo, hi);
+            let mut sums = RnSums::new(&x);
             for m in lo..=hi {
+                let [s2, b2, s3, b3] = sums.at(m);
                 let d2 = direct_stencil(&x, &[1.0, -2.0, 1.0], m);
                 let second = |i: usize| x[i + 2 * m] - 2.0 * x[i + m] + x[i];
                 let d3: f64 = (0..=n - 3 * m)
                     .map(|j| (j..j + m).map(second).sum::<f64>().powi(2))
                     .sum();
-                let i = m - lo;
                 assert!(
-                    (s2[i] - d2).abs() <= b2[i] + 1e-12 * d2,
-                    "{name} m={m} S2 {} vs {d2} (bound {})",
-                    s2[i],
-                    b2[i]
+                    (s2 - d2).abs() <= b2 + 1e-12 * d2,
+                    "{name} m={m} S2 {s2} vs {d2} (bound {b2})"
                 );
                 assert!(
-                    (s3[i] - d3).abs() <= b3[i] + 1e-11 * d3,
-                    "{name} m={m} S3 {} vs {d3} (bound {})",
-                    s3[i],
-                    b3[i]
+                    (s3 - d3).abs() <= b3 + 1e-11 * d3,
+                    "{name} m={m} S3 {s3} vs {d3} (bound {b3})"
                 );
             }
         }

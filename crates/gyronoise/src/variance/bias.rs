@@ -7,7 +7,7 @@
 //! `statistic / B`. The reference variance is AVAR for TOTVAR and Thêo1, MVAR for MTOTVAR,
 //! TVAR for TTOTVAR and HVAR for HTOTVAR. Estimators without a known bias return 1.
 
-use super::{Curve, Estimator};
+use super::{Curve, CurvePoint, Estimator};
 
 /// Bias factor `B` (see the module docs) of `estimator` at averaging factor `m` on a record
 /// of `n` rate samples, for noise exponent `alpha`:
@@ -92,9 +92,13 @@ pub fn bias_factor(estimator: Estimator, alpha: i32, m: usize, n: usize) -> f64 
 /// and the deviation and its confidence bounds by its square root. Points without an
 /// alpha are left as they are. Returns the number of points corrected.
 pub fn apply_bias_correction(curve: &mut Curve) -> usize {
-    let (estimator, n) = (curve.estimator, curve.n_samples);
+    correct_points(curve.estimator, curve.n_samples, &mut curve.points)
+}
+
+/// [`apply_bias_correction`] on some points of a curve of `estimator` on `n` samples.
+pub(crate) fn correct_points(estimator: Estimator, n: usize, points: &mut [CurvePoint]) -> usize {
     let mut corrected = 0;
-    for p in &mut curve.points {
+    for p in points {
         let Some(alpha) = p.alpha else { continue };
         let f = bias_factor(estimator, alpha, p.m, n);
         if !(f.is_finite() && f > 0.0) || f == 1.0 {

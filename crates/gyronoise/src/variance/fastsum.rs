@@ -329,13 +329,16 @@ pub(crate) fn window_sums(x: &[f64], w: usize) -> Vec<Dd> {
 }
 
 /// Reused FFT plans and buffers for many cross-correlations of varying sizes (the
-/// divide and conquer of [`lag_head_sums`] calls it at every level).
+/// divide and conquer over a wedge of lag products, `super::bands`, calls it at every
+/// level).
 pub(crate) struct Correlator {
     buf_a: Vec<f64>,
     buf_b: Vec<f64>,
     spec_a: Vec<realfft::num_complex::Complex<f64>>,
     spec_b: Vec<realfft::num_complex::Complex<f64>>,
     scratch: Vec<realfft::num_complex::Complex<f64>>,
+    /// Plans of its own, dropped with it, instead of the process' ([`plans`]).
+    planner: Option<RealFftPlanner<f64>>,
 }
 
 impl Correlator {
@@ -346,6 +349,17 @@ impl Correlator {
             spec_a: Vec::new(),
             spec_b: Vec::new(),
             scratch: Vec::new(),
+            planner: None,
+        }
+    }
+
+    /// A correlator whose plans are its own: for correlations of many sizes that
+    /// scale with the series (the process' plans are kept for its whole life, their
+    /// twiddle factors summing to a fraction of the series per size).
+    pub(crate) fn with_own_plans() -> Self {
+        Correlator {
+            planner: Some(RealFftPlanner::new()),
+            ..Self::new()
         }
     }
 
@@ -355,7 +369,10 @@ impl Correlator {
     pub(crate) fn correlate(&mut self, a: &[f64], b: &[f64], out: &mut [f64]) -> usize {
         debug_assert!(b.len() + 1 >= a.len() + out.len());
         let size = fft_size(b.len());
-        let (fwd, inv) = plans(size);
+        let (fwd, inv) = match &mut self.planner {
+            Some(p) => (p.plan_fft_forward(size), p.plan_fft_inverse(size)),
+            None => plans(size),
+        };
         let half = size / 2 + 1;
         let zero = realfft::num_complex::Complex::new(0.0, 0.0);
         self.buf_a.clear();
@@ -438,144 +455,6 @@ pub(crate) fn prefix_squares(w: &[f64]) -> Vec<f64> {
         q.push(s + c);
     }
     q
-}
-
-/// Below this many averaging factors the triangle of [`lag_head_sums`] is summed
-/// directly.
-const HEAD_BASE: usize = 32;
-
-/// A rectangle of [`lag_head_sums`] is summed directly when its number of products is at
-/// most this many times `size log2(size)` of the FFT that would replace it.
-const RECT_DIRECT_RATIO: f64 = 6.0;
-
-/// `G(m) = sum_{p < a m} w_p w_{p + k m}` for every `m` in `m_lo..=m_hi`, and a bound on
-/// the rounding error of each (`(values, bounds)`, indexed by `m - m_lo`); `q` is
-/// [`prefix_squares`] of `w`. Needs `m_lo >= 1` and `(a + k) m_hi <= w.len()`.
-///
-/// The pairs `(p, m)` with `p < a m` form a triangle; divide and conquer over `m`: the
-/// upper half of an `m` range takes, for all its `m` at once, the pairs with `p` below
-/// the range's midpoint cut (one cross-correlation of two segments of `w`, by FFT), and
-/// both halves recurse on what is left. O(L log^2 L) for `L = (a + k) m_hi`. Each
-/// output's bound adds, for every correlation it took a part from,
-/// [`FFT_ERR_PER_LOG2`] `eps log2(size) ||a|| ||b||` (the two segments' norms), or
-/// `n eps ||a|| ||b||` for a direct sum of `n` products.
-pub(crate) fn lag_head_sums(
-    w: &[f64],
-    q: &[f64],
-    a: usize,
-    k: usize,
-    m_lo: usize,
-    m_hi: usize,
-) -> (Vec<f64>, Vec<f64>) {
-    assert!(m_lo >= 1 && m_lo <= m_hi && (a + k) * m_hi <= w.len() && q.len() == w.len() + 1);
-    let mut h = HeadSums {
-        w,
-        q,
-        a,
-        k,
-        m_lo,
-        corr: Correlator::new(),
-        tmp: Vec::new(),
-        val: vec![0.0; m_hi - m_lo + 1],
-        bnd: vec![0.0; m_hi - m_lo + 1],
-    };
-    h.rect(0, a * m_lo, m_lo, m_hi + 1);
-    h.tri(m_lo, m_hi + 1, a * m_lo);
-    (h.val, h.bnd)
-}
-
-struct HeadSums<'a> {
-    w: &'a [f64],
-    q: &'a [f64],
-    a: usize,
-    k: usize,
-    m_lo: usize,
-    corr: Correlator,
-    tmp: Vec<f64>,
-    val: Vec<f64>,
-    bnd: Vec<f64>,
-}
-
-impl HeadSums<'_> {
-    /// 2-norm of `w[lo..hi]`.
-    fn norm(&self, lo: usize, hi: usize) -> f64 {
-        (self.q[hi] - self.q[lo]).max(0.0).sqrt()
-    }
-
-    /// Adds `sum_{p0 <= p < p1} w_p w_{p + k m}` for `m` in `m0..m1`.
-    fn rect(&mut self, p0: usize, p1: usize, m0: usize, m1: usize) {
-        if p1 <= p0 || m1 <= m0 {
-            return;
-        }
-        let (np, nm, k) = (p1 - p0, m1 - m0, self.k);
-        let b_lo = p0 + k * m0;
-        let b_hi = p1 + k * (m1 - 1);
-        let size = fft_size(b_hi - b_lo) as f64;
-        let fft_cost = size * size.log2();
-        if ((np * nm) as f64) <= RECT_DIRECT_RATIO * fft_cost || np <= 16 {
-            let na = self.norm(p0, p1);
-            for m in m0..m1 {
-                let s = dot(&self.w[p0..p1], &self.w[p0 + k * m..p1 + k * m]);
-                let e = np as f64 * f64::EPSILON * na * self.norm(p0 + k * m, p1 + k * m);
-                self.val[m - self.m_lo] += s;
-                self.bnd[m - self.m_lo] += e;
-            }
-            return;
-        }
-        let nlags = k * (nm - 1) + 1;
-        let mut tmp = std::mem::take(&mut self.tmp);
-        tmp.resize(nlags, 0.0);
-        let size = self
-            .corr
-            .correlate(&self.w[p0..p1], &self.w[b_lo..b_hi], &mut tmp);
-        let e = FFT_ERR_PER_LOG2
-            * f64::EPSILON
-            * (size as f64).log2()
-            * self.norm(p0, p1)
-            * self.norm(b_lo, b_hi);
-        for m in m0..m1 {
-            self.val[m - self.m_lo] += tmp[k * (m - m0)];
-            self.bnd[m - self.m_lo] += e;
-        }
-        self.tmp = tmp;
-    }
-
-    /// Adds the pairs `p0 <= p < a m` for `m` in `m0..m1` (`p0 <= a m0`).
-    fn tri(&mut self, m0: usize, m1: usize, p0: usize) {
-        if m1 - m0 <= HEAD_BASE {
-            let k = self.k;
-            for m in m0..m1 {
-                let cut = self.a * m;
-                if cut <= p0 {
-                    continue;
-                }
-                let s = dot(&self.w[p0..cut], &self.w[p0 + k * m..cut + k * m]);
-                let e = (cut - p0) as f64
-                    * f64::EPSILON
-                    * self.norm(p0, cut)
-                    * self.norm(p0 + k * m, cut + k * m);
-                self.val[m - self.m_lo] += s;
-                self.bnd[m - self.m_lo] += e;
-            }
-            return;
-        }
-        let mid = m0 + (m1 - m0) / 2;
-        let pm = self.a * mid;
-        self.rect(p0, pm, mid, m1);
-        self.tri(m0, mid, p0);
-        self.tri(mid, m1, pm);
-    }
-}
-
-/// The size of the FFT [`autocorr`] uses for `len` points and lags up to `max_lag`
-/// (for its rounding bound), or 0 when it sums directly.
-pub(crate) fn autocorr_fft_size(len: usize, max_lag: usize) -> usize {
-    let lags = max_lag.min(len.saturating_sub(1));
-    if len == 0 || len <= DIRECT_MAX || lags <= 8 {
-        0
-    } else {
-        fft_size(len + lags)
-    }
 }
 
 #[cfg(test)]

@@ -6,12 +6,12 @@
 //!
 //! | estimator | NIST SP 1065 | terms (`n_terms`, N rate samples) | cost per tau | gaps |
 //! |---|---|---|---|---|
-//! | [`oavar`] | §5.2.4 eq. 11 | N - 2m + 1 (used terms with gaps) | O(N); dense grids: O(N log^2 N) for all m (`oavar_many`) | skipped ([`oavar_gaps`]) |
+//! | [`oavar`] | §5.2.4 eq. 11 | N - 2m + 1 (used terms with gaps) | O(N); dense grids: O(N log^2 N) for all m (`allm`) | skipped ([`oavar_gaps`]) |
 //! | [`avar`] | §5.2.2 eq. 7 | floor(N/m) - 1 | O(N/m) | refused |
 //! | [`classical`] | docs/conventions.md §3 | floor(N/m) means | O(N/m) | refused |
-//! | [`mvar`], [`tvar`] | §5.2.5 eq. 14, §5.2.6 eq. 17 | N - 3m + 2 | O(N); dense grids: O(N log^2 N) for all m (`mvar_many`) | refused |
+//! | [`mvar`], [`tvar`] | §5.2.5 eq. 14, §5.2.6 eq. 17 | N - 3m + 2 | O(N); dense grids: O(N log^2 N) for all m (`allm`) | refused |
 //! | [`hvar`] | §5.2.8 eq. 18 | floor(N/m) - 2 | O(N/m) | refused |
-//! | [`ohvar`] | §5.2.9 eq. 20 | N - 3m + 1 | O(N); dense grids: O(N log^2 N) for all m (`ohvar_many`) | refused |
+//! | [`ohvar`] | §5.2.9 eq. 20 | N - 3m + 1 | O(N); dense grids: O(N log^2 N) for all m (`allm`) | refused |
 //! | [`totvar`] | §5.2.11 eq. 25 | N - 1 | O(N) | refused |
 //! | [`mtotvar`], [`ttotvar`] | §5.2.12 eq. 28, §5.2.13 | N - 3m + 2 | O(N log N) for m > 32, else O(N m) (see below) | refused |
 //! | [`htotvar`] | §5.2.14 eq. 31 | N - 3m + 1 | O(N log N) for m > 32, else O(N m) (see below) | refused |
@@ -36,22 +36,28 @@
 //! drift at small m, or HTOT of PM noise at large m).
 //!
 //! The overlapping Allan variance on a dense grid (`all`: every m up to N/2, which
-//! costs O(N^2) one tau at a time) is computed for all factors at once when
-//! `oavar_many_is_faster` says so: eq. 11's squares expanded into prefix sums of
-//! `x^2`, one FFT autocorrelation and divide-and-conquer sums of the first and last m
-//! lag-m products, O(N log^2 N) in all (`oavar_many`). Each factor's rounding bound is
-//! checked as for Thêo1 and the factors where it exceeds `MANY_MAX_REL` = 1e-10 of
-//! the result are summed directly: the smallest factors, about 60 of 10^4 for white FM
-//! and 340 for random walk FM at N = 2 10^4. Series with gaps keep the direct
-//! gap-tolerant sums. At N = 10^5 the whole `all` grid takes about 45 ms of one core
-//! instead of about 2 s.
+//! costs O(N^2) one tau at a time) is computed for all factors at once when the cost
+//! model of `allm::many_is_faster` says so: eq. 11's squares expanded into prefix sums
+//! of `x^2` and lag sums of the phase over ranges that depend on m, evaluated band of
+//! factors by band of factors from FFTs of blocks of the series (`bands`), O(N log^2 N)
+//! in all and in memory bounded by a fraction of the series, however many factors the
+//! grid has (MDEV, TDEV and OHDEV the same way). Each factor's rounding bound is
+//! checked as for Thêo1 and the factors where it exceeds `MANY_MAX_REL` = 1e-10 of the
+//! result are summed directly: the smallest factors, about 60 of 10^4 for white FM and
+//! 340 for random walk FM at N = 2 10^4. Series with gaps keep the direct
+//! gap-tolerant sums. At N = 10^5 the whole `all` grid takes about 0.1 s of one core
+//! instead of about 2 s. A factor's value does not depend on the other factors of the
+//! grid, so a grid evaluated in pieces gives the points of the
+//! grid evaluated at once.
 
 mod allan;
 mod allm;
+mod bands;
 mod bias;
 mod fastsum;
 mod hadamard;
 mod modified;
+mod seq;
 mod theo;
 mod tie;
 mod total;
@@ -59,8 +65,8 @@ mod total;
 pub use allan::{avar, classical, oavar, oavar_gaps};
 // Internal strategies of the dispatch below: not part of the API.
 pub(crate) use allan::oavar_fused;
-pub(crate) use allm::mvar_sums_many;
-pub(crate) use allm::{mvar_many, oavar_many, oavar_many_is_faster, ohvar_many};
+pub(crate) use allm::Dense;
+pub(crate) use allm::RnSums;
 pub use bias::{apply_bias_correction, bias_factor};
 pub use hadamard::{hvar, ohvar};
 pub use modified::{mvar, tvar};
@@ -330,45 +336,119 @@ fn as_given(series: &Series, estimator: Estimator) -> Result<Option<Series>> {
     .map(Some)
 }
 
-/// MDEV, TDEV and OHDEV on a dense grid of a record without gaps: every factor at once
-/// (`mvar_many`, `ohvar_many`) when [`allm::many_is_faster`] expects it to beat the
-/// direct sums (the `all` grid: 33 000 factors at N = 1e5), else `None`.
-fn many_of(
+/// How a grid is evaluated on a record without gaps.
+enum Plan<'a> {
+    /// Every factor at once (`all` grids of OAVAR, MDEV, TDEV, OHDEV): [`Dense`].
+    Dense(Box<Dense<'a>>),
+    /// OAVAR's cache-blocked pass over the array (sparse grids): [`oavar_fused`].
+    Fused,
+    /// Each factor on its own, the taus in parallel.
+    PerTau,
+}
+
+/// The plan for `estimator` on the angle points `x` for a grid whose direct sums at
+/// `span m` (`span` = 2 or 3) have `direct(span)` terms in all: the all-at-once forms
+/// where [`allm::many_is_faster`] expects them to beat the direct sums (the `all` grid:
+/// 33 000 factors at N = 1e5).
+fn plan<'a>(
+    estimator: Estimator,
+    x: &'a [f64],
+    tau0: f64,
+    direct: impl Fn(usize) -> f64,
+) -> Plan<'a> {
+    let n = x.len().saturating_sub(1);
+    match estimator {
+        // Dense grids (`all`): every factor at once in O(N log^2 N); sparse ones
+        // (octave, per-decade) in one cache-blocked pass.
+        Estimator::Oavar if allm::many_is_faster(n, direct(2)) => {
+            Plan::Dense(Box::new(Dense::oavar(x, tau0)))
+        }
+        Estimator::Oavar => Plan::Fused,
+        Estimator::Mdev | Estimator::Tdev if allm::many_is_faster(n, direct(3)) => {
+            Plan::Dense(Box::new(Dense::mvar(x, tau0)))
+        }
+        Estimator::Ohdev if allm::many_is_faster(n, direct(3)) => {
+            Plan::Dense(Box::new(Dense::ohvar(x, tau0)))
+        }
+        _ => Plan::PerTau,
+    }
+}
+
+/// The terms of the direct sums at `span m` for the factors `ms` on `len` angle points
+/// (the cost model of [`plan`]).
+fn direct_terms(ms: impl Iterator<Item = usize>, len: usize, span: usize) -> f64 {
+    ms.filter(|&m| m >= 1 && span * m <= len)
+        .map(|m| (len - span * m) as f64)
+        .sum()
+}
+
+/// Where [`run_plan`] hands the results of consecutive factors: (variance, number of
+/// terms), `None` where the data do not reach the factor.
+type ResultsSink<'a, E> =
+    dyn FnMut(&[usize], &[Option<(f64, usize)>]) -> std::result::Result<(), E> + 'a;
+
+/// Runs `plan` over the factors, given as consecutive chunks of increasing factors,
+/// handing `f` the results of each chunk (cut where a band of the all-at-once sums
+/// ends) in order.
+fn run_plan<E>(
+    plan: &Plan<'_>,
     estimator: Estimator,
     x: &[f64],
     tau0: f64,
-    ms: &[usize],
-) -> Option<Vec<Option<(f64, usize)>>> {
-    let len = x.len();
-    let n_samples = len.saturating_sub(1);
-    let direct = |span: usize| -> f64 {
-        ms.iter()
-            .filter(|&&m| m >= 1 && span * m <= len)
-            .map(|&m| (len - span * m) as f64)
-            .sum()
-    };
-    match estimator {
-        Estimator::Mdev | Estimator::Tdev if allm::many_is_faster(n_samples, direct(3)) => {
-            let r = mvar_many(x, tau0, ms);
-            Some(if estimator == Estimator::Tdev {
-                r.into_iter()
-                    .zip(ms)
-                    .map(|(v, &m)| {
-                        v.map(|(v, t)| {
-                            let tau = m as f64 * tau0;
-                            (tau * tau / 3.0 * v, t)
-                        })
-                    })
-                    .collect()
-            } else {
-                r
-            })
+    chunks: impl Iterator<Item = Vec<usize>>,
+    f: &mut ResultsSink<'_, E>,
+) -> std::result::Result<(), E> {
+    use rayon::prelude::*;
+    // The band of the all-at-once sums at hand (its factors may span several chunks).
+    let mut band: Option<(usize, allm::BandSums)> = None;
+    for ms in chunks {
+        match plan {
+            Plan::Dense(d) => {
+                let mut k = 0;
+                while k < ms.len() {
+                    let g = d.band_of(ms[k]);
+                    let mut e = k + 1;
+                    while e < ms.len() && d.band_of(ms[e]) == g {
+                        e += 1;
+                    }
+                    let run = &ms[k..e];
+                    let mut r = match g {
+                        Some(g) => {
+                            if band.as_ref().is_none_or(|(h, _)| *h != g) {
+                                // The band before is freed before the next is computed.
+                                band.take();
+                                band = Some((g, d.band(g)));
+                            }
+                            d.values(&band.as_ref().expect("just set").1, run)
+                        }
+                        None => vec![None; run.len()],
+                    };
+                    if estimator == Estimator::Tdev {
+                        for (v, &m) in r.iter_mut().zip(run) {
+                            if let Some((v, _)) = v {
+                                let tau = m as f64 * tau0;
+                                *v *= tau * tau / 3.0;
+                            }
+                        }
+                    }
+                    f(run, &r)?;
+                    k = e;
+                }
+            }
+            Plan::Fused => f(&ms, &oavar_fused(x, tau0, &ms))?,
+            Plan::PerTau => {
+                // The largest, most costly factors first so the threads stay busy.
+                let mut r: Vec<Option<(f64, usize)>> = ms
+                    .par_iter()
+                    .rev()
+                    .map(|&m| estimator.evaluate(x, tau0, m))
+                    .collect();
+                r.reverse();
+                f(&ms, &r)?;
+            }
         }
-        Estimator::Ohdev if allm::many_is_faster(n_samples, direct(3)) => {
-            Some(ohvar_many(x, tau0, ms))
-        }
-        _ => None,
     }
+    Ok(())
 }
 
 /// The estimates at the averaging factors `ms` on angle points `x` without gaps, in the
@@ -383,28 +463,184 @@ pub fn evaluate_many(
     tau0_s: f64,
     ms: &[usize],
 ) -> Vec<Option<(f64, usize)>> {
-    use rayon::prelude::*;
-    let n = x.len().saturating_sub(1);
-    if estimator == Estimator::Oavar {
-        // Dense grids (`all`): every factor at once in O(N log^2 N) ([`oavar_many`]);
-        // sparse ones (octave, per-decade) in one cache-blocked pass ([`oavar_fused`]).
-        return if oavar_many_is_faster(n, ms) {
-            oavar_many(x, tau0_s, ms)
-        } else {
-            oavar_fused(x, tau0_s, ms)
-        };
+    let len = x.len();
+    let plan = plan(estimator, x, tau0_s, |span| {
+        direct_terms(ms.iter().copied(), len, span)
+    });
+    let mut sorted = ms.to_vec();
+    sorted.sort_unstable();
+    sorted.dedup();
+    let mut values = Vec::with_capacity(sorted.len());
+    let run = run_plan(
+        &plan,
+        estimator,
+        x,
+        tau0_s,
+        std::iter::once(sorted.clone()),
+        &mut |_, r| {
+            values.extend_from_slice(r);
+            Ok::<(), std::convert::Infallible>(())
+        },
+    );
+    let Ok(()) = run;
+    ms.iter()
+        .map(|m| values[sorted.binary_search(m).expect("every factor evaluated")])
+        .collect()
+}
+
+/// The averaging factors of a grid that an estimator evaluates on a series, increasing:
+/// every valid factor up to the largest (the `all` grid, generated as needed: it has
+/// `N/2` of them), or a list.
+enum Factors {
+    Upto {
+        estimator: Estimator,
+        n: usize,
+        max_m: usize,
+    },
+    List(Vec<usize>),
+}
+
+impl Factors {
+    fn iter(&self) -> Box<dyn Iterator<Item = usize> + '_> {
+        match self {
+            Factors::Upto {
+                estimator,
+                n,
+                max_m,
+            } => Box::new((1..=*max_m).filter(move |&m| estimator.valid_m(m, *n))),
+            Factors::List(v) => Box::new(v.iter().copied()),
+        }
     }
-    if let Some(r) = many_of(estimator, x, tau0_s, ms) {
-        return r;
+
+    /// Consecutive runs of at most `chunk` factors.
+    fn chunks(&self, chunk: usize) -> impl Iterator<Item = Vec<usize>> + '_ {
+        let mut it = self.iter();
+        let chunk = chunk.clamp(1, 1 << 16);
+        std::iter::from_fn(move || {
+            let c: Vec<usize> = it.by_ref().take(chunk).collect();
+            (!c.is_empty()).then_some(c)
+        })
     }
-    // The largest, most costly factors first so the threads stay busy.
-    let mut r: Vec<Option<(f64, usize)>> = ms
-        .par_iter()
-        .rev()
-        .map(|&m| estimator.evaluate(x, tau0_s, m))
-        .collect();
-    r.reverse();
-    r
+}
+
+/// The averaging factors of `grid` that `estimator` evaluates on `series` ([`compute`]'s
+/// checks).
+fn factors(series: &Series, estimator: Estimator, grid: &TauGrid) -> Result<Factors> {
+    let n = series.n_samples();
+    let tau0 = series.tau0_s();
+    let max_m = estimator.max_m(n);
+    let ms = if *grid == TauGrid::All {
+        // As `TauGrid::resolve` checks it, without the list of every factor.
+        if max_m == 0 {
+            TauGrid::All.resolve(n, tau0, max_m)?;
+        }
+        Factors::Upto {
+            estimator,
+            n,
+            max_m,
+        }
+    } else {
+        let mut ms = grid.resolve(n, tau0, max_m)?;
+        if let TauGrid::List(taus) = grid {
+            if let Some(&m) = ms.iter().find(|&&m| !estimator.valid_m(m, n)) {
+                let t = taus
+                    .iter()
+                    .copied()
+                    .find(|t| (t / tau0).round() as usize == m)
+                    .unwrap_or(m as f64 * tau0);
+                return Err(Error::invalid(
+                    Param::Taus,
+                    t,
+                    &format!(
+                        "{} cannot use averaging factor m = {m} on {n} samples \
+                         (Theo1 needs an even m)",
+                        estimator.name()
+                    ),
+                ));
+            }
+        }
+        ms.retain(|&m| estimator.valid_m(m, n));
+        Factors::List(ms)
+    };
+    if ms.iter().next().is_none() {
+        return Err(Error::TooFewSamples {
+            what: format!("{} at its smallest averaging factor", estimator.name()),
+            needed: 3,
+            have: n as u64,
+        });
+    }
+    Ok(ms)
+}
+
+/// [`compute`] handing the points to `f` in consecutive chunks of at most `chunk`
+/// factors' points (by increasing tau), so that a dense grid's curve need not be held
+/// whole. Every check of [`compute`] is made before the first chunk. Returns the curve
+/// without its points.
+pub(crate) fn for_each_chunk<E: From<Error>>(
+    series: &Series,
+    estimator: Estimator,
+    grid: &TauGrid,
+    chunk: usize,
+    f: &mut dyn FnMut(&mut [CurvePoint]) -> std::result::Result<(), E>,
+) -> std::result::Result<Curve, E> {
+    estimator.check_gaps(series)?;
+    if let Some(given) = as_given(series, estimator)? {
+        return for_each_chunk(&given, estimator, grid, chunk, f);
+    }
+    let ms = factors(series, estimator, grid)?;
+    let tau0 = series.tau0_s();
+    let curve = Curve {
+        estimator,
+        tau0_s: tau0,
+        n_samples: series.n_samples(),
+        unit: series.unit(),
+        points: Vec::new(),
+    };
+    let mut emit = |ms: &[usize], r: &[Option<(f64, usize)>]| -> std::result::Result<(), E> {
+        let mut points: Vec<CurvePoint> = ms
+            .iter()
+            .zip(r)
+            .filter_map(|(&m, r)| {
+                r.map(|(v, terms)| CurvePoint {
+                    m,
+                    tau_s: estimator.tau_s(m, tau0),
+                    variance: v,
+                    deviation: v.max(0.0).sqrt(),
+                    n_terms: terms,
+                    edf: None,
+                    alpha: None,
+                    ci_low: None,
+                    ci_high: None,
+                })
+            })
+            .collect();
+        if points.is_empty() {
+            return Ok(());
+        }
+        f(&mut points)
+    };
+    if series.missing_prefix().is_none() {
+        let x = series.phase();
+        let len = x.len();
+        let plan = plan(estimator, x, tau0, |span| {
+            direct_terms(ms.iter(), len, span)
+        });
+        run_plan(&plan, estimator, x, tau0, ms.chunks(chunk), &mut emit)?;
+    } else {
+        use rayon::prelude::*;
+        for c in ms.chunks(chunk) {
+            // Taus in parallel (the largest, most costly factors first so the threads
+            // stay busy), results in grid order whatever the number of threads.
+            let mut r = c
+                .par_iter()
+                .rev()
+                .map(|&m| estimator.evaluate_series(series, m))
+                .collect::<Result<Vec<_>>>()?;
+            r.reverse();
+            emit(&c, &r)?;
+        }
+    }
+    Ok(curve)
 }
 
 /// Computes `estimator` on `series` over `grid`.
@@ -418,6 +654,10 @@ pub fn evaluate_many(
 /// For Thêo1 the grid runs over the averaging factor m (even factors only) and each
 /// point's `tau_s` is `0.75 m tau0`; an explicit list means `m = tau / tau0`.
 ///
+/// A dense grid's curve can be computed, annotated and written a chunk of points at a
+/// time, without holding it whole: `crate::stream::compute_streamed` (the same
+/// points).
+///
 /// # Examples
 /// ```
 /// use gyronoise::{compute, Estimator, Series, SeriesUnit, TauGrid};
@@ -427,74 +667,13 @@ pub fn evaluate_many(
 /// assert!((c.points[0].variance - 2.0).abs() < 1e-12);
 /// ```
 pub fn compute(series: &Series, estimator: Estimator, grid: &TauGrid) -> Result<Curve> {
-    estimator.check_gaps(series)?;
-    if let Some(given) = as_given(series, estimator)? {
-        return compute(&given, estimator, grid);
-    }
-    let n = series.n_samples();
-    let tau0 = series.tau0_s();
-    let mut ms = grid.resolve(n, tau0, estimator.max_m(n))?;
-    if let TauGrid::List(taus) = grid {
-        if let Some(&m) = ms.iter().find(|&&m| !estimator.valid_m(m, n)) {
-            let t = taus
-                .iter()
-                .copied()
-                .find(|t| (t / tau0).round() as usize == m)
-                .unwrap_or(m as f64 * tau0);
-            return Err(Error::invalid(
-                Param::Taus,
-                t,
-                &format!(
-                    "{} cannot use averaging factor m = {m} on {n} samples \
-                     (Theo1 needs an even m)",
-                    estimator.name()
-                ),
-            ));
-        }
-    }
-    ms.retain(|&m| estimator.valid_m(m, n));
-    if ms.is_empty() {
-        return Err(Error::TooFewSamples {
-            what: format!("{} at its smallest averaging factor", estimator.name()),
-            needed: 3,
-            have: n as u64,
-        });
-    }
-    // Taus in parallel (rayon; the largest, most costly factors first so the threads
-    // stay busy), results in grid order whatever the number of threads.
-    use rayon::prelude::*;
-    let evaluated: Vec<(usize, Option<(f64, usize)>)> = if series.missing_prefix().is_none() {
-        let r = evaluate_many(estimator, series.phase(), tau0, &ms);
-        ms.iter().copied().zip(r).rev().collect()
-    } else {
-        ms.par_iter()
-            .rev()
-            .map(|&m| estimator.evaluate_series(series, m).map(|r| (m, r)))
-            .collect::<Result<Vec<_>>>()?
-    };
-    let mut points = Vec::with_capacity(evaluated.len());
-    for (m, r) in evaluated.into_iter().rev() {
-        if let Some((v, terms)) = r {
-            points.push(CurvePoint {
-                m,
-                tau_s: estimator.tau_s(m, tau0),
-                variance: v,
-                deviation: v.max(0.0).sqrt(),
-                n_terms: terms,
-                edf: None,
-                alpha: None,
-                ci_low: None,
-                ci_high: None,
-            });
-        }
-    }
-    Ok(Curve {
-        estimator,
-        tau0_s: tau0,
-        n_samples: n,
-        unit: series.unit(),
-        points,
-    })
+    let mut points = Vec::new();
+    let mut curve = for_each_chunk(series, estimator, grid, usize::MAX, &mut |c| {
+        points.extend_from_slice(c);
+        Ok::<(), Error>(())
+    })?;
+    curve.points = points;
+    Ok(curve)
 }
 
 #[cfg(test)]
@@ -511,7 +690,10 @@ mod tests {
             let c = compute(&s, e, &TauGrid::All).unwrap();
             assert!(c.points.len() > 900, "{e:?}");
             assert!(
-                many_of(e, s.phase(), 0.1, &[1, 2, 3]).is_none(),
+                matches!(
+                    plan(e, s.phase(), 0.1, |span| direct_terms(1..=3, 3001, span)),
+                    Plan::PerTau
+                ),
                 "a sparse grid is direct"
             );
             for p in &c.points {
