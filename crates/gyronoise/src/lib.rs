@@ -49,6 +49,7 @@ pub mod prec;
 pub mod read;
 pub mod series;
 pub mod sim;
+pub mod stream;
 pub mod sweep;
 pub mod tau;
 pub mod theory;

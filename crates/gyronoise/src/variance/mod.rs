@@ -47,7 +47,7 @@
 //! 340 for random walk FM at N = 2 10^4. Series with gaps keep the direct
 //! gap-tolerant sums. At N = 10^5 the whole `all` grid takes about 0.1 s of one core
 //! instead of about 2 s. A factor's value does not depend on the other factors of the
-//! grid, so a grid evaluated in pieces gives the points of the
+//! grid, so a grid evaluated in pieces ([`crate::stream`]) gives the points of the
 //! grid evaluated at once.
 
 mod allan;
@@ -67,6 +67,7 @@ pub use allan::{avar, classical, oavar, oavar_gaps};
 pub(crate) use allan::oavar_fused;
 pub(crate) use allm::Dense;
 pub(crate) use allm::RnSums;
+pub(crate) use bias::correct_points;
 pub use bias::{apply_bias_correction, bias_factor};
 pub use hadamard::{hvar, ohvar};
 pub use modified::{mvar, tvar};
@@ -655,7 +656,7 @@ pub(crate) fn for_each_chunk<E: From<Error>>(
 /// point's `tau_s` is `0.75 m tau0`; an explicit list means `m = tau / tau0`.
 ///
 /// A dense grid's curve can be computed, annotated and written a chunk of points at a
-/// time, without holding it whole: `crate::stream::compute_streamed` (the same
+/// time, without holding it whole: [`crate::stream::compute_streamed`] (the same
 /// points).
 ///
 /// # Examples
