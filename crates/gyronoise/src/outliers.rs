@@ -147,17 +147,19 @@ pub fn threshold_sigma(n: usize) -> f64 {
     }
 }
 
-/// The rate samples of `series`, NaN where a sample is missing.
-fn rates_with_gaps(series: &Series) -> Vec<f64> {
-    let mut y: Vec<f64> = series.rates().collect();
-    if let Some(m) = series.missing_prefix() {
-        for (k, v) in y.iter_mut().enumerate() {
-            if m[k + 1] > m[k] {
-                *v = f64::NAN;
-            }
+/// The rate samples of `series` as a function of the index, NaN where a sample is
+/// missing: the values of [`Series::rates`] (computed from the angle array as it does),
+/// so that the screen holds no copy of the record.
+fn rates_with_gaps(series: &Series) -> impl Fn(usize) -> f64 + '_ {
+    let (x, t, c) = (series.phase(), series.tau0_s(), series.rate_offset());
+    let missing = series.missing_prefix();
+    move |k| {
+        if missing.is_some_and(|m| m[k + 1] > m[k]) {
+            f64::NAN
+        } else {
+            (x[k + 1] - x[k]) / t + c
         }
     }
-    y
 }
 
 fn median_in_place(v: &mut [f64]) -> f64 {
@@ -169,34 +171,40 @@ fn median_in_place(v: &mut [f64]) -> f64 {
 /// Screens `series` for outliers (see the module docs). Missing samples are skipped: a
 /// difference is used only between two present samples.
 pub fn detect(series: &Series) -> OutlierReport {
-    detect_rates(&rates_with_gaps(series), series.tau0_s())
+    detect_with(series.n_samples(), rates_with_gaps(series), series.tau0_s())
 }
 
 /// [`detect`] on rate samples (NaN for a missing sample) at the interval `tau0_s`.
 pub fn detect_rates(y: &[f64], tau0_s: f64) -> OutlierReport {
-    let n = y.len();
-    let diff = |k: usize| y[k] - y[k - 1];
-    let mut d: Vec<f64> = (1..n).map(diff).filter(|v| v.is_finite()).collect();
+    detect_with(y.len(), |k| y[k], tau0_s)
+}
+
+/// [`detect`] on the `n` rate samples `y(0) .. y(n - 1)`. The medians need one array of
+/// `n` values at a time (the rates' magnitudes, then the differences), never two.
+fn detect_with(n: usize, y: impl Fn(usize) -> f64, tau0_s: f64) -> OutlierReport {
+    let diff = |k: usize| y(k) - y(k - 1);
+    let n_diff = (1..n).filter(|&k| diff(k).is_finite()).count();
     let mut report = OutlierReport {
         outliers: Vec::new(),
         n_samples_flagged: 0,
         n_samples: n,
         sigma_diff: 0.0,
-        threshold_sigma: threshold_sigma(d.len()),
+        threshold_sigma: threshold_sigma(n_diff),
     };
-    if d.len() < 3 {
+    if n_diff < 3 {
         return report;
     }
     // Rates rebuilt from an integrated angle differ by rounding where the readout gave
     // equal values: such a difference is no step of the readout.
     let typical = {
-        let mut a: Vec<f64> = y
-            .iter()
+        let mut a: Vec<f64> = (0..n)
+            .map(&y)
             .filter(|v| v.is_finite())
             .map(|v| v.abs())
             .collect();
         median_in_place(&mut a)
     };
+    let mut d: Vec<f64> = (1..n).map(diff).filter(|v| v.is_finite()).collect();
     let rounding = crate::prec::STEP_ROUNDING_REL * typical;
     let smallest_step = d
         .iter()
@@ -249,7 +257,7 @@ pub fn detect_rates(y: &[f64], tau0_s: f64) -> OutlierReport {
                     index: first,
                     len,
                     time_s: first as f64 * tau0_s,
-                    excursion: excursion(y, first, len),
+                    excursion: excursion(n, &y, first, len),
                 });
                 report.n_samples_flagged += len;
                 k = if first == 0 { 2 } else { first + len + 1 };
@@ -260,10 +268,18 @@ pub fn detect_rates(y: &[f64], tau0_s: f64) -> OutlierReport {
     report
 }
 
-/// The good neighbours of the run `first..first + len`: the samples before and after.
-fn neighbours(y: &[f64], first: usize, len: usize) -> (Option<f64>, Option<f64>) {
-    let before = first.checked_sub(1).map(|k| y[k]).filter(|v| v.is_finite());
-    let after = y.get(first + len).copied().filter(|v| v.is_finite());
+/// The good neighbours of the run `first..first + len` of the `n` samples `y`: the
+/// samples before and after.
+fn neighbours(
+    n: usize,
+    y: &impl Fn(usize) -> f64,
+    first: usize,
+    len: usize,
+) -> (Option<f64>, Option<f64>) {
+    let before = first.checked_sub(1).map(y).filter(|v| v.is_finite());
+    let after = (first + len < n)
+        .then(|| y(first + len))
+        .filter(|v| v.is_finite());
     (before, after)
 }
 
@@ -277,25 +293,57 @@ fn line(before: Option<f64>, after: Option<f64>, i: usize, len: usize) -> f64 {
     }
 }
 
-fn excursion(y: &[f64], first: usize, len: usize) -> f64 {
-    let (a, b) = neighbours(y, first, len);
-    y[first] - line(a, b, 0, len)
+fn excursion(n: usize, y: &impl Fn(usize) -> f64, first: usize, len: usize) -> f64 {
+    let (a, b) = neighbours(n, y, first, len);
+    y(first) - line(a, b, 0, len)
 }
 
 /// `series` with every outlier run of `report` replaced by the straight line between
-/// its good neighbours ([`OutlierPolicy::Remove`]); gaps stay gaps.
+/// its good neighbours ([`OutlierPolicy::Remove`]); gaps stay gaps. The cleaned rates
+/// go straight into the new angle array (as [`Series::from_rate`] builds it): the
+/// record is held twice, never three times.
 ///
 /// # Errors
 /// Those of [`Series::from_rate`] (none for a series [`detect`] screened).
 pub fn remove(series: &Series, report: &OutlierReport) -> Result<Series> {
-    let mut y = rates_with_gaps(series);
-    for o in &report.outliers {
-        let (a, b) = neighbours(&y, o.index, o.len);
-        for i in 0..o.len {
-            y[o.index + i] = line(a, b, i, o.len);
+    let (n, tau0) = (series.n_samples(), series.tau0_s());
+    let y = rates_with_gaps(series);
+    crate::series::check_tau0(tau0)?;
+    let mut b = crate::PhaseBuilder::new(tau0, n);
+    let mut sorted: Vec<&Outlier> = report.outliers.iter().collect();
+    sorted.sort_by_key(|o| o.index);
+    let mut runs = sorted.into_iter().peekable();
+    let mut k = 0;
+    while k < n {
+        match runs.peek() {
+            Some(o) if o.index == k => {
+                let (a, after) = neighbours(n, &y, o.index, o.len);
+                for i in 0..o.len.min(n - k) {
+                    push(&mut b, line(a, after, i, o.len));
+                }
+                k += o.len.min(n - k);
+                runs.next();
+            }
+            // A run overlapping the one before is already replaced.
+            Some(o) if o.index < k => {
+                runs.next();
+            }
+            _ => {
+                push(&mut b, y(k));
+                k += 1;
+            }
         }
     }
-    Series::from_rate(&y, series.tau0_s(), series.unit())
+    b.finish(series.unit())
+}
+
+/// One rate sample into the builder, as [`Series::from_rate`] takes it: NaN is a gap.
+fn push(b: &mut crate::PhaseBuilder, y: f64) {
+    if y.is_nan() {
+        b.push_missing();
+    } else {
+        b.push_rate(y);
+    }
 }
 
 /// The runs of `report` listed in messages.
@@ -444,6 +492,62 @@ mod tests {
             assert!((cy[k] - y[k]).abs() < 1e-9);
         }
         assert!(!detect(&c).any());
+    }
+
+    /// The screen and the removal computed from the angle array on the fly give the
+    /// report and the cleaned series that the rates' array gave (the array form is the
+    /// reference, written out here): outliers at both ends, bursts, gaps, a rate offset.
+    #[test]
+    fn on_the_fly_rates_give_the_arrays_results() {
+        let mut y: Vec<f64> = white(5000, 11).iter().map(|v| v + 1e4).collect();
+        y[0] += 80.0;
+        y[2500] -= 90.0;
+        y[2501] -= 85.0;
+        y[4999] += 70.0;
+        y[1200] = f64::NAN;
+        let mut b = crate::PhaseBuilder::new(0.5, y.len());
+        b.set_reference(y[0], 1.0);
+        for &v in &y {
+            super::push(&mut b, v);
+        }
+        for s in [
+            Series::from_rate(&y, 0.5, SeriesUnit::DegPerHour).unwrap(),
+            b.finish(SeriesUnit::DegPerHour).unwrap(),
+        ] {
+            let mut rates: Vec<f64> = s.rates().collect();
+            if let Some(m) = s.missing_prefix() {
+                for (k, v) in rates.iter_mut().enumerate() {
+                    if m[k + 1] > m[k] {
+                        *v = f64::NAN;
+                    }
+                }
+            }
+            let r = detect(&s);
+            assert_eq!(r, detect_rates(&rates, 0.5));
+            assert_eq!(r.outliers.len(), 3, "{r:?}");
+            for o in &r.outliers {
+                let before = o
+                    .index
+                    .checked_sub(1)
+                    .map(|k| rates[k])
+                    .filter(|v| v.is_finite());
+                let after = rates
+                    .get(o.index + o.len)
+                    .copied()
+                    .filter(|v| v.is_finite());
+                for i in 0..o.len {
+                    rates[o.index + i] = line(before, after, i, o.len);
+                }
+            }
+            let want = Series::from_rate(&rates, 0.5, SeriesUnit::DegPerHour).unwrap();
+            let got = remove(&s, &r).unwrap();
+            assert_eq!(got.n_missing(), want.n_missing());
+            assert!(got
+                .phase()
+                .iter()
+                .zip(want.phase())
+                .all(|(a, b)| a.to_bits() == b.to_bits()));
+        }
     }
 
     #[test]
