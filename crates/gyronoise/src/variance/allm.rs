@@ -33,7 +33,6 @@
 //! are asked for, in which order, or on the number of threads): the results of a grid
 //! taken in pieces are those of the grid taken at once.
 
-use super::allan::oavar;
 pub(crate) use super::bands::BandSums;
 use super::bands::Engine;
 use super::hadamard::ohvar;
@@ -163,21 +162,36 @@ impl<'a> Dense<'a> {
     /// `None`).
     pub(crate) fn values(&self, band: &BandSums, ms: &[usize]) -> Vec<Option<(f64, usize)>> {
         let (x, tau0) = (self.x, self.tau0);
-        ms.par_iter()
-            .map(|&m| {
-                self.band_of(m)?;
-                let i = m - band.m0;
-                let (sm, bm) = (band.s[i], band.b[i]);
-                if sm > 0.0 && bm <= MANY_MAX_REL * sm {
-                    return Some(self.value(m, sm));
-                }
-                match &self.form {
-                    Form::Oavar(_) => oavar(x, tau0, m),
-                    Form::Mvar { .. } => mvar(x, tau0, m),
-                    Form::Ohvar { .. } => ohvar(x, tau0, m),
-                }
-            })
-            .collect()
+        let mut out: Vec<Option<(f64, usize)>> = Vec::with_capacity(ms.len());
+        let mut direct = Vec::new();
+        for (k, &m) in ms.iter().enumerate() {
+            if self.band_of(m).is_none() {
+                out.push(None);
+                continue;
+            }
+            let i = m - band.m0;
+            let (sm, bm) = (band.s[i], band.b[i]);
+            if sm > 0.0 && bm <= MANY_MAX_REL * sm {
+                out.push(Some(self.value(m, sm)));
+            } else {
+                out.push(None);
+                direct.push(k);
+            }
+        }
+        // The factors the bound sends back to the direct sums. OAVAR's take one
+        // cache-blocked pass over the array for all of them (the bits of `oavar` at each,
+        // `oavar_fused`): a few thousand of them at N = 1e7, each pass otherwise reading
+        // the whole array from memory.
+        let dm: Vec<usize> = direct.iter().map(|&k| ms[k]).collect();
+        let values: Vec<Option<(f64, usize)>> = match &self.form {
+            Form::Oavar(_) => super::allan::oavar_fused(x, tau0, &dm),
+            Form::Mvar { .. } => dm.par_iter().map(|&m| mvar(x, tau0, m)).collect(),
+            Form::Ohvar { .. } => dm.par_iter().map(|&m| ohvar(x, tau0, m)).collect(),
+        };
+        for (k, v) in direct.into_iter().zip(values) {
+            out[k] = v;
+        }
+        out
     }
 
     /// The variance and number of terms from the stencil sum `sm` at factor `m`.
@@ -348,6 +362,7 @@ pub fn many_is_faster(n: usize, direct_terms: f64) -> bool {
 
 #[cfg(test)]
 mod tests {
+    use super::super::allan::oavar;
     use super::*;
     use crate::testutil::{cumsum, flicker, phase_from_rate, white};
 

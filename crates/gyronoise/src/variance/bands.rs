@@ -43,7 +43,9 @@ use super::fastsum::{dot, fft_size, plans, prefix_squares, Correlator, FFT_ERR_P
 use super::seq::Seq;
 use rayon::prelude::*;
 use realfft::num_complex::Complex;
+use realfft::RealFftPlanner;
 use std::collections::BTreeMap;
+use std::sync::{Arc, Mutex};
 
 /// Blocks the sequence is cut into, about.
 const TARGET_BLOCKS: usize = 128;
@@ -57,6 +59,10 @@ const SPECTRA: usize = 28;
 /// Block transforms computed at the same time at most (each needs a buffer of `2B`
 /// values and a scratch buffer).
 const MAX_LANES: usize = 4;
+
+/// Frequency bins of the accumulators updated together (an even number: the bins'
+/// parity decides the sign of the second block's term).
+const TILE: usize = 2048;
 
 /// Below this many factors a wedge is summed directly.
 const WEDGE_BASE: usize = 32;
@@ -448,27 +454,43 @@ impl<S: Seq> Engine<S> {
             let fi = &cache[&i];
             let cache = &cache;
             let nb = self.nblk;
-            accs.par_iter_mut()
-                .zip(bsum.par_iter_mut())
-                .filter(|(a, _)| i < a.end && i + a.e < nb)
-                .for_each(|(acc, bs)| {
-                    let f1 = &cache[&(i + acc.e)];
-                    match cache.get(&(i + acc.e + 1)) {
-                        Some(f2) => mac_pair(&mut acc.spec, fi, f1, f2),
-                        None => mac(&mut acc.spec, fi, f1),
-                    }
+            // The live accumulators, a tile of frequency bins at a time on each thread:
+            // a tile of `F_i` and of the window blocks serves every accumulator while it
+            // is in cache (each bin's sum gets the same product whatever the tiling).
+            let mut tiles: Vec<Vec<TileOf<'_>>> =
+                (0..half.div_ceil(TILE)).map(|_| Vec::new()).collect();
+            for (acc, bs) in accs.iter_mut().zip(bsum.iter_mut()) {
+                if i < acc.end && i + acc.e < nb {
                     *bs += self.bnorm[i] * self.seg_norm(i + acc.e);
-                });
+                    let e = acc.e;
+                    for (t, chunk) in acc.spec.chunks_mut(TILE).enumerate() {
+                        tiles[t].push((chunk, e));
+                    }
+                }
+            }
+            tiles.into_par_iter().enumerate().for_each(|(t, list)| {
+                let lo = t * TILE;
+                for (chunk, e) in list {
+                    let hi = lo + chunk.len();
+                    let f1 = &cache[&(i + e)][lo..hi];
+                    match cache.get(&(i + e + 1)) {
+                        Some(f2) => mac_pair(chunk, &fi[lo..hi], f1, &f2[lo..hi]),
+                        None => mac(chunk, &fi[lo..hi], f1),
+                    }
+                }
+            });
         }
     }
 
     /// Adds the wedges of the band's lag sums.
     fn wedges(&self, jobs: &[WedgeJob], m1: usize, parts: &mut Parts) {
+        // The band's correlations share their plans, dropped after the band.
+        let planner = Arc::new(Mutex::new(RealFftPlanner::new()));
         // As many wedges at a time as there are threads, added in job order.
         let at_once = rayon::current_num_threads().max(1);
         for group in jobs.chunks(at_once) {
             let results: Vec<(Vec<f64>, Vec<f64>)> =
-                group.par_iter().map(|j| self.wedge(j)).collect();
+                group.par_iter().map(|j| self.wedge(j, &planner)).collect();
             for (j, (v, bnd)) in group.iter().zip(results) {
                 for m in j.m_first.max(parts.m0)..=j.m_last.min(m1 - 1) {
                     let o = m - j.m_first;
@@ -479,8 +501,12 @@ impl<S: Seq> Engine<S> {
     }
 
     /// One wedge: the values and bounds of its factors.
-    fn wedge(&self, j: &WedgeJob) -> (Vec<f64>, Vec<f64>) {
-        let mut w = Wedge::new(self, j);
+    fn wedge(
+        &self,
+        j: &WedgeJob,
+        planner: &Arc<Mutex<RealFftPlanner<f64>>>,
+    ) -> (Vec<f64>, Vec<f64>) {
+        let mut w = Wedge::new(self, j, Correlator::with_plans(Arc::clone(planner)));
         if j.left {
             w.left(j.m_first, j.m_last + 1, j.pc);
         } else {
@@ -565,6 +591,9 @@ impl<S: Seq> Engine<S> {
     }
 }
 
+/// A tile of one accumulator and the lag block `e` it belongs to.
+type TileOf<'a> = (&'a mut [Complex<f64>], usize);
+
 /// `acc += conj(a) (b + (-1)^f c)` bin by bin (`c`: the next block, shifted by `B` in
 /// the `2B`-periodic transform).
 fn mac_pair(acc: &mut [Complex<f64>], a: &[Complex<f64>], b: &[Complex<f64>], c: &[Complex<f64>]) {
@@ -635,7 +664,7 @@ struct Wedge {
 }
 
 impl Wedge {
-    fn new<S: Seq>(e: &Engine<S>, j: &WedgeJob) -> Wedge {
+    fn new<S: Seq>(e: &Engine<S>, j: &WedgeJob, corr: Correlator) -> Wedge {
         let (len, kappa) = (e.len, j.kappa);
         let beta = e.k - j.a;
         let (a_lo, a_hi) = if j.left {
@@ -663,7 +692,7 @@ impl Wedge {
             len,
             kappa,
             m_first: j.m_first,
-            corr: Correlator::with_own_plans(),
+            corr,
             tmp: Vec::new(),
             val: vec![0.0; nm],
             bnd: vec![0.0; nm],

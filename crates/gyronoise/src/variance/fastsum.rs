@@ -337,8 +337,9 @@ pub(crate) struct Correlator {
     spec_a: Vec<realfft::num_complex::Complex<f64>>,
     spec_b: Vec<realfft::num_complex::Complex<f64>>,
     scratch: Vec<realfft::num_complex::Complex<f64>>,
-    /// Plans of its own, dropped with it, instead of the process' ([`plans`]).
-    planner: Option<RealFftPlanner<f64>>,
+    /// Plans shared with some other correlators and dropped with the last of them,
+    /// instead of the process' ([`plans`]).
+    planner: Option<Arc<Mutex<RealFftPlanner<f64>>>>,
 }
 
 impl Correlator {
@@ -353,12 +354,12 @@ impl Correlator {
         }
     }
 
-    /// A correlator whose plans are its own: for correlations of many sizes that
-    /// scale with the series (the process' plans are kept for its whole life, their
+    /// A correlator whose plans come from `planner`: for correlations of many sizes
+    /// that scale with the series (the process' plans are kept for its whole life, their
     /// twiddle factors summing to a fraction of the series per size).
-    pub(crate) fn with_own_plans() -> Self {
+    pub(crate) fn with_plans(planner: Arc<Mutex<RealFftPlanner<f64>>>) -> Self {
         Correlator {
-            planner: Some(RealFftPlanner::new()),
+            planner: Some(planner),
             ..Self::new()
         }
     }
@@ -369,8 +370,11 @@ impl Correlator {
     pub(crate) fn correlate(&mut self, a: &[f64], b: &[f64], out: &mut [f64]) -> usize {
         debug_assert!(b.len() + 1 >= a.len() + out.len());
         let size = fft_size(b.len());
-        let (fwd, inv) = match &mut self.planner {
-            Some(p) => (p.plan_fft_forward(size), p.plan_fft_inverse(size)),
+        let (fwd, inv) = match &self.planner {
+            Some(p) => {
+                let mut p = p.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+                (p.plan_fft_forward(size), p.plan_fft_inverse(size))
+            }
             None => plans(size),
         };
         let half = size / 2 + 1;
