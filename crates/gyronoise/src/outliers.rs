@@ -162,11 +162,49 @@ fn rates_with_gaps(series: &Series) -> impl Fn(usize) -> f64 + '_ {
     }
 }
 
-fn median_in_place(v: &mut [f64]) -> f64 {
-    let mid = v.len() / 2;
-    let (_, m, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
+/// The `k`-th smallest (from 0) of the `count` values that `each` hands over, in the
+/// order of `f64::total_cmp`: the value `select_nth_unstable_by(k, f64::total_cmp)`
+/// leaves at `k` in the array of them, found without the array. The values' order keys
+/// (their bits, sign folded as `total_cmp` folds it) are narrowed 16 bits at a time by
+/// counting, one pass of `each` per step, until the values left fit in a small array.
+fn kth_smallest(count: usize, mut k: usize, each: impl Fn(&mut dyn FnMut(f64))) -> f64 {
+    debug_assert!(k < count);
+    let key = |v: f64| {
+        let b = v.to_bits() as i64;
+        ((b ^ ((((b >> 63) as u64) >> 1) as i64)) as u64) ^ (1 << 63)
+    };
+    // The keys' first `fixed` bits are `prefix`; `left` values share them.
+    let (mut prefix, mut fixed, mut left) = (0u64, 0u32, count);
+    let matches = |kv: u64, prefix: u64, fixed: u32| fixed == 0 || kv >> (64 - fixed) == prefix;
+    while left > SELECT_SMALL && fixed < 64 {
+        let mut counts = vec![0usize; 1 << 16];
+        each(&mut |v| {
+            let kv = key(v);
+            if matches(kv, prefix, fixed) {
+                counts[((kv << fixed) >> 48) as usize] += 1;
+            }
+        });
+        let mut digit = 0;
+        while k >= counts[digit] {
+            k -= counts[digit];
+            digit += 1;
+        }
+        left = counts[digit];
+        prefix = (prefix << 16) | digit as u64;
+        fixed += 16;
+    }
+    let mut rest = Vec::with_capacity(left);
+    each(&mut |v| {
+        if matches(key(v), prefix, fixed) {
+            rest.push(v);
+        }
+    });
+    let (_, m, _) = rest.select_nth_unstable_by(k, f64::total_cmp);
     *m
 }
+
+/// Values [`kth_smallest`] selects from in an array.
+const SELECT_SMALL: usize = 1 << 16;
 
 /// Screens `series` for outliers (see the module docs). Missing samples are skipped: a
 /// difference is used only between two present samples.
@@ -179,8 +217,9 @@ pub fn detect_rates(y: &[f64], tau0_s: f64) -> OutlierReport {
     detect_with(y.len(), |k| y[k], tau0_s)
 }
 
-/// [`detect`] on the `n` rate samples `y(0) .. y(n - 1)`. The medians need one array of
-/// `n` values at a time (the rates' magnitudes, then the differences), never two.
+/// [`detect`] on the `n` rate samples `y(0) .. y(n - 1)`. The medians are selected in a
+/// few passes over the samples ([`kth_smallest`]): nothing the size of the record is
+/// held.
 fn detect_with(n: usize, y: impl Fn(usize) -> f64, tau0_s: f64) -> OutlierReport {
     let diff = |k: usize| y(k) - y(k - 1);
     let n_diff = (1..n).filter(|&k| diff(k).is_finite()).count();
@@ -196,31 +235,28 @@ fn detect_with(n: usize, y: impl Fn(usize) -> f64, tau0_s: f64) -> OutlierReport
     }
     // Rates rebuilt from an integrated angle differ by rounding where the readout gave
     // equal values: such a difference is no step of the readout.
-    let typical = {
-        let mut a: Vec<f64> = (0..n)
+    let n_rates = (0..n).filter(|&k| y(k).is_finite()).count();
+    let typical = kth_smallest(n_rates, n_rates / 2, |f| {
+        (0..n)
             .map(&y)
             .filter(|v| v.is_finite())
-            .map(|v| v.abs())
-            .collect();
-        median_in_place(&mut a)
-    };
-    let mut d: Vec<f64> = (1..n).map(diff).filter(|v| v.is_finite()).collect();
+            .for_each(|v| f(v.abs()))
+    });
+    let diffs = |f: &mut dyn FnMut(f64)| (1..n).map(diff).filter(|v| v.is_finite()).for_each(f);
     let rounding = crate::prec::STEP_ROUNDING_REL * typical;
-    let smallest_step = d
-        .iter()
-        .map(|v| v.abs())
-        .filter(|&v| v > rounding)
-        .fold(f64::INFINITY, f64::min);
+    let mut smallest_step = f64::INFINITY;
+    diffs(&mut |v| {
+        if v.abs() > rounding {
+            smallest_step = smallest_step.min(v.abs());
+        }
+    });
     if !smallest_step.is_finite() {
         // A constant record: no noise to judge against.
         return report;
     }
-    let med = median_in_place(&mut d);
-    for v in d.iter_mut() {
-        *v = (*v - med).abs();
-    }
-    let sigma = (MAD_TO_SIGMA * median_in_place(&mut d)).max(smallest_step);
-    drop(d);
+    let med = kth_smallest(n_diff, n_diff / 2, diffs);
+    let mad = kth_smallest(n_diff, n_diff / 2, |f| diffs(&mut |v| f((v - med).abs())));
+    let sigma = (MAD_TO_SIGMA * mad).max(smallest_step);
     report.sigma_diff = sigma;
     let limit = report.threshold_sigma * sigma;
     // +1 / -1 for a difference beyond the limit (about the differences' median), 0 else.
@@ -547,6 +583,33 @@ mod tests {
                 .iter()
                 .zip(want.phase())
                 .all(|(a, b)| a.to_bits() == b.to_bits()));
+        }
+    }
+
+    /// The selection without the array is the array's selection, bit for bit: ties,
+    /// signed zeros, infinities, subnormals, clustered values (many passes) and sizes
+    /// on both sides of the array cut-off.
+    #[test]
+    fn kth_smallest_is_the_arrays_selection() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for n in [1usize, 2, 5, 1000, SELECT_SMALL + 1, 3 * SELECT_SMALL + 17] {
+            let specials = [0.0, -0.0, f64::INFINITY, -f64::INFINITY, 5e-324, -5e-324];
+            let v: Vec<f64> = (0..n)
+                .map(|i| match rng.random_range(0..10) {
+                    0 => specials[i % specials.len()],
+                    1 => 1.0,
+                    // Clustered: the same leading bits, so the counting takes several
+                    // passes before few enough are left.
+                    2..=4 => 1.0 + rng.random::<f64>() * 1e-12,
+                    _ => rng.sample::<f64, _>(StandardNormal) * 1e3,
+                })
+                .collect();
+            for k in [0, n / 3, n / 2, n - 1] {
+                let got = kth_smallest(n, k, |f| v.iter().for_each(|&x| f(x)));
+                let mut a = v.clone();
+                let (_, want, _) = a.select_nth_unstable_by(k, f64::total_cmp);
+                assert_eq!(got.to_bits(), want.to_bits(), "n={n} k={k}");
+            }
         }
     }
 
