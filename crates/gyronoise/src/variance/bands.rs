@@ -486,33 +486,29 @@ impl<S: Seq> Engine<S> {
     fn wedges(&self, jobs: &[WedgeJob], m1: usize, parts: &mut Parts) {
         // The band's correlations share their plans, dropped after the band.
         let planner = Arc::new(Mutex::new(RealFftPlanner::new()));
-        // As many wedges at a time as there are threads, added in job order.
+        // As many wedges at a time as there are threads, added in job order. Their
+        // buffers are made here, at full size, so that the threads allocate nothing
+        // large: the allocator would keep what each thread freed for that thread.
         let at_once = rayon::current_num_threads().max(1);
         for group in jobs.chunks(at_once) {
-            let results: Vec<(Vec<f64>, Vec<f64>)> =
-                group.par_iter().map(|j| self.wedge(j, &planner)).collect();
-            for (j, (v, bnd)) in group.iter().zip(results) {
+            let mut work: Vec<Wedge> = group
+                .iter()
+                .map(|j| Wedge::new(self, j, Correlator::with_plans(Arc::clone(&planner))))
+                .collect();
+            work.par_iter_mut().zip(group).for_each(|(w, j)| {
+                if j.left {
+                    w.left(j.m_first, j.m_last + 1, j.pc);
+                } else {
+                    w.right(j.m_first, j.m_last + 1, j.pc);
+                }
+            });
+            for (j, w) in group.iter().zip(&work) {
                 for m in j.m_first.max(parts.m0)..=j.m_last.min(m1 - 1) {
                     let o = m - j.m_first;
-                    parts.add(j.term, m, v[o], bnd[o]);
+                    parts.add(j.term, m, w.val[o], w.bnd[o]);
                 }
             }
         }
-    }
-
-    /// One wedge: the values and bounds of its factors.
-    fn wedge(
-        &self,
-        j: &WedgeJob,
-        planner: &Arc<Mutex<RealFftPlanner<f64>>>,
-    ) -> (Vec<f64>, Vec<f64>) {
-        let mut w = Wedge::new(self, j, Correlator::with_plans(Arc::clone(planner)));
-        if j.left {
-            w.left(j.m_first, j.m_last + 1, j.pc);
-        } else {
-            w.right(j.m_first, j.m_last + 1, j.pc);
-        }
-        (w.val, w.bnd)
     }
 
     /// `q[j] = sum_{i<j} w_i^2` (compensated, the bits of `prefix_squares`) for `j` in
@@ -680,7 +676,10 @@ impl Wedge {
         let mut wb = vec![0.0; b_hi - b_lo];
         e.seq.fill(b_lo, &mut wb);
         let nm = j.m_last - j.m_first + 1;
+        let mut corr = corr;
+        corr.reserve(wb.len());
         Wedge {
+            tmp: Vec::with_capacity(wb.len()),
             qa: prefix_squares(&wa),
             qb: prefix_squares(&wb),
             a_lo,
@@ -693,7 +692,6 @@ impl Wedge {
             kappa,
             m_first: j.m_first,
             corr,
-            tmp: Vec::new(),
             val: vec![0.0; nm],
             bnd: vec![0.0; nm],
         }

@@ -364,6 +364,17 @@ impl Correlator {
         }
     }
 
+    /// Room for correlations with a `b` of up to `len` values, reserved now (by the
+    /// thread that will free it).
+    pub(crate) fn reserve(&mut self, len: usize) {
+        let size = fft_size(len.max(1));
+        let half = size / 2 + 1;
+        self.buf_a.reserve(size);
+        self.buf_b.reserve(size);
+        self.spec_a.reserve(half);
+        self.spec_b.reserve(half);
+    }
+
     /// `out[j] = sum_q a_q b_{q+j}` for `j < out.len()` (`b.len() >= a.len() + out.len() - 1`),
     /// by FFT of size `size` (>= `b.len()`: the circular correlation wraps only into lags
     /// that are not returned). Returns the size used.
