@@ -13,6 +13,7 @@ mod progress;
 mod render;
 mod simulate;
 mod store_cmd;
+mod stream;
 
 use anyhow::{Context, Result};
 use args::{Cli, Command, TheoryCommand};
@@ -100,6 +101,9 @@ fn run(cli: Cli) -> Result<()> {
             let o = hiargs::allan(&a)?;
             let series = read_run(&a.read.file, &o.read, a.out.json)?;
             let (series, outliers) = screen(series, o.outliers)?;
+            if o.grid == gyronoise::TauGrid::All {
+                return stream::allan_streamed(&series, &outliers, &o, &a.out, &a.read.file);
+            }
             let mut curve = gyronoise::compute(&series, o.estimator, &o.grid)?;
             if series.n_missing() > 0 {
                 eprintln!(

@@ -348,7 +348,7 @@ pub fn allan(curve: &Curve, outliers: Screened, source: &str, style: Style) -> S
 /// A curve point serialised with its keys in alphabetical order, as a
 /// `serde_json::Value` prints them: the same bytes as `allan_json` without building a
 /// map per point (on dense grids that took longer than the estimator).
-struct SortedPoint<'a>(&'a gyronoise::CurvePoint);
+pub(crate) struct SortedPoint<'a>(pub(crate) &'a gyronoise::CurvePoint);
 
 impl serde::Serialize for SortedPoint<'_> {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
