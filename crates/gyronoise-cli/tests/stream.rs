@@ -32,7 +32,8 @@ fn run(args: &[&str]) -> (Vec<u8>, String) {
 #[test]
 fn all_grid_prints_what_the_full_list_prints() {
     let d = tempfile::tempdir().unwrap();
-    let n = 3000;
+    // Long enough for OAVAR's all-at-once sums (and so for the bands of src/stream.rs).
+    let n = 5000;
     let f = rate_file(d.path(), n);
     let f = f.to_str().unwrap();
     let list: Vec<String> = (1..=n / 2).map(|m| (0.5 * m as f64).to_string()).collect();

@@ -170,20 +170,41 @@ mod tests {
 
     /// The streamed points are the one-shot points bit for bit: every estimator on the
     /// `all` and octave grids, annotated and bias-corrected, chunks of 1 point to more
-    /// than the curve, on white FM, random walk FM and white PM (whose dense grid
-    /// batches the R(n) step of the noise identification).
+    /// than the curve, on white FM, random walk FM and white PM. OAVAR, MDEV, TDEV and
+    /// OHDEV on records long enough for their all-at-once sums (checked), the others on
+    /// short ones (their taus are summed one by one either way).
     #[test]
     fn streamed_points_are_the_one_shot_points() {
-        let w = white(3001, 4);
-        let mut wpm = vec![0.0];
-        wpm.extend_from_slice(&w);
-        let runs = [
-            Series::from_rate(&w, 0.5, SeriesUnit::DegPerHour).unwrap(),
-            Series::from_rate(&cumsum(&w), 0.5, SeriesUnit::DegPerHour).unwrap(),
-            Series::from_phase(wpm, 0.5, SeriesUnit::None).unwrap(),
+        let runs = |n: usize| {
+            let w = white(n, 4);
+            let mut wpm = vec![0.0];
+            wpm.extend_from_slice(&w);
+            [
+                Series::from_rate(&w, 0.5, SeriesUnit::DegPerHour).unwrap(),
+                Series::from_rate(&cumsum(&w), 0.5, SeriesUnit::DegPerHour).unwrap(),
+                Series::from_phase(wpm, 0.5, SeriesUnit::None).unwrap(),
+            ]
+        };
+        let (long, short) = (runs(6001), runs(501));
+        let dense = [
+            Estimator::Oavar,
+            Estimator::Mdev,
+            Estimator::Tdev,
+            Estimator::Ohdev,
         ];
-        for s in &runs {
-            for e in ALL_ESTIMATORS {
+        for e in ALL_ESTIMATORS {
+            let series = if dense.contains(&e) { &long } else { &short };
+            if dense.contains(&e) {
+                let x = long[0].phase();
+                assert!(
+                    matches!(
+                        crate::variance::tests_plan(e, x),
+                        crate::variance::PlanKind::Dense
+                    ),
+                    "{e:?} takes its all-at-once sums"
+                );
+            }
+            for s in series {
                 for grid in [TauGrid::All, TauGrid::Octave] {
                     let annotate = e.edf_kind().map(|k| {
                         (
@@ -195,7 +216,7 @@ mod tests {
                             },
                         )
                     });
-                    for chunk_points in [1usize, 37, 1000, 100_000] {
+                    for chunk_points in [1usize, 37, 100_000] {
                         let o = StreamOptions {
                             annotate,
                             bias_correction: true,
@@ -207,7 +228,7 @@ mod tests {
                             same_bits(&got, &want),
                             "{e:?} {grid:?} chunks of {chunk_points}"
                         );
-                        if grid == TauGrid::Octave || chunk_points > 1 {
+                        if grid == TauGrid::Octave {
                             break;
                         }
                     }

@@ -56,8 +56,8 @@ const MIN_BLOCK: usize = 240;
 /// Spectra a band's sweep holds at most (the windows and the accumulators).
 const SPECTRA: usize = 28;
 
-/// Block transforms computed at the same time at most (each needs a buffer of `2B`
-/// values and a scratch buffer).
+/// Block transforms, or wedges, computed at the same time at most (each needs buffers
+/// of a few blocks: the memory must not grow with the number of cores).
 const MAX_LANES: usize = 4;
 
 /// Frequency bins of the accumulators updated together (an even number: the bins'
@@ -486,10 +486,11 @@ impl<S: Seq> Engine<S> {
     fn wedges(&self, jobs: &[WedgeJob], m1: usize, parts: &mut Parts) {
         // The band's correlations share their plans, dropped after the band.
         let planner = Arc::new(Mutex::new(RealFftPlanner::new()));
-        // As many wedges at a time as there are threads, added in job order. Their
+        // A few wedges at a time (as many as the threads, at most MAX_LANES: each holds
+        // buffers of a few blocks), added in job order. Their
         // buffers are made here, at full size, so that the threads allocate nothing
         // large: the allocator would keep what each thread freed for that thread.
-        let at_once = rayon::current_num_threads().max(1);
+        let at_once = rayon::current_num_threads().clamp(1, MAX_LANES);
         for group in jobs.chunks(at_once) {
             let mut work: Vec<Wedge> = group
                 .iter()

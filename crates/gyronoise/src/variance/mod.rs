@@ -347,6 +347,28 @@ enum Plan<'a> {
     PerTau,
 }
 
+/// Which evaluation [`plan`] chooses (for the tests).
+#[cfg(test)]
+#[derive(Debug, PartialEq, Eq)]
+pub(crate) enum PlanKind {
+    Dense,
+    Fused,
+    PerTau,
+}
+
+/// The plan [`plan`] makes for the `all` grid of `estimator` on `x` (for the tests).
+#[cfg(test)]
+pub(crate) fn tests_plan(estimator: Estimator, x: &[f64]) -> PlanKind {
+    let n = x.len() - 1;
+    let len = x.len();
+    let ms = 1..=estimator.max_m(n);
+    match plan(estimator, x, 1.0, |span| direct_terms(ms.clone(), len, span)) {
+        Plan::Dense(_) => PlanKind::Dense,
+        Plan::Fused => PlanKind::Fused,
+        Plan::PerTau => PlanKind::PerTau,
+    }
+}
+
 /// The plan for `estimator` on the angle points `x` for a grid whose direct sums at
 /// `span m` (`span` = 2 or 3) have `direct(span)` terms in all: the all-at-once forms
 /// where [`allm::many_is_faster`] expects them to beat the direct sums (the `all` grid:
