@@ -3,8 +3,10 @@
 //! library's options.
 
 use crate::choices::{
-    EstimatorArg, FormatArg, InputArg, QuantizationArg, RangeArg, UncertaintyArg, WeightingArg,
+    EstimatorArg, FormatArg, InputArg, QuantizationArg, RangeArg, TimeUnitArg, UncertaintyArg,
+    WeightingArg,
 };
+use gyronoise::axes::{AxisSelection, TimeColumn};
 use anyhow::Result;
 use clap::Args;
 use gyronoise::model::{FitOptions, TermSet};
@@ -33,19 +35,102 @@ pub struct ReadArgs {
     /// Scale factor K in pulses per radian (counts).
     #[arg(long)]
     pub scale_factor: Option<f64>,
-    /// Sample interval tau0 in seconds.
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-    pub tau0: f64,
+    /// Sample interval tau0 in seconds. Without it, --rate-hz or --time-column, 1 s is
+    /// assumed and a warning says so.
+    #[arg(long, allow_negative_numbers = true, conflicts_with_all = ["rate_hz", "time_column"])]
+    pub tau0: Option<f64>,
+    /// Sampling rate in Hz (instead of --tau0).
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "time_column")]
+    pub rate_hz: Option<f64>,
     /// Text column: 1-based index or header name.
     #[arg(long, default_value = "1")]
     pub column: String,
+    /// Several axes in one read: a comma list of 1-based indices or header names
+    /// (gx,gy,gz), or `all` (every column but the time column). Results come per axis:
+    /// blocks in the table, an `axis` column in CSV, an `axes` array in JSON, every axis
+    /// in one figure.
+    #[arg(long, conflicts_with = "column")]
+    pub columns: Option<String>,
+    /// Text time column (1-based index or header name): tau0 is the mean regular step,
+    /// a step over 1.5 times the median is a gap (skipped by oavar, refused otherwise),
+    /// and repeated or backward times are refused with their lines.
+    #[arg(long)]
+    pub time_column: Option<String>,
+    /// Unit of the time column.
+    #[arg(long, value_enum, default_value = "s")]
+    pub time_unit: TimeUnitArg,
     /// Text cells use a decimal comma (`1,5` = 1.5); the delimiter is then ';', tab or
     /// space. Without it, a decimal comma is refused.
     #[arg(long)]
     pub decimal_comma: bool,
 }
 
+/// How a command reads several axes or a clock (`--columns`, `--time-column`).
+#[derive(Debug, Clone)]
+pub struct AxesRead {
+    /// The axes; `None` for the one `--column` (the results then print as for one run).
+    pub select: Option<AxisSelection>,
+    /// The time column.
+    pub time: Option<TimeColumn>,
+}
+
+/// The interval a run is read with when nothing gives it.
+pub const ASSUMED_TAU0_S: f64 = 1.0;
+
 impl ReadArgs {
+    /// The sample interval the flags give (`--tau0` or `--rate-hz`), checked; `None`
+    /// when neither is given.
+    pub fn tau0_s(&self) -> Result<Option<f64>> {
+        match (self.tau0, self.rate_hz) {
+            (Some(t), _) => {
+                gyronoise::series::check_tau0(t)?;
+                Ok(Some(t))
+            }
+            (None, Some(r)) if r.is_finite() && r > 0.0 => Ok(Some(1.0 / r)),
+            (None, Some(r)) => Err(gyronoise::Error::invalid(
+                gyronoise::Param::RateHz,
+                r,
+                "the rate must be a positive number of Hz",
+            )
+            .into()),
+            (None, None) => Ok(None),
+        }
+    }
+
+    /// True when no flag gives the interval: [`ASSUMED_TAU0_S`] is used.
+    pub fn tau0_assumed(&self) -> bool {
+        self.tau0.is_none() && self.rate_hz.is_none() && self.time_column.is_none()
+    }
+
+    /// The several-axes read, when `--columns` or `--time-column` asks for one.
+    pub fn axes(&self) -> Result<Option<AxesRead>> {
+        if self.columns.is_none() && self.time_column.is_none() {
+            return Ok(None);
+        }
+        let select = self
+            .columns
+            .as_deref()
+            .map(str::parse::<AxisSelection>)
+            .transpose()?;
+        let time = self
+            .time_column
+            .as_deref()
+            .map(|c| {
+                Ok::<_, gyronoise::Error>(TimeColumn {
+                    column: c.parse::<Column>().map_err(|_| {
+                        gyronoise::Error::invalid(
+                            gyronoise::Param::TimeColumn,
+                            c,
+                            "give a 1-based index or a header name",
+                        )
+                    })?,
+                    seconds_per_unit: self.time_unit.seconds(),
+                })
+            })
+            .transpose()?;
+        Ok(Some(AxesRead { select, time }))
+    }
+
     /// The library's read options.
     pub fn options(&self, allow_gaps: bool) -> Result<ReadOptions> {
         let o = ReadOptions {
@@ -55,7 +140,8 @@ impl ReadArgs {
                 self.unit.as_deref(),
                 self.scale_factor,
             )?,
-            tau0_s: self.tau0,
+            // With a time column the clock gives the interval; the reader's is unused.
+            tau0_s: self.tau0_s()?.unwrap_or(ASSUMED_TAU0_S),
             column: self.column.parse::<Column>()?,
             allow_gaps,
             decimal_comma: self.decimal_comma,

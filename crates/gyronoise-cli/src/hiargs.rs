@@ -5,7 +5,7 @@
 
 use crate::args::{AllanArgs, FitArgs, LockInArgs, QuantumArgs, SweepArgs};
 use crate::args_plot::PlotAllanArgs;
-use crate::args_shared::PlotTarget;
+use crate::args_shared::{AxesRead, PlotTarget};
 use crate::output::check_outputs;
 use anyhow::Result;
 use gyronoise::manifest::AnalysisOptions;
@@ -54,6 +54,8 @@ pub struct Allan {
     pub outliers: OutlierPolicy,
     /// The figure, when asked for.
     pub plot: Option<PlotTarget>,
+    /// Several axes or a time column, when asked for.
+    pub axes: Option<AxesRead>,
 }
 
 /// Checks `allan`'s flags. Gaps (NaN samples) are read as such only for the
@@ -79,6 +81,7 @@ pub fn allan(a: &AllanArgs) -> Result<Allan> {
     }
     check_outputs(&a.out, plot.as_ref(), &[&a.read.file])?;
     Ok(Allan {
+        axes: a.read.axes()?,
         read: a.read.options(estimator == E::Oavar)?,
         estimator,
         grid,
@@ -103,6 +106,8 @@ pub struct Fit {
     pub outliers: OutlierPolicy,
     /// The figure, when asked for.
     pub plot: Option<PlotTarget>,
+    /// Several axes or a time column, when asked for.
+    pub axes: Option<AxesRead>,
 }
 
 /// Checks `fit`'s flags.
@@ -113,6 +118,7 @@ pub fn fit(a: &FitArgs) -> Result<Fit> {
     let read = a.read.options(false)?;
     check_outputs(&a.out, plot.as_ref(), &[&a.read.file])?;
     Ok(Fit {
+        axes: a.read.axes()?,
         read,
         estimator,
         grid,
@@ -134,6 +140,8 @@ pub struct PlotAllan {
     pub grid: TauGrid,
     /// The fit, with `--fit`.
     pub fit: Option<FitOptions>,
+    /// Several axes or a time column, when asked for.
+    pub axes: Option<AxesRead>,
 }
 
 /// Checks `plot allan`'s flags.
@@ -146,6 +154,7 @@ pub fn plot_allan(a: &PlotAllanArgs) -> Result<PlotAllan> {
         Estimator::from(a.fit_flags.estimator)
     };
     Ok(PlotAllan {
+        axes: a.read.axes()?,
         fit: a.fit.then(|| a.fit_flags.options()).transpose()?,
         grid: a.tau.grid()?,
         read: a.read.options(false)?,

@@ -187,7 +187,7 @@ fn read_csv(a: &ImuArgs) -> Result<Log> {
     }
     cols.extend(gyro.iter().cloned());
     cols.extend(accel.iter().cloned());
-    let table = read_table(path, &cols)?;
+    let table = read_table(path, &cols, false)?;
     let mut columns = table.columns.into_iter();
     let lines = table.lines;
     let line_of = |k: usize| format!("line {}", lines[k]);

@@ -1,6 +1,7 @@
 //! The `gyronoise` command: arguments -> library calls -> rendered output.
 
 mod args;
+mod axes_cmd;
 mod args_plot;
 mod args_shared;
 mod choices;
@@ -98,50 +99,104 @@ fn run(cli: Cli) -> Result<()> {
         Command::Imu(a) => imu_cmd::run(&a),
         Command::Allan(a) => {
             let o = hiargs::allan(&a)?;
-            let series = read_run(&a.read.file, &o.read, a.out.json)?;
-            let (series, outliers) = screen(series, o.outliers)?;
-            let mut curve = gyronoise::compute(&series, o.estimator, &o.grid)?;
-            if series.n_missing() > 0 {
-                eprintln!(
-                    "gyronoise: note: {} missing sample(s) skipped (gap-tolerant OAVAR: a term is used only when its window has no gap); no confidence intervals for data with gaps",
-                    series.n_missing()
-                );
-            } else {
-                annotate(&mut curve, &series, o.confidence)?;
-            }
-            if o.bias_correction {
-                gyronoise::variance::apply_bias_correction(&mut curve);
-            }
+            axes_cmd::warn_assumed_tau0(&a.read);
             let src = a.read.file.display().to_string();
-            let screened = Some((&outliers, o.outliers));
-            if let Some(note) = render::allan_outlier_note(screened) {
-                eprintln!("gyronoise: warning: {note}");
+            let Some(ax) = &o.axes else {
+                let series = read_run(&a.read.file, &o.read, a.out.json)?;
+                let (curve, outliers) = allan_curve(series, &o, None)?;
+                let screened = Some((&outliers, o.outliers));
+                return results_then_figure(
+                    emit(
+                        &a.out,
+                        &render::allan(&curve, screened, &src, style(&a.out)),
+                    ),
+                    || plot_cmd::plot_allan(o.plot.as_ref(), &curve, None, &src),
+                );
+            };
+            let axes = axes_cmd::read(
+                &a.read.file,
+                &o.read,
+                ax,
+                &a.read.column,
+                o.estimator.name(),
+                a.out.json,
+            )?;
+            let mut results = Vec::new();
+            for axis in axes.axes {
+                let named = ax.select.is_some().then_some(axis.name.as_str());
+                let (curve, outliers) = allan_curve(axis.series, &o, named)?;
+                results.push((axis.name, curve, outliers));
             }
-            results_then_figure(
-                emit(
-                    &a.out,
-                    &render::allan(&curve, screened, &src, style(&a.out)),
-                ),
-                || plot_cmd::plot_allan(o.plot.as_ref(), &curve, None, &src),
+            let blocks = results
+                .iter()
+                .map(|(name, curve, outliers)| {
+                    let source = match ax.select {
+                        Some(_) => axes_cmd::axis_source(&src, name),
+                        None => src.clone(),
+                    };
+                    render::allan(curve, Some((outliers, o.outliers)), &source, style(&a.out))
+                })
+                .collect();
+            let curves: Vec<(&str, &gyronoise::Curve)> =
+                results.iter().map(|(n, c, _)| (n.as_str(), c)).collect();
+            emit_axes(
+                &a.out,
+                ax,
+                &src,
+                axes.clock.as_ref(),
+                &curves,
+                blocks,
+                || axes_cmd::plot(o.plot.as_ref(), &src, &curves, None, None),
             )
         }
         Command::Fit(a) => {
-            let mut o = hiargs::fit(&a)?;
-            let series = read_run(&a.read.file, &o.read, a.out.json)?;
-            let (series, outliers) = screen(series, o.outliers)?;
-            o.fit.counting = gyronoise::uncertainty::Counting::of_input(o.read.input, &series);
-            let mut curve = gyronoise::compute(&series, o.estimator, &o.grid)?;
-            annotate(
-                &mut curve,
-                &series,
-                gyronoise::confidence::DEFAULT_CONFIDENCE,
-            )?;
-            let mut f = gyronoise::fit::fit(&curve, &o.fit)?;
-            gyronoise::fit::apply_outliers(&mut f, &outliers, o.outliers);
+            let o = hiargs::fit(&a)?;
+            axes_cmd::warn_assumed_tau0(&a.read);
             let src = a.read.file.display().to_string();
-            results_then_figure(
-                emit(&a.out, &render::fit(&f, &curve, &src, style(&a.out))),
-                || plot_cmd::plot_allan(o.plot.as_ref(), &curve, Some(&f), &src),
+            let Some(ax) = &o.axes else {
+                let series = read_run(&a.read.file, &o.read, a.out.json)?;
+                let (curve, f) = fit_run(series, &o)?;
+                return results_then_figure(
+                    emit(&a.out, &render::fit(&f, &curve, &src, style(&a.out))),
+                    || plot_cmd::plot_allan(o.plot.as_ref(), &curve, Some(&f), &src),
+                );
+            };
+            let axes = axes_cmd::read(
+                &a.read.file,
+                &o.read,
+                ax,
+                &a.read.column,
+                "The noise-model fit",
+                a.out.json,
+            )?;
+            let mut results = Vec::new();
+            for axis in axes.axes {
+                let (curve, f) = fit_run(axis.series, &o)
+                    .with_context(|| format!("axis {}", render::clean(&axis.name)))?;
+                results.push((axis.name, curve, f));
+            }
+            let blocks = results
+                .iter()
+                .map(|(name, curve, f)| {
+                    let source = match ax.select {
+                        Some(_) => axes_cmd::axis_source(&src, name),
+                        None => src.clone(),
+                    };
+                    render::fit(f, curve, &source, style(&a.out))
+                })
+                .collect();
+            let curves: Vec<(&str, &gyronoise::Curve)> =
+                results.iter().map(|(n, c, _)| (n.as_str(), c)).collect();
+            let fits: Vec<gyronoise::model::ModelFit> =
+                results.iter().map(|(_, _, f)| f.clone()).collect();
+            emit_axes(
+                &a.out,
+                ax,
+                &src,
+                axes.clock.as_ref(),
+                &curves,
+                blocks,
+                || axes_cmd::plot(o.plot.as_ref(), &src, &curves, Some(&fits), None),
             )
         }
         Command::Sweep(a) => {
@@ -195,6 +250,73 @@ fn run(cli: Cli) -> Result<()> {
             emit(&l.out, &render::theory(what, &arw, inputs, style(&l.out)))
         }
     }
+}
+
+/// One run's Allan curve as `allan` computes it: screened for outliers, with intervals
+/// (none for data with gaps) and the bias correction when asked; notes on standard
+/// error, prefixed by the axis's name for one of several axes.
+fn allan_curve(
+    series: gyronoise::Series,
+    o: &hiargs::Allan,
+    axis: Option<&str>,
+) -> Result<(gyronoise::Curve, OutlierReport)> {
+    let who = axis.map_or(String::new(), |n| format!("axis {}: ", render::clean(n)));
+    let (series, outliers) = screen(series, o.outliers)?;
+    let mut curve = gyronoise::compute(&series, o.estimator, &o.grid)?;
+    if series.n_missing() > 0 {
+        eprintln!(
+            "gyronoise: note: {who}{} missing sample(s) skipped (gap-tolerant OAVAR: a term is used only when its window has no gap); no confidence intervals for data with gaps",
+            series.n_missing()
+        );
+    } else {
+        annotate(&mut curve, &series, o.confidence)?;
+    }
+    if o.bias_correction {
+        gyronoise::variance::apply_bias_correction(&mut curve);
+    }
+    if let Some(note) = render::allan_outlier_note(Some((&outliers, o.outliers))) {
+        eprintln!("gyronoise: warning: {who}{note}");
+    }
+    Ok((curve, outliers))
+}
+
+/// One run's noise-model fit as `fit` computes it.
+fn fit_run(
+    series: gyronoise::Series,
+    o: &hiargs::Fit,
+) -> Result<(gyronoise::Curve, gyronoise::model::ModelFit)> {
+    let (series, outliers) = screen(series, o.outliers)?;
+    let mut fo = o.fit.clone();
+    fo.counting = gyronoise::uncertainty::Counting::of_input(o.read.input, &series);
+    let mut curve = gyronoise::compute(&series, o.estimator, &o.grid)?;
+    annotate(
+        &mut curve,
+        &series,
+        gyronoise::confidence::DEFAULT_CONFIDENCE,
+    )?;
+    let mut f = gyronoise::fit::fit(&curve, &fo)?;
+    gyronoise::fit::apply_outliers(&mut f, &outliers, o.outliers);
+    Ok((curve, f))
+}
+
+/// The results of a several-axes read: per axis (`--columns`), or as for one run when
+/// only `--time-column` was given; then the figure.
+fn emit_axes(
+    out: &args_shared::OutputArgs,
+    ax: &args_shared::AxesRead,
+    src: &str,
+    clock: Option<&gyronoise::timebase::TimeBase>,
+    curves: &[(&str, &gyronoise::Curve)],
+    mut blocks: Vec<String>,
+    figure: impl FnOnce() -> Result<()>,
+) -> Result<()> {
+    let text = if ax.select.is_some() {
+        let names: Vec<&str> = curves.iter().map(|(n, _)| *n).collect();
+        axes_cmd::join(src, clock, &names, blocks, style(out))?
+    } else {
+        blocks.swap_remove(0)
+    };
+    results_then_figure(emit(out, &text), figure)
 }
 
 /// The fitted terms the data do not resolve, with whether each is at the bound.

@@ -10,7 +10,7 @@ use gyronoise::model::ModelFit;
 use gyronoise::read::read_series;
 use gyronoise::sweep::{fit_sweep, read_sweep_csv, CampaignFit};
 use gyronoise::Curve;
-use gyronoise_plot::{render_allan, render_sweep, PlotError};
+use gyronoise_plot::{render_allan, render_sweep, AllanFigure, PlotError};
 use gyronoise_report::figures::{allan_figure, allan_sweep_figure, sweep_figure, Prepared};
 use gyronoise_report::{render_html, Provenance, ReportData};
 use std::path::Path;
@@ -60,9 +60,24 @@ pub fn plot_allan(
     fit: Option<&ModelFit>,
     source: &str,
 ) -> Result<()> {
+    plot_allan_titled(target, curve, fit, source, None)
+}
+
+/// [`plot_allan`] with a title.
+pub fn plot_allan_titled(
+    target: Option<&PlotTarget>,
+    curve: &Curve,
+    fit: Option<&ModelFit>,
+    source: &str,
+    title: Option<String>,
+) -> Result<()> {
     let Some(t) = target else { return Ok(()) };
-    let fig = allan_figure(&file_label(source), curve, fit, None);
-    notes(&fig);
+    write_prepared(t, &allan_figure(&file_label(source), curve, fit, title))
+}
+
+/// Says a prepared Allan figure's notes and writes it.
+pub fn write_prepared(t: &PlotTarget, fig: &Prepared<AllanFigure>) -> Result<()> {
+    notes(fig);
     write_figure(t, render_allan(&fig.figure, t.format, t.size))
 }
 
@@ -75,7 +90,7 @@ pub fn plot_sweep(target: Option<&PlotTarget>, fits: &[CampaignFit]) -> Result<(
 }
 
 /// A legend label for a file: its name without the folders.
-fn file_label(source: &str) -> String {
+pub fn file_label(source: &str) -> String {
     Path::new(source)
         .file_name()
         .map_or_else(|| source.to_string(), |n| n.to_string_lossy().into_owned())
@@ -108,14 +123,40 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
     match cmd {
         PlotCommand::Allan(a) => {
             let o = crate::hiargs::plot_allan(&a)?;
+            crate::axes_cmd::warn_assumed_tau0(&a.read);
             let t = o.target;
-            let series = read_series(&a.read.file, &o.read)?;
-            let curve = gyronoise::compute(&series, o.estimator, &o.grid)?;
-            let fit = o.fit.map(|f| gyronoise::fit::fit(&curve, &f)).transpose()?;
-            let label = file_label(&a.read.file.display().to_string());
-            let fig = allan_figure(&label, &curve, fit.as_ref(), a.fig.title.clone());
-            notes(&fig);
-            write_figure(&t, render_allan(&fig.figure, t.format, t.size))
+            let src = a.read.file.display().to_string();
+            let series: Vec<(String, gyronoise::Series)> = match &o.axes {
+                None => vec![(src.clone(), read_series(&a.read.file, &o.read)?)],
+                Some(ax) => crate::axes_cmd::read(
+                    &a.read.file,
+                    &o.read,
+                    ax,
+                    &a.read.column,
+                    o.estimator.name(),
+                    true,
+                )?
+                    .axes
+                    .into_iter()
+                    .map(|x| (x.name, x.series))
+                    .collect(),
+            };
+            let mut curves = Vec::with_capacity(series.len());
+            let mut fits = Vec::new();
+            for (name, s) in &series {
+                let curve = gyronoise::compute(s, o.estimator, &o.grid)?;
+                if let Some(f) = &o.fit {
+                    fits.push(gyronoise::fit::fit(&curve, f)?);
+                }
+                curves.push((name.as_str(), curve));
+            }
+            if o.axes.as_ref().is_none_or(|ax| ax.select.is_none()) {
+                let fig = allan_figure(&file_label(&src), &curves[0].1, fits.first(), a.fig.title.clone());
+                return write_prepared(&t, &fig);
+            }
+            let curves: Vec<(&str, &Curve)> = curves.iter().map(|(n, c)| (*n, c)).collect();
+            let fits = o.fit.is_some().then_some(fits.as_slice());
+            crate::axes_cmd::plot(Some(&t), &src, &curves, fits, a.fig.title.clone())
         }
         PlotCommand::AllanSweep(a) => {
             let t = a.fig.target()?;

@@ -451,10 +451,20 @@ fn importers_running_at_once_both_succeed() {
             .collect();
         let children: Vec<_> = tables
             .iter()
-            .map(|t| add_cmd(&db, t).spawn().unwrap())
+            .map(|t| {
+                add_cmd(&db, t)
+                    .stderr(std::process::Stdio::piped())
+                    .spawn()
+                    .unwrap()
+            })
             .collect();
-        for mut c in children {
-            assert!(c.wait().unwrap().success(), "round {round}");
+        for c in children {
+            let out = c.wait_with_output().unwrap();
+            assert!(
+                out.status.success(),
+                "round {round}: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
         }
         let by_prefix = campaigns_by_prefix(&db);
         assert_eq!(by_prefix.len(), 2, "{by_prefix:?}");

@@ -128,22 +128,35 @@ pub fn allan_sweep_figure(
     runs: &[&RunAnalysis],
     title: Option<String>,
 ) -> Result<Prepared<AllanFigure>, Error> {
+    let labelled: Vec<(String, &Curve)> = runs.iter().map(|a| (run_label(a), &a.curve)).collect();
+    curves_figure(&labelled, title)
+}
+
+/// Several labelled Allan curves overlaid (the runs of a sweep, the axes of an IMU log),
+/// one colour and legend entry each, without models.
+///
+/// # Errors
+/// [`Error::MixedUnits`] when the curves are not all in the same unit.
+pub fn curves_figure(
+    curves: &[(String, &Curve)],
+    title: Option<String>,
+) -> Result<Prepared<AllanFigure>, Error> {
     let mut notes = Vec::new();
-    let unit = runs
+    let unit = curves
         .first()
-        .map_or(SeriesUnit::DegPerHour, |a| a.curve.unit);
-    for a in runs {
-        if a.curve.unit != unit {
+        .map_or(SeriesUnit::DegPerHour, |(_, c)| c.unit);
+    for (_, c) in curves {
+        if c.unit != unit {
             return Err(Error::MixedUnits {
                 figure: title.clone().unwrap_or_else(|| "Allan figure".into()),
                 first: unit.rate_label().into(),
-                other: a.curve.unit.rate_label().into(),
+                other: c.unit.rate_label().into(),
             });
         }
     }
-    let curves = runs
+    let curves = curves
         .iter()
-        .map(|a| curve_data(&run_label(a), &a.curve, &mut notes))
+        .map(|(label, c)| curve_data(label, c, &mut notes))
         .collect();
     Ok(Prepared {
         figure: AllanFigure {

@@ -52,6 +52,12 @@ pub enum Param {
     DecimalComma,
     /// The columns of a multi-column table.
     Columns,
+    /// The time column of a log.
+    TimeColumn,
+    /// The unit of a log's time column.
+    TimeUnit,
+    /// The sampling rate, Hz.
+    RateHz,
     /// Samples given in memory.
     Data,
     /// The variance estimator.
@@ -184,6 +190,9 @@ impl Param {
             Column => "column",
             DecimalComma => "decimal_comma",
             Columns => "columns",
+            TimeColumn => "time_column",
+            TimeUnit => "time_unit",
+            RateHz => "rate_hz",
             Data => "data",
             Estimator => "estimator",
             Confidence => "confidence",
@@ -247,7 +256,7 @@ impl Param {
 
 impl Param {
     /// Every parameter with a neutral name of its own (all but [`Param::Named`]).
-    pub const ALL: [Param; 64] = {
+    pub const ALL: [Param; 67] = {
         use Param::*;
         [
             Tau0,
@@ -258,6 +267,9 @@ impl Param {
             Column,
             DecimalComma,
             Columns,
+            TimeColumn,
+            TimeUnit,
+            RateHz,
             Data,
             Estimator,
             Confidence,

@@ -37,6 +37,7 @@
 #![deny(missing_docs)]
 
 pub mod analysis;
+pub mod axes;
 pub mod confidence;
 pub mod covariance;
 pub mod error;

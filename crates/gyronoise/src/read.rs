@@ -230,7 +230,7 @@ impl InputKind {
 
     /// Factor from one raw sample (count, rate or angle) to the series' angle unit
     /// (rate unit times seconds), given tau0.
-    fn angle_factor(self, tau0_s: f64) -> f64 {
+    pub(crate) fn angle_factor(self, tau0_s: f64) -> f64 {
         match self {
             // n pulses = n / K rad = n / K * deg/rad deg = (…)*3600 deg/h·s.
             InputKind::Counts {
@@ -996,21 +996,10 @@ impl<'a> TextParser<'a> {
         if self.layout.is_none() && self.first_line(line)? {
             return Ok(());
         }
-        let (delim, idx) = self.layout.as_ref().expect("layout set");
-        let (delim, single) = (*delim, (idx.len() == 1).then(|| idx[0]));
-        let found = count_cells(line, delim);
-        match self.n_cells {
-            None => self.n_cells = Some((found, self.line_no)),
-            Some((expected, first_line)) if expected != found => {
-                return Err(Error::RaggedRow {
-                    at: self.at(0),
-                    found,
-                    expected,
-                    first_line,
-                })
-            }
-            Some(_) => {}
-        }
+        let delim = self.layout.as_ref().expect("layout set").0;
+        self.check_cells(line, delim)?;
+        let idx = &self.layout.as_ref().expect("layout set").1;
+        let single = (idx.len() == 1).then(|| idx[0]);
         if let Some(i) = single {
             // The common case: one column.
             let cell = cells(line, delim).nth(i);
@@ -1030,17 +1019,44 @@ impl<'a> TextParser<'a> {
         Ok(())
     }
 
+    /// Refuses a row whose number of cells differs from the first data row's.
+    #[inline]
+    fn check_cells(&mut self, line: &[u8], delim: Delim) -> Result<()> {
+        let found = count_cells(line, delim);
+        match self.n_cells {
+            None => self.n_cells = Some((found, self.line_no)),
+            Some((expected, first_line)) if expected != found => {
+                return Err(Error::RaggedRow {
+                    at: self.at(0),
+                    found,
+                    expected,
+                    first_line,
+                })
+            }
+            Some(_) => {}
+        }
+        Ok(())
+    }
+
     #[inline]
     fn value(&self, cell: &[u8], i: usize, sink: &mut Sink) -> Result<()> {
+        let v = self.number(cell, i)?;
+        sink.push(v).map_err(|()| Error::NonFinite {
+            at: self.at(i + 1),
+            cell: lossy(cell),
+        })
+    }
+
+    /// The number in `cell` (0-based cell `i` of the current line), or the error that
+    /// names it.
+    #[inline]
+    fn number(&self, cell: &[u8], i: usize) -> Result<f64> {
         let parsed = match parse_cell(cell) {
             None if self.decimal_comma => parse_comma_cell(cell),
             p => p,
         };
         match parsed {
-            Some(v) => sink.push(v).map_err(|()| Error::NonFinite {
-                at: self.at(i + 1),
-                cell: lossy(cell),
-            }),
+            Some(v) => Ok(v),
             None if is_decimal_comma(cell) => Err(Error::DecimalComma {
                 at: self.at(i + 1),
                 cell: lossy(cell),
@@ -1068,11 +1084,7 @@ impl<'a> TextParser<'a> {
         // A header only when no cell reads, or begins, as a number: a first data line
         // with a typo (`1.5x`, or one bad cell among numbers) is then an error at its
         // line and column, never a header that silently drops a sample.
-        let is_header = row
-            .iter()
-            .filter(|c| !c.is_empty())
-            .all(|c| parse_cell(c).is_none() && !starts_like_number(c))
-            && row.iter().any(|c| !c.is_empty());
+        let is_header = is_header_row(&row);
         // `1,5` with no header: a decimal comma, or two integer columns? Reading the
         // first column of it silently would give 1 for 1.5; ask.
         if !is_header
@@ -1127,6 +1139,95 @@ impl<'a> TextParser<'a> {
     }
 }
 
+/// Whether the first content line `row` is a header: no cell reads, or begins, as a
+/// number.
+fn is_header_row(row: &[&[u8]]) -> bool {
+    row.iter()
+        .filter(|c| !c.is_empty())
+        .all(|c| parse_cell(c).is_none() && !starts_like_number(c))
+        && row.iter().any(|c| !c.is_empty())
+}
+
+/// The columns of a text table, from its first line that is not a comment.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Layout {
+    /// The number of cells of that line.
+    pub n_columns: usize,
+    /// The header's names, when that line is a header (quotes removed).
+    pub header: Option<Vec<String>>,
+}
+
+impl Layout {
+    /// The name of the 1-based column `i`: its header name, or `column i`.
+    pub fn name(&self, i: usize) -> String {
+        self.header
+            .as_ref()
+            .and_then(|h| h.get(i - 1))
+            .filter(|n| !n.is_empty())
+            .cloned()
+            .unwrap_or_else(|| format!("column {i}"))
+    }
+
+    /// The 1-based index of `column` (a header name resolved), if the table has it.
+    pub fn index(&self, column: &Column) -> Option<usize> {
+        match column {
+            Column::Index(i) => (*i <= self.n_columns).then_some(*i),
+            Column::Name(n) => self
+                .header
+                .as_ref()
+                .and_then(|h| h.iter().position(|c| c == n))
+                .map(|k| k + 1),
+        }
+    }
+}
+
+/// Reads the [`Layout`] of the text table at `path`: only up to its first line that is
+/// not blank or a comment. The file is opened again by the reader afterwards, so `path`
+/// must be a file (not standard input or a pipe).
+///
+/// # Errors
+/// [`Error::Io`]; [`Error::Empty`] for a file without a content line.
+pub fn layout(path: &Path, decimal_comma: bool) -> Result<Layout> {
+    use std::io::BufRead;
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut r = std::io::BufReader::new(File::open(path).map_err(io)?);
+    let mut raw = Vec::new();
+    let mut first = true;
+    loop {
+        raw.clear();
+        if r.read_until(b'\n', &mut raw).map_err(io)? == 0 {
+            return Err(Error::Empty {
+                file: path.to_path_buf(),
+            });
+        }
+        let line = if first {
+            raw.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&raw)
+        } else {
+            &raw
+        };
+        first = false;
+        let Some(line) = content(line) else { continue };
+        let delim = detect_delim(line, decimal_comma);
+        let row: Vec<&[u8]> = cells(line, delim).collect();
+        let header = is_header_row(&row).then(|| {
+            row.iter()
+                .map(|c| {
+                    let c = c.strip_prefix(b"\"").unwrap_or(c);
+                    let c = c.strip_suffix(b"\"").unwrap_or(c);
+                    String::from_utf8_lossy(c).into_owned()
+                })
+                .collect()
+        });
+        return Ok(Layout {
+            n_columns: row.len(),
+            header,
+        });
+    }
+}
+
 /// Decodes one little-endian integer sample exactly.
 #[inline]
 fn decode_int(fmt: Format, b: &[u8]) -> i64 {
@@ -1160,14 +1261,16 @@ pub struct Table {
     pub lines: Vec<u64>,
 }
 
-/// Reads `columns` (1-based indices or header names) of the text table at `path` in one
-/// pass: the layout rules of [`read_series`] (delimiter from the first data line, an
-/// optional header, `#` comments). Every cell must be a finite number.
+/// Reads `columns` (1-based indices or header names) of the text table at `path` (`-`
+/// for standard input) in one pass: the layout rules of [`read_series`] (delimiter from
+/// the first data line, an optional header, `#` comments, rows of equal length, a
+/// decimal comma only when `decimal_comma`). Every cell must be a finite number.
 ///
 /// # Errors
 /// [`Error::Io`], [`Error::Empty`], [`Error::NotANumber`] / [`Error::NonFinite`] /
-/// [`Error::MissingColumn`] naming line and column, [`Error::UnknownColumnName`].
-pub fn read_table(path: &Path, columns: &[Column]) -> Result<Table> {
+/// [`Error::DecimalComma`] / [`Error::RaggedRow`] / [`Error::MissingColumn`] naming line
+/// and column, [`Error::UnknownColumnName`].
+pub fn read_table(path: &Path, columns: &[Column], decimal_comma: bool) -> Result<Table> {
     if columns.is_empty() {
         return Err(Error::invalid(
             Param::Columns,
@@ -1179,9 +1282,15 @@ pub fn read_table(path: &Path, columns: &[Column]) -> Result<Table> {
         path: path.to_path_buf(),
         source,
     };
-    let text = std::fs::read(path).map_err(io)?;
+    let text = if path == Path::new("-") {
+        let mut v = Vec::new();
+        std::io::stdin().lock().read_to_end(&mut v).map_err(io)?;
+        v
+    } else {
+        std::fs::read(path).map_err(io)?
+    };
     let text = text.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&text);
-    let mut parser = TextParser::new(path, columns, false);
+    let mut parser = TextParser::new(path, columns, decimal_comma);
     let mut out = Table {
         columns: vec![Vec::new(); columns.len()],
         lines: Vec::new(),
@@ -1195,17 +1304,15 @@ pub fn read_table(path: &Path, columns: &[Column]) -> Result<Table> {
         if parser.layout.is_none() && parser.first_line(line)? {
             continue;
         }
-        let (delim, idx) = parser.layout.as_ref().expect("layout set");
+        let (delim, idx) = parser.layout.clone().expect("layout set");
+        parser.check_cells(line, delim)?;
         row.clear();
-        row.extend(cells(line, *delim));
+        row.extend(cells(line, delim));
         for (k, &i) in idx.iter().enumerate() {
             let Some(cell) = row.get(i) else {
-                return Err(parser.missing(line, *delim, k));
+                return Err(parser.missing(line, delim, k));
             };
-            let v = parse_cell(cell).ok_or_else(|| Error::NotANumber {
-                at: parser.at(i + 1),
-                cell: lossy(cell),
-            })?;
+            let v = parser.number(cell, i)?;
             if !v.is_finite() {
                 return Err(Error::NonFinite {
                     at: parser.at(i + 1),
@@ -1237,15 +1344,15 @@ mod table_tests {
             .iter()
             .map(|c| c.parse().unwrap())
             .collect();
-        let t = read_table(&p, &cols).unwrap();
+        let t = read_table(&p, &cols, false).unwrap();
         assert_eq!(t.columns[0], vec![0.0, 0.01, 0.02]);
         assert_eq!(t.columns[1], vec![2.0, 4.0, 6.0]);
         assert_eq!(t.columns[2], vec![1.0, 3.0, 5.0]);
         assert_eq!(t.lines, vec![3, 4, 6]);
         std::fs::write(&p, "t,gx\n0,1\n1,x\n").unwrap();
-        let e = read_table(&p, &["gz".parse().unwrap()]).unwrap_err();
+        let e = read_table(&p, &["gz".parse().unwrap()], false).unwrap_err();
         assert!(matches!(e, Error::UnknownColumnName { .. }), "{e}");
-        let e = read_table(&p, &["gx".parse().unwrap()])
+        let e = read_table(&p, &["gx".parse().unwrap()], false)
             .unwrap_err()
             .to_string();
         assert!(e.contains(":3: column 2"), "{e}");

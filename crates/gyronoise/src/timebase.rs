@@ -201,8 +201,9 @@ impl TimeBase {
                 at: name(g.index),
                 reason: format!(
                     "a gap of {:.6} s ({} missing sample(s)) after time {:.6} s; {} gap(s) \
-                     in all. {estimator} needs a gap-free record: use oavar, which skips \
-                     the terms that touch a gap, or cut the record at the gap",
+                     in all. {estimator} needs a gap-free record: cut the record at the \
+                     gap, or use the gap-tolerant overlapping Allan variance (oavar), which \
+                     skips every term that touches a gap",
                     g.step_s,
                     g.missing,
                     g.t_before_s,
