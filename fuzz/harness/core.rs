@@ -80,10 +80,27 @@ pub fn text_reader(dir: &Path, data: &[u8]) -> Vec<String> {
         Err(e) => errors.push(e.to_string()),
     }
     if format == Format::Text {
-        match read_table(&p, &columns) {
+        match read_table(&p, &columns, opts.decimal_comma) {
             Ok(t) => {
                 assert!(t.columns.iter().all(|c| c.len() == t.lines.len()));
                 assert!(t.columns.iter().flatten().all(|v| v.is_finite()));
+            }
+            Err(e) => errors.push(e.to_string()),
+        }
+        // Every column but the first, on the first column's clock.
+        let clock = gyronoise::axes::TimeColumn {
+            column: Column::Index(1),
+            seconds_per_unit: 1.0,
+        };
+        let all = gyronoise::axes::AxisSelection::All;
+        match gyronoise::axes::read_axes(&p, &opts, &all, Some(&clock), None) {
+            Ok(a) => {
+                let c = a.clock.as_ref().expect("a clock from the time column");
+                assert!(c.tau0_s.is_finite() && c.tau0_s > 0.0);
+                assert_eq!(a.gap_lines.len(), c.gaps.len());
+                for x in &a.axes {
+                    assert_eq!(x.series.n_samples(), c.n_samples + c.n_missing() as usize);
+                }
             }
             Err(e) => errors.push(e.to_string()),
         }
@@ -143,7 +160,7 @@ pub fn timestamps(dir: &Path, data: &[u8]) -> Vec<String> {
         (t, v)
     } else {
         let p = write(dir, "log.csv", body);
-        match read_table(&p, &[Column::Index(1), Column::Index(2)]) {
+        match read_table(&p, &[Column::Index(1), Column::Index(2)], false) {
             Ok(mut t) => {
                 let v = t.columns.pop().expect("two columns");
                 let mut times = t.columns.pop().expect("two columns");

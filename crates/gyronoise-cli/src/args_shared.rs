@@ -6,9 +6,9 @@ use crate::choices::{
     EstimatorArg, FormatArg, InputArg, QuantizationArg, RangeArg, TimeUnitArg, UncertaintyArg,
     WeightingArg,
 };
-use gyronoise::axes::{AxisSelection, TimeColumn};
 use anyhow::Result;
 use clap::Args;
+use gyronoise::axes::{AxisSelection, TimeColumn};
 use gyronoise::model::{FitOptions, TermSet};
 use gyronoise::read::{Column, InputKind, ReadOptions};
 use gyronoise::{Estimator, TauGrid};

@@ -190,16 +190,10 @@ fn read_csv(a: &ImuArgs) -> Result<Log> {
     let table = read_table(path, &cols, false)?;
     let mut columns = table.columns.into_iter();
     let lines = table.lines;
-    let line_of = |k: usize| format!("line {}", lines[k]);
     let tb = match (&a.time_column, a.rate_hz, a.tau0) {
         (Some(_), _, _) => {
-            let scale = a.time_unit.seconds();
-            let mut t = columns.next().expect("time column read");
-            let t0 = t[0];
-            for v in t.iter_mut() {
-                *v = (*v - t0) * scale;
-            }
-            TimeBase::from_times(&t, &source, &line_of)?
+            let t = columns.next().expect("time column read");
+            TimeBase::from_time_column(t, a.time_unit.seconds(), &source, &lines)?
         }
         (None, rate, tau0) => {
             let tau0 =

@@ -1,9 +1,9 @@
 //! The `gyronoise` command: arguments -> library calls -> rendered output.
 
 mod args;
-mod axes_cmd;
 mod args_plot;
 mod args_shared;
+mod axes_cmd;
 mod choices;
 mod flags;
 mod hiargs;

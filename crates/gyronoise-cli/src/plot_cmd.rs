@@ -136,10 +136,10 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
                     o.estimator.name(),
                     true,
                 )?
-                    .axes
-                    .into_iter()
-                    .map(|x| (x.name, x.series))
-                    .collect(),
+                .axes
+                .into_iter()
+                .map(|x| (x.name, x.series))
+                .collect(),
             };
             let mut curves = Vec::with_capacity(series.len());
             let mut fits = Vec::new();
@@ -151,7 +151,12 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
                 curves.push((name.as_str(), curve));
             }
             if o.axes.as_ref().is_none_or(|ax| ax.select.is_none()) {
-                let fig = allan_figure(&file_label(&src), &curves[0].1, fits.first(), a.fig.title.clone());
+                let fig = allan_figure(
+                    &file_label(&src),
+                    &curves[0].1,
+                    fits.first(),
+                    a.fig.title.clone(),
+                );
                 return write_prepared(&t, &fig);
             }
             let curves: Vec<(&str, &Curve)> = curves.iter().map(|(n, c)| (*n, c)).collect();

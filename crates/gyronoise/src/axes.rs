@@ -91,11 +91,10 @@ impl Axes {
             return Ok(());
         };
         let line = |k: usize| {
-            clock
-                .gaps
-                .iter()
-                .position(|g| g.index == k)
-                .map_or_else(|| format!("sample {}", k + 1), |j| format!("line {}", self.gap_lines[j]))
+            clock.gaps.iter().position(|g| g.index == k).map_or_else(
+                || format!("sample {}", k + 1),
+                |j| format!("line {}", self.gap_lines[j]),
+            )
         };
         clock.refuse_gaps(what, source_name, &line)
     }
@@ -159,20 +158,19 @@ pub fn read_axes(
         (Some(t), Some(l)) => l.index(&t.column),
         _ => None,
     };
-    let cols: Vec<Column> = match (select, &layout) {
-        (AxisSelection::All, Some(l)) => (1..=l.n_columns)
-            .filter(|&i| Some(i) != time_index)
-            .map(Column::Index)
-            .collect(),
-        (AxisSelection::All, None) => {
-            return Err(Error::invalid(
+    let cols: Vec<Column> =
+        match (select, &layout) {
+            (AxisSelection::All, Some(l)) => (1..=l.n_columns)
+                .filter(|&i| Some(i) != time_index)
+                .map(Column::Index)
+                .collect(),
+            (AxisSelection::All, None) => return Err(Error::invalid(
                 Param::Columns,
                 "all",
                 "standard input and pipes cannot be read ahead for their header: name the columns",
-            ))
-        }
-        (AxisSelection::Columns(c), _) => c.clone(),
-    };
+            )),
+            (AxisSelection::Columns(c), _) => c.clone(),
+        };
     if cols.is_empty() {
         return Err(Error::invalid(
             Param::Columns,
@@ -229,15 +227,10 @@ pub fn read_axes(
     let table = read_table(path, &all, opts.decimal_comma)?;
     let lines = table.lines;
     let mut columns = table.columns.into_iter();
-    let mut times = columns.next().expect("the time column is read");
-    let t0 = times[0];
-    for v in times.iter_mut() {
-        *v = (*v - t0) * t.seconds_per_unit;
-    }
+    let times = columns.next().expect("the time column is read");
     let source = path.display().to_string();
+    let clock = TimeBase::from_time_column(times, t.seconds_per_unit, &source, &lines)?;
     let line = |k: usize| format!("line {}", lines[k]);
-    let clock = TimeBase::from_times(&times, &source, &line)?;
-    drop(times);
     if !opts.allow_gaps {
         clock.refuse_gaps("this analysis", &source, &line)?;
     }

@@ -183,6 +183,26 @@ impl TimeBase {
         })
     }
 
+    /// Reads the clock of a text table's time column: `times` in units of
+    /// `seconds_per_unit`, any origin, row `k` on line `lines[k]`.
+    ///
+    /// # Errors
+    /// As [`TimeBase::from_times`], naming lines.
+    pub fn from_time_column(
+        mut times: Vec<f64>,
+        seconds_per_unit: f64,
+        source_name: &str,
+        lines: &[u64],
+    ) -> Result<TimeBase> {
+        // Times from the first sample: a 1.7e9 s epoch would otherwise leave steps of
+        // milliseconds only a few digits.
+        let t0 = times.first().copied().unwrap_or(0.0);
+        for v in times.iter_mut() {
+            *v = (*v - t0) * seconds_per_unit;
+        }
+        TimeBase::from_times(&times, source_name, &|k| format!("line {}", lines[k]))
+    }
+
     /// The pointed refusal for an estimator that needs a gap-free record: names the
     /// first gap's sample and time.
     ///
