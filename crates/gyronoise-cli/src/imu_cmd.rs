@@ -555,7 +555,10 @@ fn table(log: &Log, axes: &[AxisAnalysis], u: &Units) -> String {
             "# {} {}: {}\n",
             w.0.sensor.name(),
             w.0.name,
-            crate::flags::respell(&w.1.to_string())
+            crate::flags::respell(
+                &w.1.in_unit(gyronoise_imu::analysis::series_unit_label(w.0.sensor))
+                    .to_string()
+            )
         );
     }
     s

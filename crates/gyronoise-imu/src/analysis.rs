@@ -65,6 +65,14 @@ pub fn series_to_si(sensor: Sensor) -> f64 {
     }
 }
 
+/// The unit of the series of `sensor`, as the fit's warnings write it.
+pub fn series_unit_label(sensor: Sensor) -> &'static str {
+    match sensor {
+        Sensor::Gyro => "deg/h",
+        Sensor::Accel => gyronoise::units::AccelUnit::MPerS2.label(),
+    }
+}
+
 fn scaled(t: NoiseTerm, f: f64) -> NoiseTerm {
     NoiseTerm {
         value: t.value.map(|v| v * f),

@@ -73,6 +73,16 @@ impl Term {
         ][self.index()]
     }
 
+    /// The coefficient's unit for a rate in `rate_unit` (tau in h): [`Term::coefficient_unit`]
+    /// for deg/h, `(m/s^2)^2 h` for an accelerometer's a1.
+    pub fn coefficient_unit_for(self, rate_unit: &str) -> String {
+        if rate_unit == "deg/h" {
+            return self.coefficient_unit().to_string();
+        }
+        let tau = ["", " h", " h^2", "/h", "/h^2"][self.index()];
+        format!("({rate_unit})^2{tau}")
+    }
+
     /// The IEEE noise term it stands for, with its symbol: "bias instability B".
     pub fn meaning(self) -> &'static str {
         [

@@ -284,3 +284,22 @@ fn bad_options() {
     assert!(fit(&c, &o).unwrap_err().to_string().contains("tau"));
     assert!("a5".parse::<TermSet>().is_err());
 }
+
+#[test]
+fn warnings_write_coefficient_units_for_the_rate_they_are_given() {
+    let w = FitWarning::Unresolved {
+        term: Term::AngleRandomWalk,
+        why: Unresolved::IntervalIncludesZero {
+            value: 1.0,
+            stderr: 1.0,
+        },
+    };
+    assert!(w.to_string().ends_with(" deg^2/h)"), "{w}");
+    let accel = w.in_unit("m/s^2").to_string();
+    assert!(accel.ends_with(" (m/s^2)^2 h)"), "{accel}");
+    assert!(!accel.contains("deg"), "{accel}");
+    assert_eq!(
+        Term::RateRamp.coefficient_unit_for("m/s^2"),
+        "(m/s^2)^2/h^2"
+    );
+}

@@ -216,9 +216,32 @@ fn fallback_note(w: Weighting) -> &'static str {
     }
 }
 
+/// A warning written for a rate in another unit than deg/h ([`FitWarning::in_unit`]).
+pub struct InUnit<'a> {
+    warning: &'a FitWarning,
+    rate_unit: &'a str,
+}
+
+impl FitWarning {
+    /// The warning with its coefficients' units for a rate in `rate_unit` (`m/s^2` for
+    /// an accelerometer): the fit itself does not know what its rate is.
+    pub fn in_unit<'a>(&'a self, rate_unit: &'a str) -> InUnit<'a> {
+        InUnit {
+            warning: self,
+            rate_unit,
+        }
+    }
+}
+
 impl fmt::Display for FitWarning {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
+        self.in_unit("deg/h").fmt(f)
+    }
+}
+
+impl fmt::Display for InUnit<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.warning {
             FitWarning::Unresolved { term, why } => {
                 write!(
                     f,
@@ -233,7 +256,7 @@ impl fmt::Display for FitWarning {
                         "its 95 % interval includes zero ({:.4e} ± {:.4e} {})",
                         value,
                         RESOLVED_Z * stderr,
-                        term.coefficient_unit()
+                        term.coefficient_unit_for(self.rate_unit)
                     ),
                     Unresolved::ModelRejected => write!(
                         f,
