@@ -74,3 +74,18 @@ pub const STEP_ROUNDING_REL: f64 = 1e-9;
 /// stops when a step or the bracket is below this fraction of the iterate: about five
 /// ulps, where further steps only move rounding.
 pub const QUANTILE_STEP_REL: f64 = 1e-15;
+
+/// Relative tolerance for a re-evaluation of a statrs function against statrs itself
+/// (the chi-squared quantile and density in `confidence`): both evaluate the same
+/// incomplete gamma function (the same bits, tested) and differ only by where an
+/// iteration stops or by the order of a density's products and logarithms.
+pub const VS_STATRS_REL: f64 = 1e-12;
+
+/// [`VS_STATRS_REL`] at edf >= 1e6, where the incomplete gamma function itself is
+/// accurate to about 1e-10, so that both quantiles are about 1e-12 from the exact one
+/// and from each other a little more.
+pub const VS_STATRS_HUGE_EDF_REL: f64 = 1e-11;
+
+/// Relative tolerance for reference values computed with mpmath and quoted with 10
+/// significant digits (rounding below 5e-10 relative), with a margin.
+pub const MPMATH_QUOTED_REL: f64 = 1e-8;

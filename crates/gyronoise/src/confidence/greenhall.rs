@@ -12,7 +12,10 @@
 //! `M = 1 + floor(S (N − L) / m)` squared filtered phase values, `L = m/F + m d`
 //! (with eq. 13 of the paper, `1/edf = BasicSum / (M s_z(0)^2)` in its simple form).
 //! Equation numbers are those of the paper as cited by later implementations (s_w, s_x,
-//! s_z: eqs. 7–9; BasicSum: eq. 10; simple edf: eq. 13).
+//! s_z: eqs. 7–9; BasicSum: eq. 10; simple edf: eq. 13). The fast form of eq. 10 that
+//! case 3 uses and the tabulated binomial coefficients are in `confidence::kernels`.
+
+use super::kernels::{basic_sum_flicker_pm, binom, MAX_J};
 
 /// Calls `$body` with the const `$w` bound to the runtime exponent `$e` of `s_w`
 /// (`-4 ..= 2`; anything else gives NaN, as [`sw`] does).
@@ -105,25 +108,6 @@ fn sw_exponent(f: Filter, alpha: i32) -> i32 {
     }
 }
 
-/// Binomial coefficient as f64 (small arguments). From a table for `n <= 6` (every
-/// `2d` here; the edf of a dense tau grid evaluates it millions of times), otherwise
-/// the product formula; both are exact (small whole numbers).
-fn binom(n: u32, k: u32) -> f64 {
-    const PASCAL: [[f64; 7]; 7] = [
-        [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        [1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        [1.0, 2.0, 1.0, 0.0, 0.0, 0.0, 0.0],
-        [1.0, 3.0, 3.0, 1.0, 0.0, 0.0, 0.0],
-        [1.0, 4.0, 6.0, 4.0, 1.0, 0.0, 0.0],
-        [1.0, 5.0, 10.0, 10.0, 5.0, 1.0, 0.0],
-        [1.0, 6.0, 15.0, 20.0, 15.0, 6.0, 1.0],
-    ];
-    match PASCAL.get(n as usize).and_then(|row| row.get(k as usize)) {
-        Some(&c) if k <= n => c,
-        _ => (0..k).fold(1.0, |acc, i| acc * f64::from(n - i) / f64::from(i + 1)),
-    }
-}
-
 /// `s_z(t, F, alpha, d)` (eq. 9): the autocovariance of the d-th difference of the
 /// filtered phase, `sum_{k=-d}^{d} (-1)^k C(2d, d+k) s_x(t + k)`.
 fn sz(t: f64, f: Filter, alpha: i32, d: u32) -> f64 {
@@ -144,198 +128,6 @@ fn sz_w<const W: i32>(t: f64, f: Filter, d: u32) -> f64 {
         acc += coef * sx_w::<W>(t + f64::from(k), f);
     }
     acc
-}
-
-/// `BasicSum(J, J, S, F = S, alpha = 1, d)` (eq. 10 with M = J and F = S, the form case 3
-/// of [`edf_greenhall`] uses for r < d + 1), equal to [`basic_sum`] in exact arithmetic
-/// but with about a seventh of its logarithms, and less cancellation.
-///
-/// With `F = S`, `t = j/S + k` is `u/S` for `u = j + k S`, and eq. 8 with
-/// `s_w(t) = t^2 ln|t|` gives `s_x(u/S) = g(u) + 2 ln S`, where
-/// `g(u) = 2 u^2 ln|u| − (u−1)^2 ln|u−1| − (u+1)^2 ln|u+1|` (minus the second difference
-/// of `u^2 ln|u|`); the `2 ln S` cancels in eq. 9 (the coefficients sum to zero). For
-/// `|u| >= 16`, the Taylor series of the second difference gives
-/// `g(u) = −2 ln|u| − 3 + sum_{n>=2} u^{2−2n} / (n (n−1)(2n−1))` (6 terms are exact to
-/// rounding there), so the pair `k, −k` (equal coefficients) needs one logarithm,
-/// `ln|(j + kS)(j − kS)|`.
-fn basic_sum_flicker_pm(j_max: f64, s: f64, d: u32) -> f64 {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2 (checked just above).
-            return unsafe { basic_sum_flicker_pm_avx2(j_max, s, d) };
-        }
-    }
-    basic_sum_flicker_pm_body(j_max, s, d)
-}
-
-/// [`basic_sum_flicker_pm`] compiled for AVX2: its branch-free loops (and
-/// [`ln_in_place`]) then run four values to a register. No fused multiply-adds (Rust
-/// never contracts `a * b + c` on its own), so the same bits as the portable build.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn basic_sum_flicker_pm_avx2(j_max: f64, s: f64, d: u32) -> f64 {
-    basic_sum_flicker_pm_body(j_max, s, d)
-}
-
-/// The body of [`basic_sum_flicker_pm`].
-#[inline(always)]
-fn basic_sum_flicker_pm_body(j_max: f64, s: f64, d: u32) -> f64 {
-    /// `sum_{n>=2} w^(n-1) / (n (n-1) (2n-1))` for `w = 1/u^2 <= 1/256`, to rounding:
-    /// the terms after n = 7 are below 1e-19. Branch-free (every term, at every w).
-    fn series(w: f64) -> f64 {
-        const A: [f64; 6] = [
-            1.0 / 6.0,
-            1.0 / 30.0,
-            1.0 / 84.0,
-            1.0 / 180.0,
-            1.0 / 330.0,
-            1.0 / 546.0,
-        ];
-        w * (A[0] + w * (A[1] + w * (A[2] + w * (A[3] + w * (A[4] + w * A[5])))))
-    }
-    const FAR: f64 = 16.0;
-    // g(u) for |u| >= FAR from ln|u| (the series form), and for |u| < FAR from
-    // [ln|u - 1|, ln|u|, ln|u + 1|] (the second difference itself; a zero argument's
-    // logarithm is given as 0, its term being 0^2 ln 0 = 0).
-    let far_g = |u: f64, ln_u: f64| -2.0 * ln_u - 3.0 + series(1.0 / (u * u));
-    let near_g = |u: f64, l: [f64; 3]| {
-        let (um1, up1) = (u - 1.0, u + 1.0);
-        2.0 * (u * u * l[1]) - um1 * um1 * l[0] - up1 * up1 * l[2]
-    };
-    let g = |u: f64| {
-        let ln = |v: f64| if v == 0.0 { 0.0 } else { v.abs().ln() };
-        if u.abs() >= FAR {
-            far_g(u, u.abs().ln())
-        } else {
-            near_g(u, [ln(u - 1.0), ln(u), ln(u + 1.0)])
-        }
-    };
-    // g at the whole numbers j (k = 0), the same for every S: computed once.
-    static G_INT: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
-    let g_int = G_INT.get_or_init(|| (0..=J_MAX as usize).map(|j| g(j as f64)).collect());
-    // s_z(j/S) for j = 0 .. J - 1, one k at a time: the far form at every j in
-    // branch-free loops (which vectorize; the logarithms in one batch, `ln_in_place`),
-    // then the few near j (|j ± kS| < 16) replaced by the direct form.
-    let di = d as i32;
-    let jn = j_max as usize;
-    debug_assert!(jn <= J_MAX as usize);
-    let mut z = [0.0f64; J_MAX as usize];
-    let c0 = binom(2 * d, d);
-    for (ji, zj) in z.iter_mut().enumerate().take(jn) {
-        *zj = c0 * g_int.get(ji).copied().unwrap_or_else(|| g(ji as f64));
-    }
-    let mut part = [0.0f64; J_MAX as usize];
-    let mut lnarg = [0.0f64; J_MAX as usize];
-    for k in 1..=di {
-        let c = binom(2 * d, (di + k) as u32);
-        let coef = if k % 2 == 0 { c } else { -c };
-        let ks = f64::from(k) * s;
-        for (ji, (pj, lj)) in part.iter_mut().zip(lnarg.iter_mut()).enumerate().take(jn) {
-            let j = ji as f64;
-            let (up, um) = (j + ks, j - ks);
-            // One division for both 1/u^2.
-            let (p2, q2) = (up * up, um * um);
-            let inv = 1.0 / (p2 * q2);
-            *pj = coef * (-6.0 + series(q2 * inv) + series(p2 * inv));
-            *lj = (up * um).abs();
-        }
-        // The near j lie within FAR of kS (or below FAR - kS when kS < FAR).
-        let lo = ((ks - FAR).floor().max(0.0) as usize).min(jn);
-        let hi = ((ks + FAR).ceil() as usize + 1).min(jn);
-        // g at both ends of each near pair, with the logarithms of |u - 1|, |u|, |u + 1|
-        // for every such u taken in one batch (a zero argument stands as 1: its term is
-        // 0^2 ln 1 = 0, as in `near_g`).
-        let mut near = [0usize; 2 * FAR as usize + 2];
-        let mut nn = 0;
-        let mut logs = [0.0f64; 6 * (2 * FAR as usize + 2)];
-        for ji in lo..hi {
-            let j = ji as f64;
-            let (up, um) = (j + ks, j - ks);
-            if !(up.abs() >= FAR && um.abs() >= FAR) {
-                near[nn] = ji;
-                for (q, u) in [up, um].into_iter().enumerate() {
-                    for (r, v) in [u - 1.0, u, u + 1.0].into_iter().enumerate() {
-                        let a = v.abs();
-                        logs[6 * nn + 3 * q + r] = if a == 0.0 { 1.0 } else { a };
-                    }
-                }
-                nn += 1;
-            }
-        }
-        ln_in_place(&mut logs[..6 * nn]);
-        for (i, &ji) in near[..nn].iter().enumerate() {
-            let j = ji as f64;
-            let mut pair = 0.0;
-            for (q, u) in [j + ks, j - ks].into_iter().enumerate() {
-                let l = [0, 1, 2].map(|r| logs[6 * i + 3 * q + r]);
-                pair += if u.abs() >= FAR {
-                    far_g(u, l[1])
-                } else {
-                    near_g(u, l)
-                };
-            }
-            part[ji] = coef * pair;
-            lnarg[ji] = 1.0;
-        }
-        ln_in_place(&mut lnarg[..jn]);
-        let w = -2.0 * coef;
-        for (zj, (&pj, &lj)) in z.iter_mut().zip(part.iter().zip(&lnarg)).take(jn) {
-            *zj += pj + w * lj;
-        }
-    }
-    let z0 = z[0];
-    let mut sum = z0 * z0;
-    for (ji, &zj) in z.iter().enumerate().take(jn).skip(1) {
-        sum += 2.0 * (1.0 - ji as f64 / j_max) * zj * zj;
-    }
-    sum
-}
-
-/// Natural logarithms of positive, finite, normal numbers, in place, to about one ulp:
-/// `x = 2^e m` with `m` in `[sqrt(1/2), sqrt(2))`, `ln x = e ln 2 + 2 atanh(t)`,
-/// `t = (m − 1)/(m + 1)`, `|t| <= 0.1716`, and the series of `2 atanh(t)` to `t^21`
-/// (the next term is below 1e-18 relative); `ln 2` in two parts. Branch-free, so the
-/// loop vectorizes, about four times the speed of `f64::ln` one by one; the flicker-PM
-/// edf of a dense tau grid takes a few million logarithms. Tested against `f64::ln`.
-#[inline(always)]
-fn ln_in_place(xs: &mut [f64]) {
-    // fdlibm's split of ln 2: the high part has 32 significant bits, so e * LN2_HI is
-    // exact for |e| <= 1100.
-    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
-    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
-    const C: [f64; 10] = [
-        1.0 / 3.0,
-        1.0 / 5.0,
-        1.0 / 7.0,
-        1.0 / 9.0,
-        1.0 / 11.0,
-        1.0 / 13.0,
-        1.0 / 15.0,
-        1.0 / 17.0,
-        1.0 / 19.0,
-        1.0 / 21.0,
-    ];
-    const MANT: u64 = (1u64 << 52) - 1;
-    const ONE: u64 = 1023u64 << 52;
-    // 2^52 as f64: the biased exponent placed in its mantissa converts exactly.
-    const TWO52: u64 = 0x4330_0000_0000_0000;
-    for x in xs.iter_mut() {
-        let b = x.to_bits();
-        let m1 = f64::from_bits((b & MANT) | ONE); // in [1, 2)
-        let big = m1 > std::f64::consts::SQRT_2;
-        let m = if big { 0.5 * m1 } else { m1 };
-        let e = f64::from_bits((b >> 52) | TWO52) - f64::from_bits(TWO52) - 1023.0
-            + if big { 1.0 } else { 0.0 };
-        let t = (m - 1.0) / (m + 1.0);
-        let t2 = t * t;
-        let mut p = C[9];
-        for &c in C[..9].iter().rev() {
-            p = p * t2 + c;
-        }
-        let ln_m = 2.0 * t + 2.0 * t * t2 * p;
-        *x = e * LN2_HI + (ln_m + e * LN2_LO);
-    }
 }
 
 /// `BasicSum(J, M, S, F, alpha, d)` (eq. 10):
@@ -428,6 +220,8 @@ fn table3(d: u32) -> (f64, f64) {
 
 /// The paper's J_max: above it the sums are replaced by the tables.
 const J_MAX: f64 = 100.0;
+// The flicker-PM sum's arrays hold J_max terms.
+const _: () = assert!(J_MAX as usize == MAX_J);
 
 /// Equivalent degrees of freedom of a variance based on d-th phase differences
 /// (Greenhall & Riley 2003: the full edf algorithm built on eqs. 10 and 13, with its
@@ -689,33 +483,11 @@ mod tests {
         }
     }
 
+    /// The general form of eq. 10 for unmodified flicker PM against the sum in 50-digit
+    /// arithmetic (the fast form that case 3 uses is checked in `kernels`).
     #[test]
-    fn flicker_pm_basic_sum_is_exact() {
-        // BasicSum(100, 100, S, S, 1, d) in 50-digit arithmetic (mpmath, from eqs. 7–10
-        // as written), rounded to f64.
-        let exact = [
-            (1, 33.4, 2299.497438003869),
-            (1, 101.5, 5517.336592589961),
-            (1, 1234.5, 27731.994941555196),
-            (1, 1e5, 115072.079960535),
-            (1, 2.5e6, 218253.20514367157),
-            (2, 33.4, 21281.569588877464),
-            (2, 101.5, 41174.98525486934),
-            (2, 1234.5, 223644.00133976684),
-            (2, 1e5, 980470.4467473987),
-            (2, 2.5e6, 1887681.492043314),
-            (3, 33.4, 253110.64371438403),
-            (3, 101.5, 432140.3034472748),
-            (3, 1234.5, 2395048.682323646),
-            (3, 1e5, 10698832.0930279),
-            (3, 2.5e6, 20701724.458510358),
-        ];
-        for (d, s, want) in exact {
-            let fast = basic_sum_flicker_pm(J_MAX, s, d);
-            assert!(
-                ((fast - want) / want).abs() < 1e-13,
-                "d={d} S={s}: {fast} vs {want}"
-            );
+    fn flicker_pm_general_basic_sum_cancels() {
+        for (d, s, want) in super::super::kernels::FLICKER_PM_BASIC_SUM_MPMATH {
             // The general form cancels (s_x is a second difference of step 1/S of
             // t^2 ln t): about 1e-12 at S ~ 100, 1e-11 at S ~ 1000, 2e-9 at S = 1e5.
             let general = basic_sum(J_MAX, J_MAX, s, Filter::Finite(s), 1, d);
@@ -724,62 +496,6 @@ mod tests {
                 ((general - want) / want).abs() < tol,
                 "d={d} S={s}: {general}"
             );
-        }
-    }
-
-    /// The AVX2 build of the flicker-PM sum gives the portable build's bits.
-    #[test]
-    fn flicker_pm_avx2_is_the_portable_bits() {
-        for d in 1..=3 {
-            for s in [25.3, 33.4, 50.0, 101.5, 1234.5, 1e5, 2.5e6] {
-                let portable = basic_sum_flicker_pm_body(J_MAX, s, d);
-                assert_eq!(
-                    basic_sum_flicker_pm(J_MAX, s, d).to_bits(),
-                    portable.to_bits()
-                );
-            }
-        }
-    }
-
-    #[test]
-    fn ln_in_place_is_f64_ln_to_an_ulp() {
-        let mut xs: Vec<f64> = vec![
-            1.0,
-            2.0,
-            0.5,
-            std::f64::consts::SQRT_2,
-            1.414_213_562_373_096,
-            3.0,
-        ];
-        let mut v = 1e-300f64;
-        while v < 1e300 {
-            xs.push(v);
-            xs.push(v * 1.000_000_1);
-            v *= 1.37;
-        }
-        for k in 1..2000 {
-            xs.push(1.0 + k as f64 * 1e-3);
-            xs.push(1.0 - k as f64 * 4e-4);
-        }
-        let mut got = xs.clone();
-        ln_in_place(&mut got);
-        for (&x, &l) in xs.iter().zip(&got) {
-            let want = x.ln();
-            let ulp = f64::EPSILON * want.abs().max(f64::MIN_POSITIVE);
-            assert!(
-                (l - want).abs() <= 1.5 * ulp.max(f64::EPSILON * 0.35),
-                "ln {x}: {l} vs {want}"
-            );
-        }
-    }
-
-    #[test]
-    fn binomial_table_is_the_product_formula() {
-        for n in 0..=8u32 {
-            for k in 0..=n {
-                let p = (0..k).fold(1.0, |acc, i| acc * f64::from(n - i) / f64::from(i + 1));
-                assert_eq!(binom(n, k).to_bits(), p.to_bits(), "C({n}, {k})");
-            }
         }
     }
 

@@ -33,11 +33,16 @@
 //! - total variance, flicker PM, T/tau < 4 (gps m = 65536): edf 43.7 against 41.6 from
 //!   the simple formula (bounds 0.3 %).
 //!
+//! The numerics written by hand for speed (the chi-squared distribution function and
+//! quantile, the fast form of Greenhall's sum for flicker PM) are in the private module
+//! `kernels`, beside the references they are tested against.
+//!
 //! Noise identification matches Stable32's Alpha column of the overlapping Allan
 //! tables of PHASE.DAT, gps (and its Allan decade table), Keysight and pink at every
 //! point, and of ocxo except the last two points (see [`noise_id`]).
 
 pub mod greenhall;
+mod kernels;
 pub mod noise_id;
 pub mod total;
 
@@ -47,6 +52,7 @@ pub use noise_id::{identify, identify_curve, NoiseId, NoiseInput, NoiseMethod};
 use crate::error::{Error, Param, Result};
 use crate::series::Series;
 use crate::variance::Curve;
+use kernels::{chi2_quantile, Chi2};
 use statrs::distribution::ContinuousCDF;
 
 /// The default confidence level: 68.3 % (one sigma), as in Stable32.
@@ -298,227 +304,6 @@ impl Chi2Levels {
     }
 }
 
-/// Chi-squared with `edf` degrees of freedom as the gamma distribution of shape
-/// `a = edf / 2` and rate 1/2, with `ln Gamma(a)` computed once: statrs' `ChiSquared`
-/// recomputes it in every `cdf` and `pdf` call (its `pdf` below shape 160 also takes
-/// `Gamma(a)` and two powers), and a quantile needs several of each.
-struct Chi2 {
-    edf: f64,
-    a: f64,
-    ln_gamma_a: f64,
-}
-
-impl Chi2 {
-    fn new(edf: f64) -> Self {
-        let a = edf / 2.0;
-        Chi2 {
-            edf,
-            a,
-            ln_gamma_a: statrs::function::gamma::ln_gamma(a),
-        }
-    }
-
-    /// The distribution function, `P(a, x/2)`: the lower regularized incomplete gamma
-    /// function of Cephes `igam`/`igamc` (S. L. Moshier) as statrs 0.19 evaluates it in
-    /// `checked_gamma_lr` (power series for `x <= max(1, a)`, else the continued
-    /// fraction), the same operations in the same order with the stored `ln Gamma(a)`,
-    /// so the same bits (tested).
-    fn cdf(&self, x: f64) -> f64 {
-        if x <= 0.0 {
-            return 0.0;
-        }
-        if x.is_infinite() {
-            return 1.0;
-        }
-        let (a, x) = (self.a, x * 0.5);
-        const EPS: f64 = 0.000000000000001;
-        const BIG: f64 = 4503599627370496.0;
-        const BIG_INV: f64 = f64::EPSILON; // 2^-52
-        let ax = a * x.ln() - x - self.ln_gamma_a;
-        if ax < -709.782_712_893_384 {
-            return if a < x { 1.0 } else { 0.0 };
-        }
-        if x <= 1.0 || x <= a {
-            let (mut r2, mut c2, mut ans2) = (a, 1.0, 1.0);
-            loop {
-                r2 += 1.0;
-                c2 *= x / r2;
-                ans2 += c2;
-                if c2 / ans2 <= EPS {
-                    break;
-                }
-            }
-            return ax.exp() * ans2 / a;
-        }
-        let mut y = 1.0 - a;
-        let mut z = x + y + 1.0;
-        let mut c = 0u32;
-        let (mut p3, mut q3, mut p2) = (1.0, x, x + 1.0);
-        let mut q2 = z * x;
-        let mut ans = p2 / q2;
-        loop {
-            y += 1.0;
-            z += 2.0;
-            c += 1;
-            let yc = y * f64::from(c);
-            let p = p2 * z - p3 * yc;
-            let q = q2 * z - q3 * yc;
-            p3 = p2;
-            p2 = p;
-            q3 = q2;
-            q2 = q;
-            if p.abs() > BIG {
-                p3 *= BIG_INV;
-                p2 *= BIG_INV;
-                q3 *= BIG_INV;
-                q2 *= BIG_INV;
-            }
-            if q != 0.0 {
-                let next = p / q;
-                let error = ((ans - next) / next).abs();
-                ans = next;
-                if error <= EPS {
-                    break;
-                }
-            }
-        }
-        1.0 - ax.exp() * ans
-    }
-
-    /// The density, `exp(a ln(1/2) + (a − 1) ln x − x/2 − ln Gamma(a))`.
-    fn pdf(&self, x: f64) -> f64 {
-        if x < 0.0 || x.is_infinite() {
-            return 0.0;
-        }
-        if self.a == 1.0 {
-            return 0.5 * (-0.5 * x).exp();
-        }
-        (self.a * 0.5f64.ln() + (self.a - 1.0) * x.ln() - 0.5 * x - self.ln_gamma_a).exp()
-    }
-}
-
-/// The `p` quantile of chi-squared with `chi.edf` degrees of freedom, `z` the standard
-/// normal quantile of `p`: a safeguarded Halley iteration (statrs' `Gamma::inverse_cdf`
-/// is the same with Newton steps), bracketed around and started from the
-/// Wilson–Hilferty approximation `edf (1 - 2/(9 edf) + z sqrt(2/(9 edf)))^3` instead
-/// of from the bracket `[1, 2]` doubled outwards, and stopped once the step is below 4
-/// eps relative or the method's own error estimate for the next iterate is below eps/4
-/// (statrs also stops on an absolute step of 1e-9, which can end a few steps early).
-/// The results equal statrs' to 1e-12 relative (1e-11 at edf >= 1e6, where the
-/// incomplete gamma function itself limits both to about 1e-12 from the exact
-/// quantile), or are closer to the root where statrs stops early (the tests check
-/// both); where Wilson–Hilferty gives no positive start (edf well below 1 and small
-/// `p`) the quantile is solved in logarithms ([`chi2_quantile_log`]). One to three evaluations of the incomplete gamma
-/// function instead of about 25 at edf ~ 1e4 (a dense tau grid asks for 1e5
-/// quantiles).
-fn chi2_quantile(chi: &Chi2, p: f64, z: f64) -> f64 {
-    let edf = chi.edf;
-    let h = 2.0 / (9.0 * edf);
-    let g = edf * (1.0 - h + z * h.sqrt()).powi(3);
-    if !(p > 0.0 && p < 1.0) {
-        return if p >= 1.0 { f64::INFINITY } else { 0.0 };
-    }
-    if !(g.is_finite() && g > 0.0) {
-        return chi2_quantile_log(chi, p);
-    }
-    // The bracket [low, high] (cdf(low) < p <= cdf(high)) is narrowed by every
-    // evaluation; a step that would leave it bisects (or doubles while there is no
-    // upper end yet).
-    let (mut low, mut high) = (0.0f64, f64::INFINITY);
-    // Halley's step for F(x) = p: with t = (F - p)/f and L = (log f)' = (a - 1)/x - 1/2,
-    // x - t / (1 - t L / 2); Newton's x - t where Halley's denominator is not near 1.
-    // Relative error after a step of relative size `rel`: Newton about `K rel^2`,
-    // `K = |x L| / 2 = |a - 1 - x/2| / 2`; Halley about `C rel^3`,
-    // `C = |x^2 (f''/(6 f) - (f'/(2 f))^2)| <= (x L)^2 / 12 + |a - 1| / 6`. Each is
-    // doubled, plus one, for safety, and the iteration stops once the next iterate's
-    // predicted error is below eps/4 (or the step below 4 eps).
-    let a = chi.a;
-    let mut x = g;
-    for _ in 0..100 {
-        let value = chi.cdf(x);
-        if value >= p {
-            high = x;
-        } else {
-            low = x;
-        }
-        let t = (value - p) / chi.pdf(x);
-        let xl = (a - 1.0) - x / 2.0;
-        let denom = 1.0 - t * xl / (2.0 * x);
-        let halley = (0.5..=2.0).contains(&denom);
-        let mut next = if halley { x - t / denom } else { x - t };
-        let stepped = next.is_finite() && next > low && next < high;
-        if !stepped {
-            next = if high.is_finite() {
-                (high + low) / 2.0
-            } else {
-                2.0 * x
-            };
-        }
-        let rel = (x - next).abs() / x.abs().max(next.abs());
-        let predicted = if halley {
-            (2.0 * (xl * xl / 12.0 + (a - 1.0).abs() / 6.0) + 1.0) * rel * rel * rel
-        } else {
-            (xl.abs() + 1.0) * rel * rel
-        };
-        let done = rel <= 4.0 * f64::EPSILON || (stepped && predicted <= f64::EPSILON / 4.0);
-        x = next;
-        if done {
-            break;
-        }
-    }
-    x
-}
-
-/// [`chi2_quantile`] where Wilson–Hilferty gives no start (edf well below 1, small
-/// `p`): the quantile is then tiny (1e-16 at edf = 0.1, p = 0.16; 1e-160 at edf = 0.01),
-/// below where statrs' iteration stops (an absolute step of 1e-9), so it is solved in
-/// `u = ln x`: safeguarded Newton steps on `ln F(e^u) = ln p` (`d ln F / du = x f / F`,
-/// linear where `F ~ x^a`), bisection where a step leaves the bracket, to a step of
-/// 1e-15 in `u` (relative in x). A quantile below the smallest normal double is returned
-/// as 0, so the upper confidence bound it gives is infinite rather than a wrong finite
-/// number. Tested against mpmath.
-fn chi2_quantile_log(chi: &Chi2, p: f64) -> f64 {
-    use crate::prec::QUANTILE_STEP_REL;
-    // x f(x) = (x/2)^a exp(-x/2) / Gamma(a), in logarithms (finite at tiny x).
-    let x_pdf = |x: f64| (chi.a * (0.5 * x).ln() - 0.5 * x - chi.ln_gamma_a).exp();
-    let (mut lo, mut hi) = (f64::MIN_POSITIVE.ln(), chi.edf.max(1.0).ln() + 1.0);
-    if chi.cdf(lo.exp()) >= p {
-        return 0.0;
-    }
-    while chi.cdf(hi.exp()) < p {
-        hi = 2.0 * hi.abs() + 1.0;
-        if !hi.exp().is_finite() {
-            return f64::INFINITY;
-        }
-    }
-    let ln_p = p.ln();
-    let mut u = 0.5 * (lo + hi);
-    for _ in 0..400 {
-        let x = u.exp();
-        let f = chi.cdf(x);
-        if f >= p {
-            hi = u;
-        } else {
-            lo = u;
-        }
-        let mut next = if f > 0.0 {
-            u - (f.ln() - ln_p) * f / x_pdf(x)
-        } else {
-            f64::NAN
-        };
-        if !(next.is_finite() && next > lo && next < hi) {
-            next = 0.5 * (lo + hi);
-        }
-        let done = (next - u).abs() <= QUANTILE_STEP_REL * u.abs().max(1.0)
-            || hi - lo <= QUANTILE_STEP_REL * u.abs().max(1.0);
-        u = next;
-        if done {
-            break;
-        }
-    }
-    u.exp()
-}
-
 /// Options of [`annotate_with`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AnnotateOptions {
@@ -643,7 +428,6 @@ mod tests {
     use crate::units::SeriesUnit;
     use crate::variance::{compute, Estimator};
     use crate::TauGrid;
-    use statrs::distribution::ChiSquared;
 
     #[test]
     fn identifies_synthetic_power_laws() {
@@ -721,57 +505,11 @@ mod tests {
         assert!(l95 < l68 && h95 > h68);
     }
 
+    /// Intervals below one degree of freedom, from the quantiles of
+    /// `kernels::tests::tiny_chi2_quantiles_match_mpmath`.
     #[test]
-    fn chi2_quantile_matches_statrs() {
-        for edf in [
-            0.3, 1.0, 1.5, 2.0, 3.7, 10.0, 57.3, 1e3, 4567.8, 78_260.0, 1e6, 1e7,
-        ] {
-            let chi = ChiSquared::new(edf).unwrap();
-            let ours = Chi2::new(edf);
-            for c in [0.5, 0.683, 0.9, 0.95, 0.99, 0.999] {
-                let levels = Chi2Levels::new(c).unwrap();
-                for (p, z) in levels.p.into_iter().zip(levels.z) {
-                    let want = chi.inverse_cdf(p);
-                    let got = chi2_quantile(&ours, p, z);
-                    // Equal to statrs' result to 1e-12 (1e-11 at edf >= 1e6, where the
-                    // incomplete gamma function itself is accurate to about 1e-10: both
-                    // are about 1e-12 from the exact quantile there), or closer to the
-                    // root where statrs stops early (its absolute step rule of 1e-9:
-                    // edf = 0.3, p = 0.9995 misses cdf = p by 2e-13) ...
-                    let rel = ((got - want) / want).abs();
-                    let (miss, statrs_miss) = ((chi.cdf(got) - p).abs(), (chi.cdf(want) - p).abs());
-                    let tol = if edf >= 1e6 { 1e-11 } else { 1e-12 };
-                    assert!(
-                        rel < tol || (want > 1e-6 && miss < statrs_miss) || want < 1e-6,
-                        "edf={edf} p={p}: {got} vs {want}"
-                    );
-                    // (Quantiles below about 1e-7, which statrs leaves inaccurate, are
-                    // checked against mpmath in `tiny_chi2_quantiles_match_mpmath`.)
-                }
-            }
-        }
-    }
-
-    /// Tiny quantiles (edf well below 1), where statrs stops early: mpmath (30 digits,
-    /// bisection on the regularized lower incomplete gamma function).
-    #[test]
-    fn tiny_chi2_quantiles_match_mpmath() {
-        for (edf, p, want) in [
-            (0.5, 0.1585, 0.000_852_274_394_4),
-            (0.5, 0.0005, 8.437_122_366e-14),
-            (0.1, 0.1585, 1.170_502_923e-16),
-            (0.1, 0.0005, 1.114_775_096e-66),
-            (0.01, 0.8415, 1.155_990_084e-15),
-            (0.01, 0.1585, 1.142_834_538e-160),
-        ] {
-            let got = chi2_quantile_log(&Chi2::new(edf), p);
-            assert!(
-                ((got - want) / want).abs() < 1e-8,
-                "edf={edf} p={p}: {got} vs {want}"
-            );
-        }
-        // Below the smallest normal double (1.3e-1600): 0, so the upper bound is infinite.
-        assert_eq!(chi2_quantile_log(&Chi2::new(0.001), 0.1585), 0.0);
+    fn tiny_edf_bounds() {
+        // A quantile below the smallest normal double: the upper bound is infinite.
         let (lo, hi) = chi2_bounds(1.0, 0.001, 0.683).unwrap();
         assert!(hi.is_infinite() && lo > 0.0 && lo.is_finite(), "{lo} {hi}");
         // The whole interval at edf = 0.1 (c = 0.683): sqrt(edf / q).
@@ -784,30 +522,6 @@ mod tests {
         // estimate itself: widened to the estimate.
         assert!((0.1f64 / 0.037_725_713_08).sqrt() > 1.6);
         assert_eq!(lo, 1.0, "{lo}");
-    }
-
-    /// The stored-ln-Gamma distribution function gives statrs' bits; the density agrees
-    /// with statrs' to rounding.
-    #[test]
-    fn chi2_cdf_is_statrs_bits() {
-        use statrs::distribution::Continuous;
-        for edf in [0.3, 1.0, 2.0, 2.5, 7.0, 57.3, 321.0, 4567.8, 78_260.0, 1e6] {
-            let (chi, ours) = (ChiSquared::new(edf).unwrap(), Chi2::new(edf));
-            for f in [1e-3, 0.1, 0.5, 0.9, 0.99, 1.0, 1.01, 1.1, 2.0, 5.0, 30.0] {
-                let x = edf * f;
-                assert_eq!(
-                    ours.cdf(x).to_bits(),
-                    chi.cdf(x).to_bits(),
-                    "edf={edf} x={x}"
-                );
-                let (a, b) = (ours.pdf(x), chi.pdf(x));
-                assert!(
-                    (a - b).abs() <= 1e-12 * b.abs() + 1e-300,
-                    "edf={edf} x={x}: {a} {b}"
-                );
-            }
-            assert_eq!((ours.cdf(0.0), ours.cdf(f64::INFINITY)), (0.0, 1.0));
-        }
     }
 
     #[test]
