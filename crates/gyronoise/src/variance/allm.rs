@@ -11,7 +11,7 @@
 //! * `sum_i x_{i+m} x_i = R(m) - T(m)` and `sum_i x_{i+2m} x_{i+m} = R(m) - H(m)`, where
 //!   `H(m) = sum_{j<m} x_j x_{j+m}` are the first m lag-m products and `T(m)` the last
 //!   m; `H` for every m is a triangle of products summed by divide and conquer with FFT
-//!   cross-correlations ([`super::fastsum::lag_head_sums`], O(N log^2 N)), `T` the same
+//!   cross-correlations ([`super::kernels::fastsum::lag_head_sums`], O(N log^2 N)), `T` the same
 //!   on the reversed series.
 //!
 //! Before expanding, a least-squares line is removed from the phase: the second
@@ -37,10 +37,10 @@
 //! jobs, each sequential), so the results do not depend on the number of threads.
 
 use super::allan::oavar;
-use super::fastsum::{
+use super::hadamard::ohvar;
+use super::kernels::fastsum::{
     autocorr, autocorr_fft_size, lag_head_sums, prefix_squares, FFT_ERR_PER_LOG2,
 };
-use super::hadamard::ohvar;
 use super::modified::mvar;
 use rayon::prelude::*;
 
@@ -429,13 +429,7 @@ pub fn many_is_faster(n: usize, direct_terms: f64) -> bool {
 mod tests {
     use super::*;
     use crate::testutil::{cumsum, flicker, phase_from_rate, white};
-
-    /// `a + b` as an unevaluated pair (Knuth's TwoSum).
-    fn two_sum(a: f64, b: f64) -> (f64, f64) {
-        let s = a + b;
-        let bb = s - a;
-        (s, (a - (s - bb)) + (b - bb))
-    }
+    use crate::variance::kernels::fastsum::two_sum;
 
     /// Direct sums of the stencil, each term in double-double (TwoSum and fused
     /// multiply-add products), so the reference is accurate to a few ulps even where the

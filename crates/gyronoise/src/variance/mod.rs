@@ -49,8 +49,8 @@
 mod allan;
 mod allm;
 mod bias;
-mod fastsum;
 mod hadamard;
+mod kernels;
 mod modified;
 mod theo;
 mod tie;

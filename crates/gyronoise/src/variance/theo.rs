@@ -1,6 +1,6 @@
 //! Thêo1 (Howe & Tasset; NIST SP 1065 §5.2.15).
 
-use super::fastsum::{autocorr, upper_half_conv};
+use super::kernels::fastsum::{autocorr, upper_half_conv};
 
 /// Up to this averaging factor the direct O(N m) double sum is used: it is faster there
 /// than the FFTs of the O(N log N) form, and free of its cancellation (see [`theo1`]).

@@ -18,8 +18,8 @@
 //! drift at small m, PM noise in HTOT at large m, the largest m with very few windows)
 //! the direct O(N m) kernel is used instead.
 
-use super::fastsum::{dd_sub, norm2, window_sums, window_sums_dd, Neumaier, Spectra};
 use super::hadamard::ohvar;
+use super::kernels::fastsum::{dd_sub, norm2, window_sums, window_sums_dd, Neumaier, Spectra};
 
 /// Total variance (NIST SP 1065 §5.2.11 eq. 25, the doubly reflected TOTVAR):
 ///

@@ -1,4 +1,4 @@
-//! Lag-product sums by FFT, for the O(N log N) forms of Thêo1 (see [`super::theo1`]).
+//! Lag-product sums by FFT, for the O(N log N) forms of Thêo1 (see [`crate::variance::theo1`]).
 //!
 //! * [`autocorr`]: `R(L) = sum_j x_j x_{j+L}` for every lag `0 <= L <= max_lag`
 //!   (Wiener–Khinchin: the inverse transform of `|X(f)|^2` of the zero-padded series).
@@ -9,7 +9,7 @@
 //!   O(n log^2 n).
 //!
 //! * [`Spectra`]: forward real transforms of one size, for sums evaluated in the
-//!   frequency domain (Parseval) by the total family (see [`super::mtotvar`]), with the
+//!   frequency domain (Parseval) by the total family (see [`crate::variance::mtotvar`]), with the
 //!   per-bin rounding model their guards use ([`Spectra::bin_err`]).
 //! * [`window_sums`], [`window_sums_dd`]: all sums of `w` consecutive values, from
 //!   double-double (compensated) prefix sums, accurate to a few ulps of each sum.
@@ -284,7 +284,7 @@ impl Neumaier {
 pub(crate) type Dd = (f64, f64);
 
 /// `a + b` exactly, as `(s, e)` with `s = fl(a + b)` (Knuth's TwoSum).
-fn two_sum(a: f64, b: f64) -> Dd {
+pub(crate) fn two_sum(a: f64, b: f64) -> Dd {
     let s = a + b;
     let bb = s - a;
     (s, (a - (s - bb)) + (b - bb))
