@@ -29,294 +29,173 @@ impl std::fmt::Display for Location {
     }
 }
 
-/// A parameter the library checks, named by what it is rather than by how a front end
-/// spells it: the CLI maps each to its flag, the manifest to its key, the Python binding
-/// to its keyword. [`Param::name`] is the neutral name (snake_case, units in the name,
-/// as a manifest or config file writes it).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-#[non_exhaustive]
-pub enum Param {
-    /// The sample interval tau0, s.
-    Tau0,
-    /// A counts input's scale factor K, pulses per radian (also the cavity's).
-    ScaleFactor,
-    /// The file format (text, f64, f32, i32, i64).
-    Format,
-    /// The rate or angle unit of the input.
-    Unit,
-    /// What the samples are (counts, rate, angle).
-    Input,
-    /// The column of a text file.
-    Column,
-    /// Text cells written with a decimal comma.
-    DecimalComma,
-    /// The columns of a multi-column table.
-    Columns,
-    /// Samples given in memory.
-    Data,
-    /// The variance estimator.
-    Estimator,
-    /// The confidence level of intervals.
-    Confidence,
-    /// The power-law noise exponent alpha.
-    Alpha,
-    /// The equivalent degrees of freedom.
-    Edf,
-    /// The tau grid.
-    Taus,
-    /// The outlier policy.
-    Outliers,
-    /// The sensor kind (gyro, accel).
-    Sensor,
-    /// The accelerometer unit.
-    AccelUnit,
-    /// The unit of the outputs.
-    OutputUnit,
-    /// The results file.
-    Output,
-    /// The figure file.
-    Plot,
-    /// The simulator's output file or folder.
-    SimOutput,
-    /// What the simulator writes (counts, rate, ideal rate).
-    SimOutputKind,
-    /// The number of samples.
-    Samples,
-    /// The sweep's runs.
-    Sweep,
-    /// A run's campaign name.
-    Campaign,
-    /// A run's discharge current, mA.
-    CurrentMa,
-    /// A run's detected intensity P, V.
-    Intensity,
-    /// A run's a1, 1e-8 deg^2/h.
-    A1,
-    /// A run's a1 standard error, 1e-8 deg^2/h.
-    A1Stderr,
-    /// The simulator's intensities, V (one run each).
-    Intensities,
-    /// The simulator's discharge currents, mA (one per intensity).
-    Currents,
-    /// The angle random walk, deg/sqrt(h).
-    Arw,
-    /// The non-quantum part b0 of a1, 1e-8 deg^2/h.
-    B0,
-    /// The quantum coefficient b1, 1e-8 deg^2/h V.
-    B1,
-    /// The constant bias, deg/h.
-    Bias,
-    /// The bias instability B, deg/h.
-    BiasInstability,
-    /// The rate random walk K, deg/h/sqrt(h).
-    Rrw,
-    /// The rate ramp R, deg/h^2.
-    Ramp,
-    /// Counts per pulse.
-    Resolution,
-    /// A Gauss-Markov rate component.
-    Markov,
-    /// A sinusoidal rate component.
-    Sine,
-    /// The low-pass bandwidth, Hz.
-    Bandwidth,
-    /// The moving average's taps.
-    MovingAverage,
-    /// The decimation factor.
-    Decimation,
-    /// The output's LSB, deg/h.
-    Lsb,
-    /// Outliers added by the simulator.
-    Spikes,
-    /// The cavity's number of modes.
-    Modes,
-    /// The cavity's optical path length, m.
-    PathLength,
-    /// The power per mode, W.
-    Power,
-    /// The laser frequency, Hz.
-    Frequency,
-    /// The cavity's round-trip loss.
-    Loss,
-    /// The cavity's quality factor.
-    QFactor,
-    /// The lock-in threshold, deg/s.
-    LockInThreshold,
-    /// The dither frequency, Hz.
-    DitherFrequency,
-    /// The dither rate amplitude, deg/s.
-    DitherAmplitude,
-    /// The crossing acceleration, deg/s^2.
-    CrossingAcceleration,
-    /// The fitted model's terms.
-    Terms,
-    /// The smallest tau of the fit, s.
-    TauMin,
-    /// The largest tau of the fit, s.
-    TauMax,
-    /// The fit range policy.
-    Range,
-    /// The fit's weighting.
-    Weighting,
-    /// The quantization model of the fit.
-    Quantization,
-    /// How the fit's standard errors are computed.
-    Uncertainty,
-    /// The number of bootstrap replicates.
-    BootstrapReplicates,
-    /// A parameter named by the caller, printed as given: a field of the library's own
-    /// types (the covariance model's `t_c_s`), or a front end's own flag (the CLI's
-    /// `--threads`).
-    Named(&'static str),
-}
-
-impl Param {
-    /// The neutral name: snake_case with units, as a manifest or config file writes it
-    /// (`tau0_s`, `scale_factor`).
-    pub fn name(self) -> &'static str {
-        use Param::*;
-        match self {
-            Tau0 => "tau0_s",
-            ScaleFactor => "scale_factor",
-            Format => "format",
-            Unit => "unit",
-            Input => "input",
-            Column => "column",
-            DecimalComma => "decimal_comma",
-            Columns => "columns",
-            Data => "data",
-            Estimator => "estimator",
-            Confidence => "confidence",
-            Alpha => "alpha",
-            Edf => "edf",
-            Taus => "taus",
-            Outliers => "outliers",
-            Sensor => "sensor",
-            AccelUnit => "accel_unit",
-            OutputUnit => "output_unit",
-            Output => "output",
-            Plot => "plot",
-            SimOutput => "out",
-            SimOutputKind => "output_kind",
-            Samples => "n_samples",
-            Sweep => "sweep",
-            Campaign => "campaign",
-            CurrentMa => "current_ma",
-            Intensity => "intensity",
-            A1 => "a1",
-            A1Stderr => "a1_stderr",
-            Intensities => "intensities",
-            Currents => "currents",
-            Arw => "arw_deg_per_sqrt_h",
-            B0 => "b0_1e8_deg2_per_h",
-            B1 => "b1_1e8_deg2_per_h_v",
-            Bias => "bias_deg_per_h",
-            BiasInstability => "bias_instability_deg_per_h",
-            Rrw => "rrw_deg_per_h_per_sqrt_h",
-            Ramp => "ramp_deg_per_h2",
-            Resolution => "resolution",
-            Markov => "markov",
-            Sine => "sine",
-            Bandwidth => "lowpass_bandwidth_hz",
-            MovingAverage => "moving_average_taps",
-            Decimation => "decimation",
-            Lsb => "lsb_deg_per_h",
-            Spikes => "spikes",
-            Modes => "modes",
-            PathLength => "path_length_m",
-            Power => "power_w",
-            Frequency => "frequency_hz",
-            Loss => "loss",
-            QFactor => "q_factor",
-            LockInThreshold => "lock_in_threshold_deg_per_s",
-            DitherFrequency => "dither_frequency_hz",
-            DitherAmplitude => "dither_amplitude_deg_per_s",
-            CrossingAcceleration => "crossing_acceleration_deg_per_s2",
-            Terms => "terms",
-            TauMin => "tau_min_s",
-            TauMax => "tau_max_s",
-            Range => "range",
-            Weighting => "weighting",
-            Quantization => "quantization",
-            Uncertainty => "uncertainty",
-            BootstrapReplicates => "bootstrap_replicates",
-            Named(s) => s,
+/// Defines [`Param`] from one list of `Variant => "neutral_name"`, with
+/// [`Param::name`] and [`Param::ALL`] generated from it, so that a new parameter has its
+/// name and its place in `ALL` where it is declared.
+macro_rules! params {
+    ($($(#[doc = $doc:literal])* $variant:ident => $name:literal,)*) => {
+        /// A parameter the library checks, named by what it is rather than by how a front end
+        /// spells it: the CLI maps each to its flag, the manifest to its key, the Python binding
+        /// to its keyword. [`Param::name`] is the neutral name (snake_case, units in the name,
+        /// as a manifest or config file writes it).
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        #[non_exhaustive]
+        pub enum Param {
+            $($(#[doc = $doc])* $variant,)*
+            /// A parameter named by the caller, printed as given: a field of the library's own
+            /// types (the covariance model's `t_c_s`), or a front end's own flag (the CLI's
+            /// `--threads`).
+            Named(&'static str),
         }
-    }
+
+        impl Param {
+            /// The neutral name: snake_case with units, as a manifest or config file writes it
+            /// (`tau0_s`, `scale_factor`).
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(Param::$variant => $name,)*
+                    Param::Named(s) => s,
+                }
+            }
+
+            /// Every parameter with a neutral name of its own (all but [`Param::Named`]).
+            pub const ALL: [Param; [$(stringify!($variant)),*].len()] = [$(Param::$variant),*];
+        }
+    };
+}
+
+params! {
+    /// The sample interval tau0, s.
+    Tau0 => "tau0_s",
+    /// A counts input's scale factor K, pulses per radian (also the cavity's).
+    ScaleFactor => "scale_factor",
+    /// The file format (text, f64, f32, i32, i64).
+    Format => "format",
+    /// The rate or angle unit of the input.
+    Unit => "unit",
+    /// What the samples are (counts, rate, angle).
+    Input => "input",
+    /// The column of a text file.
+    Column => "column",
+    /// Text cells written with a decimal comma.
+    DecimalComma => "decimal_comma",
+    /// The columns of a multi-column table.
+    Columns => "columns",
+    /// Samples given in memory.
+    Data => "data",
+    /// The variance estimator.
+    Estimator => "estimator",
+    /// The confidence level of intervals.
+    Confidence => "confidence",
+    /// The power-law noise exponent alpha.
+    Alpha => "alpha",
+    /// The equivalent degrees of freedom.
+    Edf => "edf",
+    /// The tau grid.
+    Taus => "taus",
+    /// The outlier policy.
+    Outliers => "outliers",
+    /// The sensor kind (gyro, accel).
+    Sensor => "sensor",
+    /// The accelerometer unit.
+    AccelUnit => "accel_unit",
+    /// The unit of the outputs.
+    OutputUnit => "output_unit",
+    /// The results file.
+    Output => "output",
+    /// The figure file.
+    Plot => "plot",
+    /// The simulator's output file or folder.
+    SimOutput => "out",
+    /// What the simulator writes (counts, rate, ideal rate).
+    SimOutputKind => "output_kind",
+    /// The number of samples.
+    Samples => "n_samples",
+    /// The sweep's runs.
+    Sweep => "sweep",
+    /// A run's campaign name.
+    Campaign => "campaign",
+    /// A run's discharge current, mA.
+    CurrentMa => "current_ma",
+    /// A run's detected intensity P, V.
+    Intensity => "intensity",
+    /// A run's a1, 1e-8 deg^2/h.
+    A1 => "a1",
+    /// A run's a1 standard error, 1e-8 deg^2/h.
+    A1Stderr => "a1_stderr",
+    /// The simulator's intensities, V (one run each).
+    Intensities => "intensities",
+    /// The simulator's discharge currents, mA (one per intensity).
+    Currents => "currents",
+    /// The angle random walk, deg/sqrt(h).
+    Arw => "arw_deg_per_sqrt_h",
+    /// The non-quantum part b0 of a1, 1e-8 deg^2/h.
+    B0 => "b0_1e8_deg2_per_h",
+    /// The quantum coefficient b1, 1e-8 deg^2/h V.
+    B1 => "b1_1e8_deg2_per_h_v",
+    /// The constant bias, deg/h.
+    Bias => "bias_deg_per_h",
+    /// The bias instability B, deg/h.
+    BiasInstability => "bias_instability_deg_per_h",
+    /// The rate random walk K, deg/h/sqrt(h).
+    Rrw => "rrw_deg_per_h_per_sqrt_h",
+    /// The rate ramp R, deg/h^2.
+    Ramp => "ramp_deg_per_h2",
+    /// Counts per pulse.
+    Resolution => "resolution",
+    /// A Gauss-Markov rate component.
+    Markov => "markov",
+    /// A sinusoidal rate component.
+    Sine => "sine",
+    /// The low-pass bandwidth, Hz.
+    Bandwidth => "lowpass_bandwidth_hz",
+    /// The moving average's taps.
+    MovingAverage => "moving_average_taps",
+    /// The decimation factor.
+    Decimation => "decimation",
+    /// The output's LSB, deg/h.
+    Lsb => "lsb_deg_per_h",
+    /// Outliers added by the simulator.
+    Spikes => "spikes",
+    /// The cavity's number of modes.
+    Modes => "modes",
+    /// The cavity's optical path length, m.
+    PathLength => "path_length_m",
+    /// The power per mode, W.
+    Power => "power_w",
+    /// The laser frequency, Hz.
+    Frequency => "frequency_hz",
+    /// The cavity's round-trip loss.
+    Loss => "loss",
+    /// The cavity's quality factor.
+    QFactor => "q_factor",
+    /// The lock-in threshold, deg/s.
+    LockInThreshold => "lock_in_threshold_deg_per_s",
+    /// The dither frequency, Hz.
+    DitherFrequency => "dither_frequency_hz",
+    /// The dither rate amplitude, deg/s.
+    DitherAmplitude => "dither_amplitude_deg_per_s",
+    /// The crossing acceleration, deg/s^2.
+    CrossingAcceleration => "crossing_acceleration_deg_per_s2",
+    /// The fitted model's terms.
+    Terms => "terms",
+    /// The smallest tau of the fit, s.
+    TauMin => "tau_min_s",
+    /// The largest tau of the fit, s.
+    TauMax => "tau_max_s",
+    /// The fit range policy.
+    Range => "range",
+    /// The fit's weighting.
+    Weighting => "weighting",
+    /// The quantization model of the fit.
+    Quantization => "quantization",
+    /// How the fit's standard errors are computed.
+    Uncertainty => "uncertainty",
+    /// The number of bootstrap replicates.
+    BootstrapReplicates => "bootstrap_replicates",
 }
 
 impl Param {
-    /// Every parameter with a neutral name of its own (all but [`Param::Named`]).
-    pub const ALL: [Param; 64] = {
-        use Param::*;
-        [
-            Tau0,
-            ScaleFactor,
-            Format,
-            Unit,
-            Input,
-            Column,
-            DecimalComma,
-            Columns,
-            Data,
-            Estimator,
-            Confidence,
-            Alpha,
-            Edf,
-            Taus,
-            Outliers,
-            Sensor,
-            AccelUnit,
-            OutputUnit,
-            Output,
-            Plot,
-            SimOutput,
-            SimOutputKind,
-            Samples,
-            Sweep,
-            Campaign,
-            CurrentMa,
-            Intensity,
-            A1,
-            A1Stderr,
-            Intensities,
-            Currents,
-            Arw,
-            B0,
-            B1,
-            Bias,
-            BiasInstability,
-            Rrw,
-            Ramp,
-            Resolution,
-            Markov,
-            Sine,
-            Bandwidth,
-            MovingAverage,
-            Decimation,
-            Lsb,
-            Spikes,
-            Modes,
-            PathLength,
-            Power,
-            Frequency,
-            Loss,
-            QFactor,
-            LockInThreshold,
-            DitherFrequency,
-            DitherAmplitude,
-            CrossingAcceleration,
-            Terms,
-            TauMin,
-            TauMax,
-            Range,
-            Weighting,
-            Quantization,
-            Uncertainty,
-            BootstrapReplicates,
-        ]
-    };
-
     /// The parameter whose neutral name is `name`.
     pub fn from_name(name: &str) -> Option<Param> {
         Param::ALL.into_iter().find(|p| p.name() == name)
