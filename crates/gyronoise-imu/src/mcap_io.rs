@@ -15,6 +15,27 @@ use crate::error::{ImuError, Result};
 use crate::msg::{decode_cdr, encode_cdr, ImuLog, ImuSample};
 use crate::Progress;
 
+/// The little-endian `N` bytes of `b` at `i`, or `None` where `b` ends first (a damaged
+/// length or offset must never index past the data).
+fn le_bytes<const N: usize>(b: &[u8], i: usize) -> Option<[u8; N]> {
+    b.get(i..i.checked_add(N)?)?.try_into().ok()
+}
+
+/// The `u16` at byte `i` of `b` (MCAP fields are little-endian).
+fn le_u16(b: &[u8], i: usize) -> Option<u16> {
+    le_bytes(b, i).map(u16::from_le_bytes)
+}
+
+/// The `u32` at byte `i` of `b`.
+fn le_u32(b: &[u8], i: usize) -> Option<u32> {
+    le_bytes(b, i).map(u32::from_le_bytes)
+}
+
+/// The `u64` at byte `i` of `b`.
+fn le_u64(b: &[u8], i: usize) -> Option<u64> {
+    le_bytes(b, i).map(u64::from_le_bytes)
+}
+
 fn fmt_err(path: &Path, e: impl std::fmt::Display) -> ImuError {
     ImuError::Format {
         path: path.to_path_buf(),
@@ -112,15 +133,9 @@ fn chunk_records(
     on_record: &mut dyn FnMut(u8, &[u8]) -> Result<()>,
 ) -> std::result::Result<(), ChunkError> {
     let bad = |why: String| ChunkError::Damaged(why);
-    let u64_at = |i: usize| -> Option<u64> {
-        Some(u64::from_le_bytes(data.get(i..i + 8)?.try_into().ok()?))
-    };
     let header = || bad("shorter than its header".into());
-    let uncompressed = u64_at(16).ok_or_else(header)?;
-    let name_len = data
-        .get(28..32)
-        .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
-        .ok_or_else(header)?;
+    let uncompressed = le_u64(data, 16).ok_or_else(header)?;
+    let name_len = le_u32(data, 28).ok_or_else(header)? as usize;
     let name_end = 32usize
         .checked_add(name_len)
         .filter(|&e| e <= data.len())
@@ -128,7 +143,7 @@ fn chunk_records(
     let compression = std::str::from_utf8(&data[32..name_end])
         .map_err(|_| bad("compression name is not UTF-8".into()))?
         .to_string();
-    let compressed = u64_at(name_end).ok_or_else(header)?;
+    let compressed = le_u64(data, name_end).ok_or_else(header)?;
     let body = &data[name_end + 8..];
     if compressed > body.len() as u64 {
         return Err(bad(format!(
@@ -165,7 +180,7 @@ fn chunk_records(
         if got < head.len() {
             return Err(bad("ends inside a record header".into()));
         }
-        let len = u64::from_le_bytes(head[1..].try_into().expect("8 bytes"));
+        let len = le_u64(&head, 1).expect("a 9-byte header");
         record.clear();
         // Grows as the bytes arrive: a damaged length reserves nothing.
         let n = (&mut src)
@@ -255,10 +270,9 @@ fn check_lengths(opcode: u8, data: &[u8]) -> std::result::Result<(), String> {
     };
     let mut at = fixed;
     for k in 0..fields {
-        let len = data
-            .get(at..at + 4)
-            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
-            .ok_or_else(|| format!("record opcode {opcode:#04x} ends inside field {}", k + 1))?;
+        let len = le_u32(data, at)
+            .ok_or_else(|| format!("record opcode {opcode:#04x} ends inside field {}", k + 1))?
+            as usize;
         at += 4;
         if len > data.len() - at {
             return Err(format!(
@@ -292,10 +306,7 @@ fn summary_topics(map: &[u8]) -> Option<Vec<TopicInfo>> {
     if footer[0] != op::FOOTER {
         return None;
     }
-    let u64_at = |b: &[u8], i: usize| -> Option<u64> {
-        Some(u64::from_le_bytes(b.get(i..i + 8)?.try_into().ok()?))
-    };
-    let start = usize::try_from(u64_at(footer, 9)?).ok()?;
+    let start = usize::try_from(le_u64(footer, 9)?).ok()?;
     let end = n - 8 - 29;
     if start == 0 || start > end {
         return None;
@@ -306,7 +317,7 @@ fn summary_topics(map: &[u8]) -> Option<Vec<TopicInfo>> {
     let mut at = start;
     while at < end {
         let opcode = map[at];
-        let len = usize::try_from(u64_at(map, at + 1)?).ok()?;
+        let len = usize::try_from(le_u64(map, at + 1)?).ok()?;
         let body = map.get(at + 9..(at + 9).checked_add(len)?)?;
         at += 9 + len;
         match opcode {
@@ -321,14 +332,14 @@ fn summary_topics(map: &[u8]) -> Option<Vec<TopicInfo>> {
                 // message_count u64, schema_count u16, channel_count, attachment_count,
                 // metadata_count, chunk_count u32, start and end times u64 (42 bytes), then
                 // channel_message_counts: a byte length u32 and (u16, u64) entries.
-                let map_len = u32::from_le_bytes(body.get(42..46)?.try_into().ok()?) as usize;
+                let map_len = le_u32(body, 42)? as usize;
                 let entries = body.get(46..46usize.checked_add(map_len)?)?;
                 let mut m = HashMap::new();
                 for e in entries.chunks(10) {
                     if e.len() != 10 {
                         return None;
                     }
-                    m.insert(u16::from_le_bytes([e[0], e[1]]), u64_at(e, 2)?);
+                    m.insert(le_u16(e, 0)?, le_u64(e, 2)?);
                 }
                 counts = Some(m);
             }
@@ -368,7 +379,7 @@ pub fn read(path: &Path, topic: &str, log: &mut ImuLog, progress: Progress<'_>) 
                 if data.len() < 22 {
                     return Err(fmt_err(path, "message record shorter than its header"));
                 }
-                let ch = u16::from_le_bytes([data[0], data[1]]);
+                let ch = le_u16(data, 0).expect("checked length");
                 if wanted.contains(&ch) {
                     let (s, frame) =
                         decode_cdr(&data[22..]).map_err(|reason| ImuError::Message {
