@@ -1,20 +1,26 @@
 //! The second argument stage, after ripgrep's high-level arguments: each command's flags
 //! ([`crate::args`]) checked against each other and turned into the library's options,
-//! before any data are read, so that a bad combination costs nothing. `main` runs the
-//! commands on what these functions return and validates nothing itself.
+//! before any data are read, so that a bad combination costs nothing. `main`,
+//! [`crate::plot_cmd`] and [`crate::store_cmd`] run the commands on what these functions
+//! return and validate no flag themselves (what depends on the data, such as a
+//! manifest's run files as inputs or a `--campaign` it lacks, is checked once read).
 
 use crate::args::{AllanArgs, FitArgs, LockInArgs, QuantumArgs, SweepArgs};
-use crate::args_plot::PlotAllanArgs;
-use crate::args_shared::PlotTarget;
+use crate::args_plot::{PlotAllanArgs, PlotAllanSweepArgs, PlotSweepArgs, ReportArgs};
+use crate::args_shared::{FigureOut, PlotTarget, SweepFlags};
 use crate::output::check_outputs;
+use crate::store_cmd::args::{AddArgs, TrendArgs};
 use anyhow::Result;
 use gyronoise::manifest::AnalysisOptions;
 use gyronoise::model::FitOptions;
 use gyronoise::outliers::OutlierPolicy;
+use gyronoise::output::check_output;
 use gyronoise::read::ReadOptions;
 use gyronoise::sweep::SweepOptions;
 use gyronoise::theory::{Cavity, Dither, Losses};
-use gyronoise::{Error, Estimator, TauGrid};
+use gyronoise::{Error, Estimator, Param, TauGrid};
+use gyronoise_store::{DateFlag, MetaFlags};
+use std::path::{Path, PathBuf};
 
 /// The most worker threads `--threads` accepts.
 pub const MAX_THREADS: usize = 1024;
@@ -167,14 +173,155 @@ pub struct Sweep {
 /// Checks `sweep`'s flags; the per-run flags only for a manifest (by extension `.toml`).
 pub fn sweep(a: &SweepArgs) -> Result<Sweep> {
     let plot = a.plot.target()?;
-    let is_manifest = a.input.extension().is_some_and(|e| e == "toml");
     check_outputs(&a.out, plot.as_ref(), &[&a.input])?;
-    let analysis = is_manifest.then(|| a.sweep.analysis()).transpose()?;
     Ok(Sweep {
         sweep: a.sweep.options(),
-        analysis,
+        analysis: manifest_analysis(&a.input, &a.sweep)?,
         plot,
     })
+}
+
+/// The per-run analysis of a sweep's input when it is a manifest (by extension
+/// `.toml`), `None` for a sweep table, whose a1 are given.
+fn manifest_analysis(input: &Path, sweep: &SweepFlags) -> Result<Option<AnalysisOptions>> {
+    let is_manifest = input.extension().is_some_and(|e| e == "toml");
+    is_manifest.then(|| sweep.analysis()).transpose()
+}
+
+/// The checked figure of a `plot` subcommand, which must not be its input (the run
+/// files of a manifest are checked once it is read).
+fn figure_of(fig: &FigureOut, input: &Path) -> Result<PlotTarget> {
+    let target = fig.target()?;
+    check_output(Param::Output, &target.path, &[input])?;
+    Ok(target)
+}
+
+/// `gyronoise plot allan-sweep`, checked.
+pub struct PlotAllanSweep {
+    /// The figure.
+    pub target: PlotTarget,
+    /// The per-run analysis of the manifest.
+    pub analysis: AnalysisOptions,
+}
+
+/// Checks `plot allan-sweep`'s flags.
+pub fn plot_allan_sweep(a: &PlotAllanSweepArgs) -> Result<PlotAllanSweep> {
+    Ok(PlotAllanSweep {
+        target: figure_of(&a.fig, &a.manifest)?,
+        analysis: a.fit.analysis(&a.tau)?,
+    })
+}
+
+/// `gyronoise plot sweep`, checked.
+pub struct PlotSweep {
+    /// The figure.
+    pub target: PlotTarget,
+    /// The sweep fit.
+    pub sweep: SweepOptions,
+    /// The per-run analysis, for a manifest (`None` for a sweep table).
+    pub analysis: Option<AnalysisOptions>,
+}
+
+/// Checks `plot sweep`'s flags; the per-run flags only for a manifest.
+pub fn plot_sweep(a: &PlotSweepArgs) -> Result<PlotSweep> {
+    Ok(PlotSweep {
+        target: figure_of(&a.fig, &a.input)?,
+        sweep: a.sweep.options(),
+        analysis: manifest_analysis(&a.input, &a.sweep)?,
+    })
+}
+
+/// `gyronoise report`, checked.
+pub struct Report {
+    /// The sweep fit.
+    pub sweep: SweepOptions,
+    /// The per-run analysis of the manifest.
+    pub analysis: AnalysisOptions,
+    /// The results store of the `--gyro` trend section.
+    pub store: Option<PathBuf>,
+}
+
+/// Checks `report`'s flags: the HTML file, the store of `--gyro` (found, not yet
+/// opened) and the per-run analysis.
+pub fn report(a: &ReportArgs) -> Result<Report> {
+    if let Some(p) = &a.output {
+        check_output(Param::Output, p, &[&a.manifest])?;
+    }
+    let store = a
+        .gyro
+        .is_some()
+        .then(|| store_path(a.store.clone()))
+        .transpose()?;
+    Ok(Report {
+        sweep: a.sweep.options(),
+        analysis: a.sweep.analysis()?,
+        store,
+    })
+}
+
+/// The environment variable naming the store file (overridden by `--store`).
+pub const STORE_ENV: &str = "GYRONOISE_STORE";
+
+/// The store file: `--store`, else `$GYRONOISE_STORE`, else the per-user data folder.
+pub fn store_path(flag: Option<PathBuf>) -> Result<PathBuf> {
+    if let Some(p) = flag {
+        return Ok(p);
+    }
+    if let Some(p) = std::env::var_os(STORE_ENV).filter(|v| !v.is_empty()) {
+        return Ok(PathBuf::from(p));
+    }
+    let data = std::env::var_os("XDG_DATA_HOME")
+        .filter(|v| !v.is_empty())
+        .map(PathBuf::from)
+        .or_else(|| {
+            std::env::var_os("HOME")
+                .filter(|v| !v.is_empty())
+                .map(|h| PathBuf::from(h).join(".local/share"))
+        });
+    match data {
+        Some(d) => Ok(d.join("gyronoise").join("store.sqlite")),
+        None => Err(gyronoise_store::Error::Invalid {
+            name: "--store".into(),
+            value: String::new(),
+            reason: format!(
+                "neither HOME nor XDG_DATA_HOME is set: give --store FILE or {STORE_ENV}"
+            ),
+        }
+        .into()),
+    }
+}
+
+/// `gyronoise store add`, checked.
+pub struct StoreAdd {
+    /// The gyro, dates and note for campaigns whose input lacks them.
+    pub meta: MetaFlags,
+    /// The sweep fit.
+    pub sweep: SweepOptions,
+    /// The per-run analysis, for a manifest (`None` for a sweep table).
+    pub analysis: Option<AnalysisOptions>,
+}
+
+/// Checks `store add`'s flags; the per-run flags only for a manifest.
+pub fn store_add(a: &AddArgs) -> Result<StoreAdd> {
+    let meta = MetaFlags {
+        gyro: a.gyro.clone(),
+        dates: a
+            .date
+            .iter()
+            .map(|d| d.parse::<DateFlag>())
+            .collect::<gyronoise_store::Result<_>>()?,
+        note: a.note.clone(),
+    };
+    Ok(StoreAdd {
+        meta,
+        sweep: a.sweep.options(),
+        analysis: manifest_analysis(&a.input, &a.sweep)?,
+    })
+}
+
+/// Checks `store trend`'s flags: the figure, when asked for.
+pub fn store_trend(a: &TrendArgs) -> Result<Option<PlotTarget>> {
+    a.plot.target()
 }
 
 /// The cavity of `theory quantum` (clap requires one of --loss, --q-factor and one of

@@ -81,26 +81,21 @@ fn file_label(source: &str) -> String {
         .map_or_else(|| source.to_string(), |n| n.to_string_lossy().into_owned())
 }
 
-fn is_manifest(p: &Path) -> bool {
-    p.extension().is_some_and(|e| e == "toml")
-}
-
+/// Loads the manifest at `path` and analyses its runs with `opts`; the run files are
+/// inputs too, so none of them may be `output`.
 fn analyse_manifest(
     path: &Path,
-    tau: &crate::args_shared::TauArgs,
-    fit: &crate::args_shared::FitFlags,
+    opts: &AnalysisOptions,
     output: Option<&Path>,
-) -> Result<(Manifest, AnalysisOptions, Vec<RunAnalysis>)> {
+) -> Result<(Manifest, Vec<RunAnalysis>)> {
     let manifest = Manifest::load(path)?;
     if let Some(out) = output {
-        // The run files are inputs too: none of them may be the output.
         let mut inputs: Vec<&Path> = manifest.runs.iter().map(|r| r.file.as_path()).collect();
         inputs.push(path);
         gyronoise::output::check_output(gyronoise::Param::Output, out, &inputs)?;
     }
-    let opts = fit.analysis(tau)?;
-    let analyses = analyze(&manifest, &opts)?;
-    Ok((manifest, opts, analyses))
+    let analyses = analyze(&manifest, opts)?;
+    Ok((manifest, analyses))
 }
 
 /// `gyronoise plot …`.
@@ -118,9 +113,9 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
             write_figure(&t, render_allan(&fig.figure, t.format, t.size))
         }
         PlotCommand::AllanSweep(a) => {
-            let t = a.fig.target()?;
-            gyronoise::output::check_output(gyronoise::Param::Output, &t.path, &[&a.manifest])?;
-            let (_, _, analyses) = analyse_manifest(&a.manifest, &a.tau, &a.fit, Some(&t.path))?;
+            let o = crate::hiargs::plot_allan_sweep(&a)?;
+            let t = o.target;
+            let (_, analyses) = analyse_manifest(&a.manifest, &o.analysis, Some(&t.path))?;
             let runs: Vec<&RunAnalysis> = analyses
                 .iter()
                 .filter(|r| a.campaign.as_ref().is_none_or(|c| &r.run.campaign == c))
@@ -141,17 +136,13 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
             write_figure(&t, render_allan(&fig.figure, t.format, t.size))
         }
         PlotCommand::Sweep(a) => {
-            let t = a.fig.target()?;
-            gyronoise::output::check_output(gyronoise::Param::Output, &t.path, &[&a.input])?;
-            let sopts = a.sweep.options();
-            let runs = if is_manifest(&a.input) {
-                let (_, _, analyses) =
-                    analyse_manifest(&a.input, &a.sweep.tau, &a.sweep.fit, Some(&t.path))?;
-                sweep_runs(&analyses)
-            } else {
-                read_sweep_csv(&a.input)?
+            let o = crate::hiargs::plot_sweep(&a)?;
+            let t = o.target;
+            let runs = match &o.analysis {
+                Some(opts) => sweep_runs(&analyse_manifest(&a.input, opts, Some(&t.path))?.1),
+                None => read_sweep_csv(&a.input)?,
             };
-            let fits = fit_sweep(&runs, sopts)?;
+            let fits = fit_sweep(&runs, o.sweep)?;
             let fig = sweep_figure(&fits, a.fig.title.clone());
             notes(&fig);
             write_figure(&t, render_sweep(&fig.figure, t.format, t.size))
@@ -161,24 +152,21 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
 
 /// `gyronoise report`.
 pub fn run_report(a: ReportArgs) -> Result<()> {
-    let sopts = a.sweep.options();
-    if let Some(p) = &a.output {
-        gyronoise::output::check_output(gyronoise::Param::Output, p, &[&a.manifest])?;
-    }
+    let o = crate::hiargs::report(&a)?;
     // The store is read first: a wrong --store or --gyro costs no analysis.
-    let trend = a
-        .gyro
+    let trend = o
+        .store
         .as_deref()
-        .map(|g| crate::store_cmd::trend_of(a.store.clone(), g))
+        .zip(a.gyro.as_deref())
+        .map(|(store, g)| crate::store_cmd::trend_of(store, g))
         .transpose()?;
-    let (manifest, opts, analyses) =
-        analyse_manifest(&a.manifest, &a.sweep.tau, &a.sweep.fit, a.output.as_deref())?;
+    let (manifest, analyses) = analyse_manifest(&a.manifest, &o.analysis, a.output.as_deref())?;
     let provenance = Provenance {
         version: env!("CARGO_PKG_VERSION").to_string(),
         command_line: Some(command_line()),
         generated: (!a.no_timestamp).then(generation_time),
     };
-    let mut data = ReportData::collect(manifest, analyses, opts, sopts, provenance)?;
+    let mut data = ReportData::collect(manifest, analyses, o.analysis, o.sweep, provenance)?;
     if let Some(t) = a.title {
         data.title = t;
     }

@@ -1,137 +1,19 @@
-//! `gyronoise store …`: the results store (arguments, then library calls, then output).
+//! `gyronoise store …`: the results store (arguments checked by [`crate::hiargs`], then
+//! library calls, then output).
 
-use crate::args_shared::{OutputArgs, SweepFlags};
+pub mod args;
+
+use crate::args_shared::OutputArgs;
 use crate::output::{emit, style};
 use anyhow::{Context, Result};
-use clap::{Args, Subcommand};
+pub use args::StoreArgs;
+use args::{AddArgs, StoreCommand};
 use gyronoise::manifest::{analyze, sweep_runs, Manifest};
 use gyronoise::sweep::{fit_sweep, read_sweep_csv};
-use gyronoise_store::{
-    CheckReport, DateFlag, FileState, Import, MetaFlags, OpenMode, Store, Trend,
-};
+use gyronoise_store::{CheckReport, FileState, Import, OpenMode, Store, Trend};
 use render_store::{cell, csv_row};
 use std::fmt::Write as _;
-use std::path::PathBuf;
-
-/// The environment variable naming the store file (overridden by `--store`).
-pub const STORE_ENV: &str = "GYRONOISE_STORE";
-
-/// `gyronoise store`.
-#[derive(Debug, Args)]
-pub struct StoreArgs {
-    /// The store file. Default: $GYRONOISE_STORE, else $XDG_DATA_HOME/gyronoise/store.sqlite
-    /// (~/.local/share/gyronoise/store.sqlite): one file per user wherever you run.
-    #[arg(long, global = true, value_name = "FILE")]
-    pub store: Option<PathBuf>,
-    /// The store command.
-    #[command(subcommand)]
-    pub command: StoreCommand,
-}
-
-/// The store commands.
-#[derive(Debug, Subcommand)]
-pub enum StoreCommand {
-    /// Analyse a manifest (or read a sweep table) and store its campaigns, in one
-    /// transaction. The same inputs with the same options again change nothing.
-    Add(Box<AddArgs>),
-    /// The stored campaigns: gyro, campaign, date, b0, b1, runs.
-    List(ListArgs),
-    /// One campaign with every analysis stored: options, inputs, sweep, runs and terms.
-    Show(ShowArgs),
-    /// A gyro's b0, b1 and N per campaign, in date order.
-    Trend(TrendArgs),
-    /// Everything stored (JSON: every analysis, run, term and curve point; CSV: one row per run).
-    Export(ExportArgs),
-    /// Integrity check of the database and re-hash of every input file still present
-    /// (exit 1 when the database is unsound or a file changed).
-    Check(CheckArgs),
-}
-
-/// `gyronoise store add`.
-#[derive(Debug, Args)]
-pub struct AddArgs {
-    /// A TOML manifest (by extension .toml) or a sweep CSV table (campaign,current_ma,intensity,a1 and optionally a1_stderr).
-    pub input: PathBuf,
-    /// The gyro's serial, for campaigns whose input does not name it (a table never does).
-    #[arg(long, value_name = "SERIAL")]
-    pub gyro: Option<String>,
-    /// The campaign date, YYYY-MM-DD, for campaigns whose input lacks it; or
-    /// CAMPAIGN=YYYY-MM-DD for one campaign (repeatable).
-    #[arg(long, value_name = "DATE")]
-    pub date: Vec<String>,
-    /// A note kept with new campaigns that have none (operator, conditions).
-    #[arg(long)]
-    pub note: Option<String>,
-    /// The sweep fit and, for a manifest, the per-run analysis.
-    #[command(flatten)]
-    pub sweep: SweepFlags,
-    /// Print what was stored as JSON.
-    #[arg(long)]
-    pub json: bool,
-}
-
-/// `gyronoise store list`.
-#[derive(Debug, Args)]
-pub struct ListArgs {
-    /// Only this gyro's campaigns.
-    #[arg(long, value_name = "SERIAL")]
-    pub gyro: Option<String>,
-    /// Output.
-    #[command(flatten)]
-    pub out: OutputArgs,
-}
-
-/// `gyronoise store show`.
-#[derive(Debug, Args)]
-pub struct ShowArgs {
-    /// The campaign's name.
-    pub campaign: String,
-    /// The gyro, when several gyros have a campaign of that name.
-    #[arg(long, value_name = "SERIAL")]
-    pub gyro: Option<String>,
-    /// Print JSON.
-    #[arg(long)]
-    pub json: bool,
-    /// Write to this file instead of standard output (atomically).
-    #[arg(long, short = 'o')]
-    pub output: Option<PathBuf>,
-}
-
-/// `gyronoise store trend`.
-#[derive(Debug, Args)]
-pub struct TrendArgs {
-    /// The gyro's serial.
-    #[arg(long, value_name = "SERIAL")]
-    pub gyro: String,
-    /// Output.
-    #[command(flatten)]
-    pub out: OutputArgs,
-    /// The figure: b0 and b1 against the campaign date, with 1-sigma error bars.
-    #[command(flatten)]
-    pub plot: crate::args_shared::PlotFlags,
-}
-
-/// `gyronoise store export`.
-#[derive(Debug, Args)]
-pub struct ExportArgs {
-    /// JSON: everything, nested by campaign.
-    #[arg(long, conflicts_with = "csv", required_unless_present = "csv")]
-    pub json: bool,
-    /// CSV: one row per stored run.
-    #[arg(long)]
-    pub csv: bool,
-    /// Write to this file instead of standard output (atomically).
-    #[arg(long, short = 'o')]
-    pub output: Option<PathBuf>,
-}
-
-/// `gyronoise store check`.
-#[derive(Debug, Args)]
-pub struct CheckArgs {
-    /// Print JSON.
-    #[arg(long)]
-    pub json: bool,
-}
+use std::path::Path;
 
 /// A store error the user can fix exits with 2; a failure of SQLite with 1. A failed
 /// `store check` exits with 1.
@@ -152,36 +34,7 @@ pub fn exit_code(e: &anyhow::Error) -> Option<u8> {
 #[error("store check failed: {0}")]
 pub struct CheckFailed(String);
 
-/// The store file: `--store`, else `$GYRONOISE_STORE`, else the per-user data folder.
-fn store_path(flag: Option<PathBuf>) -> Result<PathBuf> {
-    if let Some(p) = flag {
-        return Ok(p);
-    }
-    if let Some(p) = std::env::var_os(STORE_ENV).filter(|v| !v.is_empty()) {
-        return Ok(PathBuf::from(p));
-    }
-    let data = std::env::var_os("XDG_DATA_HOME")
-        .filter(|v| !v.is_empty())
-        .map(PathBuf::from)
-        .or_else(|| {
-            std::env::var_os("HOME")
-                .filter(|v| !v.is_empty())
-                .map(|h| PathBuf::from(h).join(".local/share"))
-        });
-    match data {
-        Some(d) => Ok(d.join("gyronoise").join("store.sqlite")),
-        None => Err(gyronoise_store::Error::Invalid {
-            name: "--store".into(),
-            value: String::new(),
-            reason: format!(
-                "neither HOME nor XDG_DATA_HOME is set: give --store FILE or {STORE_ENV}"
-            ),
-        }
-        .into()),
-    }
-}
-
-fn open(path: &std::path::Path, mode: OpenMode) -> Result<Store> {
+fn open(path: &Path, mode: OpenMode) -> Result<Store> {
     if mode == OpenMode::Create {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir)
@@ -193,9 +46,9 @@ fn open(path: &std::path::Path, mode: OpenMode) -> Result<Store> {
 
 /// `gyronoise store …`.
 pub fn run(a: StoreArgs) -> Result<()> {
-    let path = store_path(a.store)?;
+    let path = crate::hiargs::store_path(a.store)?;
     match a.command {
-        StoreCommand::Add(x) => add(&path, *x),
+        StoreCommand::Add(x) => add(&path, &x, crate::hiargs::store_add(&x)?),
         StoreCommand::List(x) => {
             let store = open(&path, OpenMode::Existing)?;
             let rows = store.list(x.gyro.as_deref())?;
@@ -245,7 +98,7 @@ pub fn run(a: StoreArgs) -> Result<()> {
             )
         }
         StoreCommand::Trend(x) => {
-            let plot = x.plot.target()?;
+            let plot = crate::hiargs::store_trend(&x)?;
             let store = open(&path, OpenMode::Existing)?;
             let t = store.trend(&x.gyro)?;
             if let Some(target) = &plot {
@@ -296,10 +149,9 @@ pub fn run(a: StoreArgs) -> Result<()> {
     }
 }
 
-/// A gyro's trend from the store at `flag` (or the default store), for the report.
-pub fn trend_of(flag: Option<PathBuf>, gyro: &str) -> Result<Trend> {
-    let path = store_path(flag)?;
-    Ok(open(&path, OpenMode::Existing)?.trend(gyro)?)
+/// A gyro's trend from the store at `path`, for the report.
+pub fn trend_of(path: &Path, gyro: &str) -> Result<Trend> {
+    Ok(open(path, OpenMode::Existing)?.trend(gyro)?)
 }
 
 fn check_verdict(r: &CheckReport) -> Result<()> {
@@ -326,26 +178,16 @@ fn json_text<T: serde::Serialize>(v: &T) -> Result<String> {
     Ok(s)
 }
 
-fn add(path: &std::path::Path, x: AddArgs) -> Result<()> {
-    let flags = MetaFlags {
-        gyro: x.gyro.clone(),
-        dates: x
-            .date
-            .iter()
-            .map(|d| d.parse::<DateFlag>())
-            .collect::<gyronoise_store::Result<_>>()?,
-        note: x.note.clone(),
-    };
-    let sopts = x.sweep.options();
+fn add(path: &Path, x: &AddArgs, o: crate::hiargs::StoreAdd) -> Result<()> {
+    let (flags, sopts) = (o.meta, o.sweep);
     // An existing file is checked (a foreign or damaged one refused) before the
     // analysis, so a wrong --store costs nothing; a new store is created only once the
     // import is complete, so a refused import leaves no empty store behind.
     if path.exists() {
         drop(open(path, OpenMode::Existing)?);
     }
-    let import = if x.input.extension().is_some_and(|e| e == "toml") {
+    let import = if let Some(aopts) = o.analysis {
         let manifest = Manifest::load(&x.input)?;
-        let aopts = x.sweep.analysis()?;
         let analyses = analyze(&manifest, &aopts)?;
         let fits = fit_sweep(&sweep_runs(&analyses), sopts)?;
         Import::from_manifest(&manifest, &analyses, &fits, &aopts, sopts, &flags)?

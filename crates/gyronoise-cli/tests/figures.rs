@@ -224,6 +224,23 @@ fn bad_figure_flags_exit_2_naming_flag_and_value() {
     only_files(d.path(), &["r.txt", "c.txt"]);
 }
 
+/// Every flag is checked before the manifest is read (the second argument stage): a bad
+/// per-run flag is named even when the manifest does not exist, and nothing is written.
+#[test]
+fn per_run_flags_are_checked_before_the_manifest_is_read() {
+    let d = tempfile::tempdir().unwrap();
+    let replicates = ["--bootstrap-replicates", "5"];
+    for args in [
+        &["plot", "sweep", "absent.toml", "-o", "x.svg"][..],
+        &["plot", "allan-sweep", "absent.toml", "-o", "x.svg"],
+        &["report", "absent.toml", "-o", "r.html"],
+    ] {
+        let args: Vec<&str> = args.iter().chain(&replicates).copied().collect();
+        bad(&args, d.path(), &["--bootstrap-replicates", "5"]);
+    }
+    only_files(d.path(), &[]);
+}
+
 #[test]
 fn unknown_campaign_is_refused() {
     let d = tempfile::tempdir().unwrap();

@@ -36,6 +36,25 @@ fn stderr_of(c: &mut Command, code: i32) -> String {
     String::from_utf8(out.stderr).unwrap()
 }
 
+/// `store add` checks its flags before it opens the store or reads the input: a bad
+/// per-run flag is named even when the manifest does not exist, and no store is created
+/// (a bad --date likewise, `table_import_needs_gyro_and_date_and_is_idempotent`).
+#[test]
+fn add_checks_its_flags_before_any_file() {
+    let d = tempfile::tempdir().unwrap();
+    let db = d.path().join("s.sqlite");
+    let absent = d.path().join("absent.toml");
+    let e = stderr_of(
+        store(&db)
+            .arg("add")
+            .arg(&absent)
+            .args(["--bootstrap-replicates", "5"]),
+        2,
+    );
+    assert!(e.contains("--bootstrap-replicates"), "{e}");
+    assert!(!db.exists());
+}
+
 #[test]
 fn table_import_needs_gyro_and_date_and_is_idempotent() {
     let d = tempfile::tempdir().unwrap();
