@@ -319,9 +319,21 @@ pub fn store_add(a: &AddArgs) -> Result<StoreAdd> {
     })
 }
 
-/// Checks `store trend`'s flags: the figure, when asked for.
-pub fn store_trend(a: &TrendArgs) -> Result<Option<PlotTarget>> {
-    a.plot.target()
+/// Checks `store trend`'s flags: the figure, when asked for, and the outputs, neither
+/// of which may be the store file `store`.
+pub fn store_trend(a: &TrendArgs, store: &Path) -> Result<Option<PlotTarget>> {
+    let plot = a.plot.target()?;
+    check_outputs(&a.out, plot.as_ref(), &[store])?;
+    Ok(plot)
+}
+
+/// Checks the output file of `store list`, `show` and `export`: it may not be the
+/// store file `store` (the database would be replaced by the text).
+pub fn store_output(output: Option<&Path>, store: &Path) -> Result<()> {
+    if let Some(o) = output {
+        check_output(Param::Output, o, &[store])?;
+    }
+    Ok(())
 }
 
 /// The cavity of `theory quantum` (clap requires one of --loss, --q-factor and one of

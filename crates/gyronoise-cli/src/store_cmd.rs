@@ -50,6 +50,7 @@ pub fn run(a: StoreArgs) -> Result<()> {
     match a.command {
         StoreCommand::Add(x) => add(&path, &x, crate::hiargs::store_add(&x)?),
         StoreCommand::List(x) => {
+            crate::hiargs::store_output(x.out.output.as_deref(), &path)?;
             let store = open(&path, OpenMode::Existing)?;
             let rows = store.list(x.gyro.as_deref())?;
             let text = match style(&x.out) {
@@ -81,6 +82,7 @@ pub fn run(a: StoreArgs) -> Result<()> {
             emit(&x.out, &text)
         }
         StoreCommand::Show(x) => {
+            crate::hiargs::store_output(x.output.as_deref(), &path)?;
             let store = open(&path, OpenMode::Existing)?;
             let d = store.show(&x.campaign, x.gyro.as_deref())?;
             let text = if x.json {
@@ -98,7 +100,7 @@ pub fn run(a: StoreArgs) -> Result<()> {
             )
         }
         StoreCommand::Trend(x) => {
-            let plot = crate::hiargs::store_trend(&x)?;
+            let plot = crate::hiargs::store_trend(&x, &path)?;
             let store = open(&path, OpenMode::Existing)?;
             let t = store.trend(&x.gyro)?;
             if let Some(target) = &plot {
@@ -115,6 +117,7 @@ pub fn run(a: StoreArgs) -> Result<()> {
             emit(&x.out, &text)
         }
         StoreCommand::Export(x) => {
+            crate::hiargs::store_output(x.output.as_deref(), &path)?;
             let store = open(&path, OpenMode::Existing)?;
             let all = store.export()?;
             let text = if x.json {

@@ -55,6 +55,33 @@ fn add_checks_its_flags_before_any_file() {
     assert!(!db.exists());
 }
 
+/// The read commands' output file may not be the store itself, which the text would
+/// replace.
+#[test]
+fn an_output_that_is_the_store_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let db = d.path().join("s.sqlite");
+    let table = examples().join("gyro1-table1.csv");
+    store(&db)
+        .arg("add")
+        .arg(&table)
+        .args(["--gyro", "G1", "--date", "2008-04-15"])
+        .assert()
+        .success();
+    let before = std::fs::read(&db).unwrap();
+    for args in [
+        &["list"][..],
+        &["show", "2008-04"],
+        &["trend", "--gyro", "G1"],
+        &["export", "--json"],
+    ] {
+        let e = stderr_of(store(&db).args(args).arg("-o").arg(&db), 2);
+        assert!(e.contains("s.sqlite"), "{args:?}: {e}");
+        assert_eq!(std::fs::read(&db).unwrap(), before, "{args:?}");
+    }
+    store(&db).arg("list").assert().success();
+}
+
 #[test]
 fn table_import_needs_gyro_and_date_and_is_idempotent() {
     let d = tempfile::tempdir().unwrap();
