@@ -133,6 +133,21 @@ impl ReadArgs {
 
     /// The library's read options.
     pub fn options(&self, allow_gaps: bool) -> Result<ReadOptions> {
+        if let Some(u) = self.unit.as_deref() {
+            // The run commands read gyro rates (series in deg/h); an accelerometer's axes
+            // have their own terms and units, which `gyronoise imu` reports.
+            if u.parse::<gyronoise::units::AccelUnit>().is_ok() {
+                return Err(gyronoise::Error::invalid(
+                    gyronoise::Param::Unit,
+                    u,
+                    "that is an accelerometer unit: allan, fit and plot read gyro rates; \
+                     analyse accelerometer axes with `gyronoise imu FILE --accel ax,ay,az \
+                     --accel-unit UNIT` (velocity random walk, bias instability, acceleration \
+                     random walk, Kalibr's terms)",
+                )
+                .into());
+            }
+        }
         let o = ReadOptions {
             format: self.format.into(),
             input: InputKind::from_kind(

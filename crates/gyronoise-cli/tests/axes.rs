@@ -254,6 +254,20 @@ fn bad_clocks_and_selections_are_refused_with_their_place() {
         d.path(),
         &["--time-column", "angle"],
     );
+    bad(
+        &[
+            "fit",
+            "imu.csv",
+            "--columns",
+            "gx",
+            "--unit",
+            "g",
+            "--rate-hz",
+            "100",
+        ],
+        d.path(),
+        &["--unit", "accelerometer unit", "gyronoise imu"],
+    );
     let text = std::fs::read(d.path().join("imu.csv")).unwrap();
     let out = gyronoise()
         .current_dir(d.path())
