@@ -4,7 +4,7 @@
 
 use crate::args_shared::{AxesRead, PlotTarget};
 use crate::render::{self, Style};
-use anyhow::Result;
+use anyhow::{Context, Result};
 use gyronoise::axes::{read_axes, Axes, AxisSelection};
 use gyronoise::read::{Column, ReadOptions};
 use gyronoise::timebase::TimeBase;
@@ -85,6 +85,52 @@ fn clock_json(c: &TimeBase) -> Value {
         "median_step_s": c.median_step_s, "jitter_s": c.jitter_s,
         "gaps": c.gaps.len(), "missing_samples": c.n_missing(),
     })
+}
+
+/// Every axis analysed as one run, with its result rendered as for one run.
+pub struct PerAxis<R> {
+    /// Name, curve and result of each axis, in order.
+    pub results: Vec<(String, Curve, R)>,
+    /// Each axis's result rendered.
+    pub blocks: Vec<String>,
+}
+
+impl<R> PerAxis<R> {
+    /// The named curves, for the figure and the joined output.
+    pub fn curves(&self) -> Vec<(&str, &Curve)> {
+        self.results
+            .iter()
+            .map(|(n, c, _)| (n.as_str(), c))
+            .collect()
+    }
+}
+
+/// Runs `analyse` on every axis (its name given when `--columns` named several, for the
+/// notes it prints) and `render` on each result, with the axis's source label (an error
+/// names the axis too).
+pub fn each<R>(
+    axes: Vec<gyronoise::axes::Axis>,
+    ax: &AxesRead,
+    src: &str,
+    mut analyse: impl FnMut(gyronoise::Series, Option<&str>) -> Result<(Curve, R)>,
+    render: impl Fn(&Curve, &R, &str) -> String,
+) -> Result<PerAxis<R>> {
+    let mut per = PerAxis {
+        results: Vec::with_capacity(axes.len()),
+        blocks: Vec::with_capacity(axes.len()),
+    };
+    for axis in axes {
+        let named = ax.select.is_some().then_some(axis.name.as_str());
+        let (curve, r) = analyse(axis.series, named)
+            .with_context(|| format!("axis {}", render::clean(&axis.name)))?;
+        let source = match named {
+            Some(n) => axis_source(src, n),
+            None => src.to_string(),
+        };
+        per.blocks.push(render(&curve, &r, &source));
+        per.results.push((axis.name, curve, r));
+    }
+    Ok(per)
 }
 
 /// The source label of one axis in its block.

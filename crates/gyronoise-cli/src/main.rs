@@ -121,24 +121,17 @@ fn run(cli: Cli) -> Result<()> {
                 o.estimator.name(),
                 a.out.json,
             )?;
-            let mut results = Vec::new();
-            for axis in axes.axes {
-                let named = ax.select.is_some().then_some(axis.name.as_str());
-                let (curve, outliers) = allan_curve(axis.series, &o, named)?;
-                results.push((axis.name, curve, outliers));
-            }
-            let blocks = results
-                .iter()
-                .map(|(name, curve, outliers)| {
-                    let source = match ax.select {
-                        Some(_) => axes_cmd::axis_source(&src, name),
-                        None => src.clone(),
-                    };
-                    render::allan(curve, Some((outliers, o.outliers)), &source, style(&a.out))
-                })
-                .collect();
-            let curves: Vec<(&str, &gyronoise::Curve)> =
-                results.iter().map(|(n, c, _)| (n.as_str(), c)).collect();
+            let mut per = axes_cmd::each(
+                axes.axes,
+                ax,
+                &src,
+                |series, named| allan_curve(series, &o, named),
+                |curve, outliers, source| {
+                    render::allan(curve, Some((outliers, o.outliers)), source, style(&a.out))
+                },
+            )?;
+            let blocks = std::mem::take(&mut per.blocks);
+            let curves = per.curves();
             emit_axes(
                 &a.out,
                 ax,
@@ -169,26 +162,17 @@ fn run(cli: Cli) -> Result<()> {
                 "The noise-model fit",
                 a.out.json,
             )?;
-            let mut results = Vec::new();
-            for axis in axes.axes {
-                let (curve, f) = fit_run(axis.series, &o)
-                    .with_context(|| format!("axis {}", render::clean(&axis.name)))?;
-                results.push((axis.name, curve, f));
-            }
-            let blocks = results
-                .iter()
-                .map(|(name, curve, f)| {
-                    let source = match ax.select {
-                        Some(_) => axes_cmd::axis_source(&src, name),
-                        None => src.clone(),
-                    };
-                    render::fit(f, curve, &source, style(&a.out))
-                })
-                .collect();
-            let curves: Vec<(&str, &gyronoise::Curve)> =
-                results.iter().map(|(n, c, _)| (n.as_str(), c)).collect();
+            let mut per = axes_cmd::each(
+                axes.axes,
+                ax,
+                &src,
+                |series, _| fit_run(series, &o),
+                |curve, f, source| render::fit(f, curve, source, style(&a.out)),
+            )?;
+            let blocks = std::mem::take(&mut per.blocks);
+            let curves = per.curves();
             let fits: Vec<gyronoise::model::ModelFit> =
-                results.iter().map(|(_, _, f)| f.clone()).collect();
+                per.results.iter().map(|(_, _, f)| f.clone()).collect();
             emit_axes(
                 &a.out,
                 ax,
