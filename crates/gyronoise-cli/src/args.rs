@@ -42,7 +42,7 @@ pub enum Command {
     /// One self-contained HTML report of a manifest sweep.
     Report(crate::args_plot::ReportArgs),
     /// The results store: every campaign of every gyro in one SQLite file, and trends.
-    Store(crate::store_cmd::StoreArgs),
+    Store(crate::store_cmd::args::StoreArgs),
     /// Every axis of an IMU log (ROS 1/ROS 2 bag, or CSV with a time column): Allan
     /// deviation and fit per axis, navigation-filter terms, Kalibr imu.yaml.
     Imu(crate::imu_cmd::ImuArgs),

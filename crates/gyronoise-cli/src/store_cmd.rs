@@ -6,7 +6,7 @@ pub mod args;
 use crate::args_shared::OutputArgs;
 use crate::output::{emit, style};
 use anyhow::{Context, Result};
-pub use args::StoreArgs;
+use args::StoreArgs;
 use args::{AddArgs, StoreCommand};
 use gyronoise::manifest::{analyze, sweep_runs, Manifest};
 use gyronoise::sweep::{fit_sweep, read_sweep_csv};
