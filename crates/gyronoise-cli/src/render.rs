@@ -23,8 +23,8 @@ pub enum Style {
     Json,
 }
 
-/// Numbers print as in the report (one formatter for both).
-pub use gyronoise_report::{num, push_sci};
+/// Numbers print as the library formats them ([`gyronoise::fmt`], which the report uses too).
+pub use gyronoise::fmt::{num, push_sci};
 
 /// `s` with every control character (C0, DEL, C1: terminal escape sequences, newlines)
 /// written as a Rust-style escape (`\u{1b}`), so a name taken from a manifest or a file

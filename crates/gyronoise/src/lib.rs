@@ -42,6 +42,7 @@ pub mod confidence;
 pub mod covariance;
 pub mod error;
 pub mod fit;
+pub mod fmt;
 pub mod manifest;
 pub mod model;
 pub mod outliers;
