@@ -623,7 +623,7 @@ mod tests {
                         },
                     );
                     assert!(
-                        (got - exact).abs() <= 1e-12 * exact.abs().max(1e-300),
+                        (got - exact).abs() <= crate::prec::EXACT_F64_REL * exact.abs().max(1e-300),
                         "m {m1},{m2} levels {ry},{re}: {got} vs {exact}"
                     );
                 }
@@ -650,7 +650,7 @@ mod tests {
             }
             let closed = sum_count_fm2(m1, m2, c1, c2);
             assert!(
-                (closed - direct).abs() <= 1e-10 * direct,
+                (closed - direct).abs() <= crate::prec::LONG_SUM_REL * direct,
                 "{m1},{m2}: {closed} vs {direct}"
             );
         }

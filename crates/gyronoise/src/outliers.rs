@@ -436,12 +436,12 @@ mod tests {
         assert_eq!(r.outliers.len(), 2);
         let c = remove(&s, &r).unwrap();
         let cy: Vec<f64> = c.rates().collect();
-        assert!((cy[10] - (y[9] + y[11]) / 2.0).abs() < 1e-9);
+        assert!((cy[10] - (y[9] + y[11]) / 2.0).abs() < crate::prec::RATE_FROM_ANGLE_ABS);
         let step = (y[402] - y[399]) / 3.0;
-        assert!((cy[400] - (y[399] + step)).abs() < 1e-9);
-        assert!((cy[401] - (y[399] + 2.0 * step)).abs() < 1e-9);
+        assert!((cy[400] - (y[399] + step)).abs() < crate::prec::RATE_FROM_ANGLE_ABS);
+        assert!((cy[401] - (y[399] + 2.0 * step)).abs() < crate::prec::RATE_FROM_ANGLE_ABS);
         for k in [0, 9, 11, 399, 402, 999] {
-            assert!((cy[k] - y[k]).abs() < 1e-9);
+            assert!((cy[k] - y[k]).abs() < crate::prec::RATE_FROM_ANGLE_ABS);
         }
         assert!(!detect(&c).any());
     }

@@ -1415,7 +1415,7 @@ mod tests {
         let s = read_series(&p, &o).unwrap();
         let r: Vec<f64> = s.rates().collect();
         // 1 rad in 2 s = 0.5 rad/s.
-        assert!((r[0] - 0.5 * DEG_PER_RAD * 3600.0).abs() < 1e-9);
+        assert!((r[0] - 0.5 * DEG_PER_RAD * 3600.0).abs() < crate::prec::RATE_FROM_ANGLE_ABS);
         let p = write(&d, "a", b"0\n1\n3\n");
         let s = read_series(&p, &opts(InputKind::Angle(AngleUnit::Deg))).unwrap();
         assert_eq!(s.rates().collect::<Vec<_>>(), vec![3600.0, 7200.0]);

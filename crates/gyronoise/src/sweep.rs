@@ -665,7 +665,7 @@ mod tests {
             // Nearly equal relative errors: close to OLS, and the same t quantile.
             assert!((a.b0_stderr / b.b0_stderr - 1.0).abs() < 0.1);
             let q = |f: &CampaignFit| (f.b0_ci95.1 - f.b0) / f.b0_stderr;
-            assert!((q(a) - q(b)).abs() < 1e-9);
+            assert!((q(a) - q(b)).abs() < crate::prec::TWO_ROUTES_ABS);
         }
         // Honest errors (0.2) pass it: normal interval from the stated errors.
         for r in &mut t {
@@ -703,7 +703,10 @@ mod tests {
         )
         .unwrap();
         for (x, y) in a.iter().zip(&b) {
-            assert!((x.b0 - y.b0).abs() < 1e-10 && (x.b1 - y.b1).abs() < 1e-10);
+            assert!(
+                (x.b0 - y.b0).abs() < crate::prec::EQUAL_WEIGHTS_FIT_ABS
+                    && (x.b1 - y.b1).abs() < crate::prec::EQUAL_WEIGHTS_FIT_ABS
+            );
             assert!(y.weighted);
         }
     }

@@ -247,10 +247,14 @@ mod tests {
         })
         .unwrap();
         let b = quantum_arw(&c).unwrap();
-        assert!((a.arw_rad_per_sqrt_s / b.arw_rad_per_sqrt_s - 1.0).abs() < 1e-12);
+        assert!(
+            (a.arw_rad_per_sqrt_s / b.arw_rad_per_sqrt_s - 1.0).abs() < crate::prec::EXACT_F64_REL
+        );
         // Four modes: a1q doubles relative to two modes (eq. 6 vs eq. 8).
         let two = quantum_arw(&Cavity { modes: 2, ..c }).unwrap();
-        assert!((b.a1_1e8_deg2_per_h / two.a1_1e8_deg2_per_h - 2.0).abs() < 1e-12);
+        assert!(
+            (b.a1_1e8_deg2_per_h / two.a1_1e8_deg2_per_h - 2.0).abs() < crate::prec::EXACT_F64_REL
+        );
         // Wavelength 632.8 nm is the He-Ne line.
         assert!((frequency_from_wavelength_nm(632.8) - 4.7376e14).abs() < 1e10);
     }

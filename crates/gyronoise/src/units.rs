@@ -305,7 +305,10 @@ mod sensor_tests {
             ("rad/s", 180.0 / PI * 3600.0),
         ] {
             let u: RateUnit = s.parse().unwrap();
-            assert!((u.to_deg_per_h() / f - 1.0).abs() < 1e-14, "{s}");
+            assert!(
+                (u.to_deg_per_h() / f - 1.0).abs() < crate::prec::UNIT_FACTOR_REL,
+                "{s}"
+            );
         }
         assert_eq!("mg".parse::<AccelUnit>().unwrap().to_m_per_s2(), 9.80665e-3);
         assert_eq!("ug".parse::<AccelUnit>().unwrap(), AccelUnit::MicroG);

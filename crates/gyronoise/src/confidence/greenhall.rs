@@ -403,7 +403,10 @@ mod tests {
                 let fl = Filter::Finite(mf);
                 let inv = basic_sum(j, big_m, 1.0, fl, 2, d) / (big_m * sz(0.0, fl, 2, d).powi(2));
                 let c = closed.unwrap();
-                assert!(((1.0 / inv - c) / c).abs() < 1e-9, "d={d} m={m} n={n}");
+                assert!(
+                    ((1.0 / inv - c) / c).abs() < crate::prec::CLOSED_FORM_VS_SUM_REL,
+                    "d={d} m={m} n={n}"
+                );
             }
         }
     }
@@ -469,7 +472,7 @@ mod tests {
                     let l = 1 + m * d as usize;
                     let stride = if overlapping { 1 } else { m };
                     let big_m = 1 + (n - l) / stride;
-                    for (alpha, tol) in [(2, 1e-9), (0, 0.2)] {
+                    for (alpha, tol) in [(2, crate::prec::CLOSED_FORM_VS_SUM_REL), (0, 0.2)] {
                         let h = difference_filter(d, m, alpha == 0);
                         let naive = naive_edf(&h, big_m, stride);
                         let g = edf_greenhall(alpha, d, m, false, overlapping, n).unwrap();

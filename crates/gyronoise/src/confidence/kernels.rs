@@ -567,7 +567,7 @@ mod tests {
         for (d, s, want) in FLICKER_PM_BASIC_SUM_MPMATH {
             let fast = basic_sum_flicker_pm(MAX_J as f64, s, d);
             assert!(
-                ((fast - want) / want).abs() < 1e-13,
+                ((fast - want) / want).abs() < crate::prec::MPMATH_FULL_REL,
                 "d={d} S={s}: {fast} vs {want}"
             );
         }

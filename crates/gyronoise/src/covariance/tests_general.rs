@@ -36,7 +36,7 @@ fn variance_of_d_gives_the_closed_forms() {
             let got = r0 / (2.0 * (m * m) as f64);
             let want = oavar_expected(tau0, m, &c).unwrap();
             assert!(
-                (got - want).abs() <= 1e-9 * want.abs().max(1e-300),
+                (got - want).abs() <= crate::prec::CLOSED_FORM_VS_SUM_REL * want.abs().max(1e-300),
                 "{c:?} m {m}: {got} vs {want}"
             );
         }

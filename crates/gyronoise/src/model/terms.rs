@@ -342,7 +342,10 @@ mod tests {
         for t in Term::ALL {
             for v in [0.0, 1e-3, 0.25, 7.0] {
                 let a = t.coefficient_from_ieee(v);
-                assert!((t.ieee_from_coefficient(a) - v).abs() <= 1e-15 * v.max(1.0));
+                assert!(
+                    (t.ieee_from_coefficient(a) - v).abs()
+                        <= crate::prec::IEEE_ROUND_TRIP_REL * v.max(1.0)
+                );
             }
         }
         // IEEE Std 952 Table C.1: the flicker floor of the ADEV is B sqrt(2 ln 2 / pi).
@@ -350,7 +353,7 @@ mod tests {
         let a0 = Term::BiasInstability.coefficient_from_ieee(b);
         assert!((a0.sqrt() - b * (2.0 * LN_2 / PI).sqrt()).abs() < 1e-16);
         let m = NoiseModel::from_ieee([b, 0.0, 0.0, 0.0, 0.0]);
-        assert!((m.avar(123.0) - a0).abs() < 1e-18);
+        assert!((m.avar(123.0) - a0).abs() < crate::prec::BIAS_INSTABILITY_A0_ABS);
     }
 
     #[test]
@@ -374,7 +377,10 @@ mod tests {
         let x = 1e-3 * 10.0 / S_PER_H * S_PER_H;
         let a = m.avar(x * (1.0 - 1e-9));
         let b = m.avar(x * (1.0 + 1e-9));
-        assert!((a / b - 1.0).abs() < 1e-6, "{a} {b}");
+        assert!(
+            (a / b - 1.0).abs() < crate::prec::GM_SERIES_MEETS_CLOSED_REL,
+            "{a} {b}"
+        );
     }
 
     #[test]
@@ -388,6 +394,10 @@ mod tests {
         let peak = (1..1000)
             .map(|k| s.avar(k as f64 * 0.01))
             .fold(0.0, f64::max);
-        assert!((peak / 9.0 - 0.5252).abs() < 1e-3, "{}", peak / 9.0);
+        assert!(
+            (peak / 9.0 - 0.5252).abs() < crate::prec::SINE_PEAK_ABS,
+            "{}",
+            peak / 9.0
+        );
     }
 }

@@ -56,7 +56,7 @@ fn recovers_exact_model() {
         for j in 0..4 {
             let v = f.coefficients[j].value.unwrap();
             assert!(
-                (v - truth[j]).abs() <= 1e-6 * truth[j],
+                (v - truth[j]).abs() <= crate::prec::EXACT_CURVE_FIT_REL * truth[j],
                 "{weighting:?} a{j}: {v}"
             );
         }
@@ -131,7 +131,9 @@ fn noise_terms_follow_spec_table() {
         },
     ];
     let t = noise_terms(&c);
-    let close = |a: Option<f64>, b: f64| assert!((a.unwrap() - b).abs() < 1e-12 * b.max(1.0));
+    let close = |a: Option<f64>, b: f64| {
+        assert!((a.unwrap() - b).abs() < crate::prec::EXACT_F64_REL * b.max(1.0))
+    };
     close(t.bias_instability_deg_per_h.value, 0.1);
     close(t.arw_deg_per_sqrt_h.value, 2e-3);
     close(t.arw_deg_per_sqrt_h.stderr, 1e-4);
@@ -184,7 +186,7 @@ fn gls_with_the_counting_model_on_a_fine_readout() {
     let q = p.count_deg();
     let a2 = f.coefficients[2];
     assert!(a2.fixed && !a2.resolved && a2.stderr == Some(0.0));
-    assert!((a2.value.unwrap() / (q * q / 4.0) - 1.0).abs() < 1e-12);
+    assert!((a2.value.unwrap() / (q * q / 4.0) - 1.0).abs() < crate::prec::EXACT_F64_REL);
     let m = f.counting.unwrap();
     assert!(m.a2_fixed && m.resolvable);
     assert_eq!(f.tau_range_s.0, 1.0, "fine readout: white from tau0");

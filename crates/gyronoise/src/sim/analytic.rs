@@ -167,7 +167,10 @@ mod tests {
             }
             let want = v / (2.0 * (m * m) as f64);
             let got = avar_of_autocov(m, r);
-            assert!((got - want).abs() < 1e-13 * want.abs().max(1.0), "{m}");
+            assert!(
+                (got - want).abs() < crate::prec::KERNEL_VS_DOUBLE_SUM_REL * want.abs().max(1.0),
+                "{m}"
+            );
         }
     }
 
@@ -185,7 +188,7 @@ mod tests {
         };
         for m in [1u64, 2, 10] {
             let want = n * n / (m as f64 * 0.01 / S_PER_H);
-            assert!((plain.avar(m) / want - 1.0).abs() < 1e-12);
+            assert!((plain.avar(m) / want - 1.0).abs() < crate::prec::EXACT_F64_REL);
         }
         // Boxcar of D over D internal samples, decimated by D: white at tau0 again.
         let boxcar = WhiteChain {
@@ -194,7 +197,7 @@ mod tests {
             ..plain
         };
         for m in [1u64, 3, 8] {
-            assert!((boxcar.avar(m) / plain.avar(m) - 1.0).abs() < 1e-12);
+            assert!((boxcar.avar(m) / plain.avar(m) - 1.0).abs() < crate::prec::EXACT_F64_REL);
         }
         let lp = WhiteChain {
             lowpass_tc_s: Some(0.05),
@@ -253,6 +256,9 @@ mod tests {
         let peak = (1..1000)
             .map(|j| sine_avar(1.0, 1.0, j as f64 * 1e-3))
             .fold(0.0, f64::max);
-        assert!((peak.sqrt() - 0.7246).abs() < 1e-3, "{peak}");
+        assert!(
+            (peak.sqrt() - 0.7246).abs() < crate::prec::SINE_PEAK_ABS,
+            "{peak}"
+        );
     }
 }

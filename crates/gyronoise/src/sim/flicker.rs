@@ -311,7 +311,10 @@ mod tests {
                 2.0 / x * (1.0 - (3.0 - 4.0 * e1 + e1 * e1) / (2.0 * x))
             };
             let series = 2.0 * (x / 3.0 - x * x / 4.0 + 7.0 * x * x * x / 60.0);
-            assert!((closed - series).abs() < 1e-6 * series, "{x}");
+            assert!(
+                (closed - series).abs() < crate::prec::GM_SERIES_MEETS_CLOSED_REL * series,
+                "{x}"
+            );
         }
         // Long tau: white, 2 s^2 T / tau.
         let v = gauss_markov_avar(1.0, 1.0, 1e6);

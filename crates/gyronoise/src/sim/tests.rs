@@ -141,7 +141,7 @@ fn split_a1_is_b0_plus_b1_over_p() {
         b1_1e8_deg2_per_h_v: 0.0,
         intensity_v: 1.0,
     };
-    assert!((w.arw_deg_per_sqrt_h() - 4.4721e-4).abs() < 1e-8);
+    assert!((w.arw_deg_per_sqrt_h() - 4.4721e-4).abs() < crate::prec::QUOTED_E4_ABS);
     // And the simulation follows it: OAVAR(tau0) = a1 / tau0_h.
     let p = GyroParams {
         white: WhiteRate::Split {
@@ -172,13 +172,13 @@ fn counting_adds_3q2_over_tau2_when_noise_exceeds_a_count() {
     };
     let q = p.count_deg();
     assert!(
-        (q - 4.1519e-4).abs() < 1e-8,
+        (q - 4.1519e-4).abs() < crate::prec::QUOTED_E4_ABS,
         "one pulse of K4 is 4.1519e-4 deg"
     );
     p.white = WhiteRate::Arw {
         arw_deg_per_sqrt_h: q * 60.0,
     };
-    assert!((p.white_sigma_counts() - 1.0).abs() < 1e-12);
+    assert!((p.white_sigma_counts() - 1.0).abs() < crate::prec::EXACT_F64_REL);
     let t = p.model_truth();
     assert!((t.a2 - 3.0 * (q / 12f64.sqrt()).powi(2)).abs() < 1e-20);
     let ms: Vec<usize> = octaves(n as usize / 8).collect();
@@ -242,7 +242,7 @@ fn counting_error_is_not_white_when_noise_is_below_a_count() {
     p.white = WhiteRate::Arw {
         arw_deg_per_sqrt_h: p.count_deg() * 60.0 * 0.05,
     };
-    assert!((p.white_sigma_counts() - 0.05).abs() < 1e-12);
+    assert!((p.white_sigma_counts() - 0.05).abs() < crate::prec::EXACT_F64_REL);
     let t = p.model_truth();
     let ms = [1usize, 4, 16, 64, 256, 1024, 4096];
     let seeds = [21, 22, 23, 24];
@@ -274,7 +274,10 @@ fn flicker_plateau_is_2ln2_over_pi_b2() {
     let seeds = [31, 32, 33, 34, 35, 36, 37, 38];
     let est = mean_oavar(&p, OutputKind::IdealRate, &seeds, &ms);
     let plateau = p.model_truth().a0;
-    assert!((plateau - 2.0 * 2f64.ln() / std::f64::consts::PI * 1e-4).abs() < 1e-18);
+    assert!(
+        (plateau - 2.0 * 2f64.ln() / std::f64::consts::PI * 1e-4).abs()
+            < crate::prec::BIAS_INSTABILITY_A0_ABS
+    );
     let r = check_curve(
         "flicker",
         &p,
@@ -373,24 +376,34 @@ fn model_truth_is_the_spec_table() {
     };
     let t = p.model_truth();
     let q = 180.0 / std::f64::consts::PI / (1.38e5 * 4.0);
-    crate::testutil::assert_rel(t.a1, 4e-6, 1e-12, "a1 = N^2");
-    crate::testutil::assert_rel(t.a2, 3.0 * q * q / 12.0, 1e-12, "a2 = 3 Q^2");
+    crate::testutil::assert_rel(t.a1, 4e-6, crate::prec::EXACT_F64_REL, "a1 = N^2");
+    crate::testutil::assert_rel(
+        t.a2,
+        3.0 * q * q / 12.0,
+        crate::prec::EXACT_F64_REL,
+        "a2 = 3 Q^2",
+    );
     crate::testutil::assert_rel(
         t.a0,
         2.0 * 2f64.ln() / std::f64::consts::PI * 1e-4,
-        1e-12,
+        crate::prec::EXACT_F64_REL,
         "a0",
     );
-    crate::testutil::assert_rel(t.a3, 9e-4 / 3.0, 1e-12, "a3 = K^2 / 3");
-    crate::testutil::assert_rel(t.a4, 0.02, 1e-12, "a4 = R^2 / 2");
+    crate::testutil::assert_rel(t.a3, 9e-4 / 3.0, crate::prec::EXACT_F64_REL, "a3 = K^2 / 3");
+    crate::testutil::assert_rel(t.a4, 0.02, crate::prec::EXACT_F64_REL, "a4 = R^2 / 2");
     // At tau = 1 h every term is its coefficient.
     crate::testutil::assert_rel(
         t.avar(3600.0),
         t.a0 + t.a1 + t.a2 + t.a3 + t.a4,
-        1e-12,
+        crate::prec::EXACT_F64_REL,
         "avar(1 h)",
     );
-    crate::testutil::assert_rel(p.deg_per_h_per_count(), q * 3600.0, 1e-12, "count rate");
+    crate::testutil::assert_rel(
+        p.deg_per_h_per_count(),
+        q * 3600.0,
+        crate::prec::EXACT_F64_REL,
+        "count rate",
+    );
 }
 
 #[test]
@@ -433,7 +446,7 @@ fn same_seed_same_output_and_components_have_own_streams() {
     let wf: Vec<Sample> = Simulator::new(&f).unwrap().collect();
     for ((x, y), z) in a.iter().zip(&wq).zip(&wf) {
         let d = x.ideal_rate_deg_per_h - y.ideal_rate_deg_per_h - z.ideal_rate_deg_per_h;
-        assert!((d - 10.0).abs() < 1e-9, "{d}");
+        assert!((d - 10.0).abs() < crate::prec::TWO_ROUTES_ABS, "{d}");
     }
 }
 

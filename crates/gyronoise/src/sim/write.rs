@@ -904,7 +904,10 @@ mod tests {
                         OutputKind::IdealRate => s.ideal_rate_deg_per_h,
                     };
                     if fmt == SampleFormat::F32 {
-                        assert!((b - want).abs() <= 1e-7 * want.abs(), "{fmt:?} {out:?}");
+                        assert!(
+                            (b - want).abs() <= crate::prec::F32_ROUND_TRIP_REL * want.abs(),
+                            "{fmt:?} {out:?}"
+                        );
                     } else {
                         assert_eq!(*b, want, "{fmt:?} {out:?}");
                     }
@@ -1034,7 +1037,10 @@ mod tests {
             let t = &truth.run[j];
             assert_eq!(Path::new(&t.file), r.file);
             assert_eq!(t.seed, TomlU64(run_seed(11, j)));
-            assert!((t.a1_1e8_deg2_per_h - (14.0 + 3.8 / r.intensity)).abs() < 1e-9);
+            assert!(
+                (t.a1_1e8_deg2_per_h - (14.0 + 3.8 / r.intensity)).abs()
+                    < crate::prec::TWO_ROUTES_ABS
+            );
         }
         assert_eq!(truth.b0_1e8_deg2_per_h, 14.0);
         assert_eq!(truth.resolution, 256);

@@ -288,7 +288,7 @@ pub(crate) mod tests {
         let x = phase_from_rate(&y, 1.0);
         // Constant rate: zero.
         let xc = phase_from_rate(&[5.0; 64], 1.0);
-        assert!(oavar(&xc, 1.0, 4).unwrap().0.abs() < 1e-20);
+        assert!(oavar(&xc, 1.0, 4).unwrap().0.abs() < crate::prec::ZERO_VARIANCE_ABS);
         // Scaling by c scales AVAR by c^2.
         let y3: Vec<f64> = y.iter().map(|v| 3.0 * v).collect();
         let x3 = phase_from_rate(&y3, 1.0);

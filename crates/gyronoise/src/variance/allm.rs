@@ -481,7 +481,10 @@ mod tests {
                         match (got, one(&x, 0.5, *m)) {
                             (Some((g, gt)), Some((w, wt))) => {
                                 assert_eq!(gt, wt);
-                                assert!(((g - w) / w).abs() < 1e-9, "{name} m={m}: {g} vs {w}");
+                                assert!(
+                                    ((g - w) / w).abs() < crate::prec::FAST_VS_NAIVE_REL,
+                                    "{name} m={m}: {g} vs {w}"
+                                );
                             }
                             (g, w) => assert_eq!(g.is_none(), w.is_none(), "{name} m={m}"),
                         }
@@ -554,7 +557,10 @@ mod tests {
                     let (vd, td) = oavar(&x, 0.5, m).unwrap();
                     assert_eq!(t, td);
                     let rel = ((v - vd) / vd).abs();
-                    assert!(rel <= 1e-10, "{name} n={n} m={m}: {v} vs {vd} ({rel:e})");
+                    assert!(
+                        rel <= crate::prec::LONG_SUM_REL,
+                        "{name} n={n} m={m}: {v} vs {vd} ({rel:e})"
+                    );
                 }
                 assert!(oavar_many(&x, 0.5, &[0, n / 2 + 1])
                     .iter()
@@ -594,7 +600,7 @@ mod tests {
         let ms = [1usize, 10, 100, 1000, 5000, 9999, 10_000];
         for (&m, got) in ms.iter().zip(oavar_many(x, 0.5, &ms)) {
             let (vd, _) = oavar(x, 0.5, m).unwrap();
-            assert!(((got.unwrap().0 - vd) / vd).abs() <= 1e-10);
+            assert!(((got.unwrap().0 - vd) / vd).abs() <= crate::prec::LONG_SUM_REL);
             if m <= 100 {
                 assert_eq!(got.unwrap().0.to_bits(), vd.to_bits());
             }

@@ -142,7 +142,7 @@ mod tests {
     fn totvar_factor_and_identity() {
         assert_eq!(bias_factor(Estimator::Totdev, 0, 100, 1000), 1.0);
         let b = bias_factor(Estimator::Totdev, -2, 100, 1000);
-        assert!((b - 0.925).abs() < 1e-12);
+        assert!((b - 0.925).abs() < crate::prec::EXACT_F64_REL);
         assert_eq!(bias_factor(Estimator::Htotdev, 0, 1, 1000), 1.0);
         assert_eq!(bias_factor(Estimator::Htotdev, 0, 2, 1000), 0.995);
         assert_eq!(bias_factor(Estimator::Mdev, -1, 3, 1000), 1.0);

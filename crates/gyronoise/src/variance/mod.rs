@@ -518,7 +518,7 @@ mod tests {
                 let (v, t) = e.evaluate(s.phase(), 0.1, p.m).unwrap();
                 assert_eq!(p.n_terms, t);
                 assert!(
-                    ((p.variance - v) / v).abs() < 1e-9,
+                    ((p.variance - v) / v).abs() < crate::prec::FAST_VS_NAIVE_REL,
                     "{e:?} m={}: {} vs {v}",
                     p.m,
                     p.variance

@@ -265,6 +265,6 @@ mod tests {
             );
         }
         let xc = phase_from_rate(&[2.5; 60], 1.0);
-        assert!(theo1(&xc, 1.0, 20).unwrap().0.abs() < 1e-20);
+        assert!(theo1(&xc, 1.0, 20).unwrap().0.abs() < crate::prec::ZERO_VARIANCE_ABS);
     }
 }

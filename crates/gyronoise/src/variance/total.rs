@@ -845,7 +845,8 @@ mod tests {
                         let (t, bound) = fast_reflected_sum(v, m, domain).unwrap();
                         let t = t / (6 * m) as f64;
                         assert!(
-                            (t - direct).abs() <= 1e-11 * direct.abs().max(1e-300),
+                            (t - direct).abs()
+                                <= crate::prec::TOTAL_FAST_VS_DIRECT_REL * direct.abs().max(1e-300),
                             "n {n} m {m} {domain:?}: {t} vs {direct} (bound {bound})"
                         );
                     }
@@ -1143,12 +1144,12 @@ mod tests {
         let y: Vec<f64> = (0..300).map(|k| 2.0 + 0.01 * k as f64).collect();
         let x = phase_from_rate(&y, 1.0);
         for m in [2, 5, 20] {
-            assert!(htotvar(&x, 1.0, m).unwrap().0.abs() < 1e-20);
+            assert!(htotvar(&x, 1.0, m).unwrap().0.abs() < crate::prec::ZERO_VARIANCE_ABS);
         }
         let xc = phase_from_rate(&[3.0; 90], 1.0);
         for m in [1, 4, 13] {
-            assert!(totvar(&xc, 1.0, m).unwrap().0.abs() < 1e-20);
-            assert!(mtotvar(&xc, 1.0, m).unwrap().0.abs() < 1e-20);
+            assert!(totvar(&xc, 1.0, m).unwrap().0.abs() < crate::prec::ZERO_VARIANCE_ABS);
+            assert!(mtotvar(&xc, 1.0, m).unwrap().0.abs() < crate::prec::ZERO_VARIANCE_ABS);
         }
     }
 }

@@ -584,7 +584,10 @@ mod tests {
     use crate::testutil::white;
 
     fn close(a: f64, b: f64, scale: f64) {
-        assert!((a - b).abs() <= 1e-12 * scale, "{a} vs {b}");
+        assert!(
+            (a - b).abs() <= crate::prec::FFT_CORRELATION_SCALE_REL * scale,
+            "{a} vs {b}"
+        );
     }
 
     #[test]
