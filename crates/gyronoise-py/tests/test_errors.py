@@ -13,8 +13,10 @@ def cli_error(cli, *args):
     r = subprocess.run([cli, *map(str, args)], capture_output=True, text=True)
     assert r.returncode == 2, (r.returncode, r.stderr)
     prefix = "gyronoise: error: "
-    assert r.stderr.startswith(prefix), r.stderr
-    return r.stderr[len(prefix):].strip()
+    # Warnings (such as an assumed tau0) may come before the one error line.
+    errors = [line for line in r.stderr.splitlines() if line.startswith(prefix)]
+    assert len(errors) == 1, r.stderr
+    return r.stderr[r.stderr.index(prefix) + len(prefix):].strip()
 
 
 def test_unknown_estimator_is_refused_naming_the_value(cli):
