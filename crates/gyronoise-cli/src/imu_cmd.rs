@@ -187,19 +187,13 @@ fn read_csv(a: &ImuArgs) -> Result<Log> {
     }
     cols.extend(gyro.iter().cloned());
     cols.extend(accel.iter().cloned());
-    let table = read_table(path, &cols)?;
+    let table = read_table(path, &cols, false)?;
     let mut columns = table.columns.into_iter();
     let lines = table.lines;
-    let line_of = |k: usize| format!("line {}", lines[k]);
     let tb = match (&a.time_column, a.rate_hz, a.tau0) {
         (Some(_), _, _) => {
-            let scale = a.time_unit.seconds();
-            let mut t = columns.next().expect("time column read");
-            let t0 = t[0];
-            for v in t.iter_mut() {
-                *v = (*v - t0) * scale;
-            }
-            TimeBase::from_times(&t, &source, &line_of)?
+            let t = columns.next().expect("time column read");
+            TimeBase::from_time_column(t, a.time_unit.seconds(), &source, &lines)?
         }
         (None, rate, tau0) => {
             let tau0 =
@@ -561,7 +555,10 @@ fn table(log: &Log, axes: &[AxisAnalysis], u: &Units) -> String {
             "# {} {}: {}\n",
             w.0.sensor.name(),
             w.0.name,
-            crate::flags::respell(&w.1.to_string())
+            crate::flags::respell(
+                &w.1.in_unit(gyronoise_imu::analysis::series_unit_label(w.0.sensor))
+                    .to_string()
+            )
         );
     }
     s

@@ -10,7 +10,7 @@ use gyronoise::model::ModelFit;
 use gyronoise::read::read_series;
 use gyronoise::sweep::{fit_sweep, read_sweep_csv, CampaignFit};
 use gyronoise::Curve;
-use gyronoise_plot::{render_allan, render_sweep, PlotError};
+use gyronoise_plot::{render_allan, render_sweep, AllanFigure, PlotError};
 use gyronoise_report::figures::{allan_figure, allan_sweep_figure, sweep_figure, Prepared};
 use gyronoise_report::{render_html, Provenance, ReportData};
 use std::path::Path;
@@ -60,9 +60,24 @@ pub fn plot_allan(
     fit: Option<&ModelFit>,
     source: &str,
 ) -> Result<()> {
+    plot_allan_titled(target, curve, fit, source, None)
+}
+
+/// [`plot_allan`] with a title.
+pub fn plot_allan_titled(
+    target: Option<&PlotTarget>,
+    curve: &Curve,
+    fit: Option<&ModelFit>,
+    source: &str,
+    title: Option<String>,
+) -> Result<()> {
     let Some(t) = target else { return Ok(()) };
-    let fig = allan_figure(&file_label(source), curve, fit, None);
-    notes(&fig);
+    write_prepared(t, &allan_figure(&file_label(source), curve, fit, title))
+}
+
+/// Says a prepared Allan figure's notes and writes it.
+pub fn write_prepared(t: &PlotTarget, fig: &Prepared<AllanFigure>) -> Result<()> {
+    notes(fig);
     write_figure(t, render_allan(&fig.figure, t.format, t.size))
 }
 
@@ -75,32 +90,27 @@ pub fn plot_sweep(target: Option<&PlotTarget>, fits: &[CampaignFit]) -> Result<(
 }
 
 /// A legend label for a file: its name without the folders.
-fn file_label(source: &str) -> String {
+pub fn file_label(source: &str) -> String {
     Path::new(source)
         .file_name()
         .map_or_else(|| source.to_string(), |n| n.to_string_lossy().into_owned())
 }
 
-fn is_manifest(p: &Path) -> bool {
-    p.extension().is_some_and(|e| e == "toml")
-}
-
+/// Loads the manifest at `path` and analyses its runs with `opts`; the run files are
+/// inputs too, so none of them may be `output`.
 fn analyse_manifest(
     path: &Path,
-    tau: &crate::args_shared::TauArgs,
-    fit: &crate::args_shared::FitFlags,
+    opts: &AnalysisOptions,
     output: Option<&Path>,
-) -> Result<(Manifest, AnalysisOptions, Vec<RunAnalysis>)> {
+) -> Result<(Manifest, Vec<RunAnalysis>)> {
     let manifest = Manifest::load(path)?;
     if let Some(out) = output {
-        // The run files are inputs too: none of them may be the output.
         let mut inputs: Vec<&Path> = manifest.runs.iter().map(|r| r.file.as_path()).collect();
         inputs.push(path);
         gyronoise::output::check_output(gyronoise::Param::Output, out, &inputs)?;
     }
-    let opts = fit.analysis(tau)?;
-    let analyses = analyze(&manifest, &opts)?;
-    Ok((manifest, opts, analyses))
+    let analyses = analyze(&manifest, opts)?;
+    Ok((manifest, analyses))
 }
 
 /// `gyronoise plot …`.
@@ -108,19 +118,50 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
     match cmd {
         PlotCommand::Allan(a) => {
             let o = crate::hiargs::plot_allan(&a)?;
+            crate::axes_cmd::warn_assumed_tau0(&a.read);
             let t = o.target;
-            let series = read_series(&a.read.file, &o.read)?;
-            let curve = gyronoise::compute(&series, o.estimator, &o.grid)?;
-            let fit = o.fit.map(|f| gyronoise::fit::fit(&curve, &f)).transpose()?;
-            let label = file_label(&a.read.file.display().to_string());
-            let fig = allan_figure(&label, &curve, fit.as_ref(), a.fig.title.clone());
-            notes(&fig);
-            write_figure(&t, render_allan(&fig.figure, t.format, t.size))
+            let src = a.read.file.display().to_string();
+            let series: Vec<(String, gyronoise::Series)> = match &o.axes {
+                None => vec![(src.clone(), read_series(&a.read.file, &o.read)?)],
+                Some(ax) => crate::axes_cmd::read(
+                    &a.read.file,
+                    &o.read,
+                    ax,
+                    &a.read.column,
+                    o.estimator.name(),
+                    true,
+                )?
+                .axes
+                .into_iter()
+                .map(|x| (x.name, x.series))
+                .collect(),
+            };
+            let mut curves = Vec::with_capacity(series.len());
+            let mut fits = Vec::new();
+            for (name, s) in &series {
+                let curve = gyronoise::compute(s, o.estimator, &o.grid)?;
+                if let Some(f) = &o.fit {
+                    fits.push(gyronoise::fit::fit(&curve, f)?);
+                }
+                curves.push((name.as_str(), curve));
+            }
+            if o.axes.as_ref().is_none_or(|ax| ax.select.is_none()) {
+                let fig = allan_figure(
+                    &file_label(&src),
+                    &curves[0].1,
+                    fits.first(),
+                    a.fig.title.clone(),
+                );
+                return write_prepared(&t, &fig);
+            }
+            let curves: Vec<(&str, &Curve)> = curves.iter().map(|(n, c)| (*n, c)).collect();
+            let fits = o.fit.is_some().then_some(fits.as_slice());
+            crate::axes_cmd::plot(Some(&t), &src, &curves, fits, a.fig.title.clone())
         }
         PlotCommand::AllanSweep(a) => {
-            let t = a.fig.target()?;
-            gyronoise::output::check_output(gyronoise::Param::Output, &t.path, &[&a.manifest])?;
-            let (_, _, analyses) = analyse_manifest(&a.manifest, &a.tau, &a.fit, Some(&t.path))?;
+            let o = crate::hiargs::plot_allan_sweep(&a)?;
+            let t = o.target;
+            let (_, analyses) = analyse_manifest(&a.manifest, &o.analysis, Some(&t.path))?;
             let runs: Vec<&RunAnalysis> = analyses
                 .iter()
                 .filter(|r| a.campaign.as_ref().is_none_or(|c| &r.run.campaign == c))
@@ -141,17 +182,13 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
             write_figure(&t, render_allan(&fig.figure, t.format, t.size))
         }
         PlotCommand::Sweep(a) => {
-            let t = a.fig.target()?;
-            gyronoise::output::check_output(gyronoise::Param::Output, &t.path, &[&a.input])?;
-            let sopts = a.sweep.options();
-            let runs = if is_manifest(&a.input) {
-                let (_, _, analyses) =
-                    analyse_manifest(&a.input, &a.sweep.tau, &a.sweep.fit, Some(&t.path))?;
-                sweep_runs(&analyses)
-            } else {
-                read_sweep_csv(&a.input)?
+            let o = crate::hiargs::plot_sweep(&a)?;
+            let t = o.target;
+            let runs = match &o.analysis {
+                Some(opts) => sweep_runs(&analyse_manifest(&a.input, opts, Some(&t.path))?.1),
+                None => read_sweep_csv(&a.input)?,
             };
-            let fits = fit_sweep(&runs, sopts)?;
+            let fits = fit_sweep(&runs, o.sweep)?;
             let fig = sweep_figure(&fits, a.fig.title.clone());
             notes(&fig);
             write_figure(&t, render_sweep(&fig.figure, t.format, t.size))
@@ -161,24 +198,21 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
 
 /// `gyronoise report`.
 pub fn run_report(a: ReportArgs) -> Result<()> {
-    let sopts = a.sweep.options();
-    if let Some(p) = &a.output {
-        gyronoise::output::check_output(gyronoise::Param::Output, p, &[&a.manifest])?;
-    }
+    let o = crate::hiargs::report(&a)?;
     // The store is read first: a wrong --store or --gyro costs no analysis.
-    let trend = a
-        .gyro
+    let trend = o
+        .store
         .as_deref()
-        .map(|g| crate::store_cmd::trend_of(a.store.clone(), g))
+        .zip(a.gyro.as_deref())
+        .map(|(store, g)| crate::store_cmd::trend_of(store, g))
         .transpose()?;
-    let (manifest, opts, analyses) =
-        analyse_manifest(&a.manifest, &a.sweep.tau, &a.sweep.fit, a.output.as_deref())?;
+    let (manifest, analyses) = analyse_manifest(&a.manifest, &o.analysis, a.output.as_deref())?;
     let provenance = Provenance {
         version: env!("CARGO_PKG_VERSION").to_string(),
         command_line: Some(command_line()),
         generated: (!a.no_timestamp).then(generation_time),
     };
-    let mut data = ReportData::collect(manifest, analyses, opts, sopts, provenance)?;
+    let mut data = ReportData::collect(manifest, analyses, o.analysis, o.sweep, provenance)?;
     if let Some(t) = a.title {
         data.title = t;
     }

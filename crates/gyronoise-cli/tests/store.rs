@@ -36,6 +36,52 @@ fn stderr_of(c: &mut Command, code: i32) -> String {
     String::from_utf8(out.stderr).unwrap()
 }
 
+/// `store add` checks its flags before it opens the store or reads the input: a bad
+/// per-run flag is named even when the manifest does not exist, and no store is created
+/// (a bad --date likewise, `table_import_needs_gyro_and_date_and_is_idempotent`).
+#[test]
+fn add_checks_its_flags_before_any_file() {
+    let d = tempfile::tempdir().unwrap();
+    let db = d.path().join("s.sqlite");
+    let absent = d.path().join("absent.toml");
+    let e = stderr_of(
+        store(&db)
+            .arg("add")
+            .arg(&absent)
+            .args(["--bootstrap-replicates", "5"]),
+        2,
+    );
+    assert!(e.contains("--bootstrap-replicates"), "{e}");
+    assert!(!db.exists());
+}
+
+/// The read commands' output file may not be the store itself, which the text would
+/// replace.
+#[test]
+fn an_output_that_is_the_store_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let db = d.path().join("s.sqlite");
+    let table = examples().join("gyro1-table1.csv");
+    store(&db)
+        .arg("add")
+        .arg(&table)
+        .args(["--gyro", "G1", "--date", "2008-04-15"])
+        .assert()
+        .success();
+    let before = std::fs::read(&db).unwrap();
+    for args in [
+        &["list"][..],
+        &["show", "2008-04"],
+        &["trend", "--gyro", "G1"],
+        &["export", "--json"],
+    ] {
+        let e = stderr_of(store(&db).args(args).arg("-o").arg(&db), 2);
+        assert!(e.contains("s.sqlite"), "{args:?}: {e}");
+        assert_eq!(std::fs::read(&db).unwrap(), before, "{args:?}");
+    }
+    store(&db).arg("list").assert().success();
+}
+
 #[test]
 fn table_import_needs_gyro_and_date_and_is_idempotent() {
     let d = tempfile::tempdir().unwrap();
@@ -451,10 +497,20 @@ fn importers_running_at_once_both_succeed() {
             .collect();
         let children: Vec<_> = tables
             .iter()
-            .map(|t| add_cmd(&db, t).spawn().unwrap())
+            .map(|t| {
+                add_cmd(&db, t)
+                    .stderr(std::process::Stdio::piped())
+                    .spawn()
+                    .unwrap()
+            })
             .collect();
-        for mut c in children {
-            assert!(c.wait().unwrap().success(), "round {round}");
+        for c in children {
+            let out = c.wait_with_output().unwrap();
+            assert!(
+                out.status.success(),
+                "round {round}: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
         }
         let by_prefix = campaigns_by_prefix(&db);
         assert_eq!(by_prefix.len(), 2, "{by_prefix:?}");

@@ -25,7 +25,11 @@ fn run(args: &[&str]) -> (Vec<u8>, String) {
         .args(args)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     (out.stdout, String::from_utf8(out.stderr).unwrap())
 }
 
@@ -78,7 +82,10 @@ fn all_grid_draws_its_figure() {
         svg.to_str().unwrap(),
     ]);
     let text = std::fs::read_to_string(&svg).unwrap();
-    assert!(text.starts_with("<svg") || text.contains("<svg"), "not an SVG");
+    assert!(
+        text.starts_with("<svg") || text.contains("<svg"),
+        "not an SVG"
+    );
 }
 
 /// A failing run writes nothing: not the table's first lines to standard output, not
@@ -102,7 +109,11 @@ fn all_grid_fails_before_writing() {
         .output()
         .unwrap();
     assert!(!out.status.success());
-    assert!(out.stdout.is_empty(), "{}", String::from_utf8_lossy(&out.stdout));
+    assert!(
+        out.stdout.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
     let out = Command::cargo_bin("gyronoise")
         .unwrap()
         .args([

@@ -37,10 +37,12 @@
 #![deny(missing_docs)]
 
 pub mod analysis;
+pub mod axes;
 pub mod confidence;
 pub mod covariance;
 pub mod error;
 pub mod fit;
+pub mod fmt;
 pub mod manifest;
 pub mod model;
 pub mod outliers;

@@ -56,7 +56,7 @@ fn recovers_exact_model() {
         for j in 0..4 {
             let v = f.coefficients[j].value.unwrap();
             assert!(
-                (v - truth[j]).abs() <= 1e-6 * truth[j],
+                (v - truth[j]).abs() <= crate::prec::EXACT_CURVE_FIT_REL * truth[j],
                 "{weighting:?} a{j}: {v}"
             );
         }
@@ -131,7 +131,9 @@ fn noise_terms_follow_spec_table() {
         },
     ];
     let t = noise_terms(&c);
-    let close = |a: Option<f64>, b: f64| assert!((a.unwrap() - b).abs() < 1e-12 * b.max(1.0));
+    let close = |a: Option<f64>, b: f64| {
+        assert!((a.unwrap() - b).abs() < crate::prec::EXACT_F64_REL * b.max(1.0))
+    };
     close(t.bias_instability_deg_per_h.value, 0.1);
     close(t.arw_deg_per_sqrt_h.value, 2e-3);
     close(t.arw_deg_per_sqrt_h.stderr, 1e-4);
@@ -184,7 +186,7 @@ fn gls_with_the_counting_model_on_a_fine_readout() {
     let q = p.count_deg();
     let a2 = f.coefficients[2];
     assert!(a2.fixed && !a2.resolved && a2.stderr == Some(0.0));
-    assert!((a2.value.unwrap() / (q * q / 4.0) - 1.0).abs() < 1e-12);
+    assert!((a2.value.unwrap() / (q * q / 4.0) - 1.0).abs() < crate::prec::EXACT_F64_REL);
     let m = f.counting.unwrap();
     assert!(m.a2_fixed && m.resolvable);
     assert_eq!(f.tau_range_s.0, 1.0, "fine readout: white from tau0");
@@ -283,4 +285,23 @@ fn bad_options() {
     o.tau_min_s = Some(-1.0);
     assert!(fit(&c, &o).unwrap_err().to_string().contains("tau"));
     assert!("a5".parse::<TermSet>().is_err());
+}
+
+#[test]
+fn warnings_write_coefficient_units_for_the_rate_they_are_given() {
+    let w = FitWarning::Unresolved {
+        term: Term::AngleRandomWalk,
+        why: Unresolved::IntervalIncludesZero {
+            value: 1.0,
+            stderr: 1.0,
+        },
+    };
+    assert!(w.to_string().ends_with(" deg^2/h)"), "{w}");
+    let accel = w.in_unit("m/s^2").to_string();
+    assert!(accel.ends_with(" (m/s^2)^2 h)"), "{accel}");
+    assert!(!accel.contains("deg"), "{accel}");
+    assert_eq!(
+        Term::RateRamp.coefficient_unit_for("m/s^2"),
+        "(m/s^2)^2/h^2"
+    );
 }

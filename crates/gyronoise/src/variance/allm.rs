@@ -365,13 +365,7 @@ mod tests {
     use super::super::allan::oavar;
     use super::*;
     use crate::testutil::{cumsum, flicker, phase_from_rate, white};
-
-    /// `a + b` as an unevaluated pair (Knuth's TwoSum).
-    fn two_sum(a: f64, b: f64) -> (f64, f64) {
-        let s = a + b;
-        let bb = s - a;
-        (s, (a - (s - bb)) + (b - bb))
-    }
+    use crate::variance::kernels::fastsum::two_sum;
 
     /// Direct sums of the stencil, each term in double-double (TwoSum and fused
     /// multiply-add products), so the reference is accurate to a few ulps even where the
@@ -423,7 +417,10 @@ mod tests {
                         match (got, one(&x, 0.5, *m)) {
                             (Some((g, gt)), Some((w, wt))) => {
                                 assert_eq!(gt, wt);
-                                assert!(((g - w) / w).abs() < 1e-9, "{name} m={m}: {g} vs {w}");
+                                assert!(
+                                    ((g - w) / w).abs() < crate::prec::FAST_VS_NAIVE_REL,
+                                    "{name} m={m}: {g} vs {w}"
+                                );
                             }
                             (g, w) => assert_eq!(g.is_none(), w.is_none(), "{name} m={m}"),
                         }
@@ -468,7 +465,10 @@ mod tests {
                     let (vd, td) = oavar(&x, 0.5, m).unwrap();
                     assert_eq!(t, td);
                     let rel = ((v - vd) / vd).abs();
-                    assert!(rel <= 1e-10, "{name} n={n} m={m}: {v} vs {vd} ({rel:e})");
+                    assert!(
+                        rel <= crate::prec::LONG_SUM_REL,
+                        "{name} n={n} m={m}: {v} vs {vd} ({rel:e})"
+                    );
                 }
                 assert!(oavar_many(&x, 0.5, &[0, n / 2 + 1])
                     .iter()
@@ -520,7 +520,7 @@ mod tests {
         let ms = [1usize, 10, 100, 1000, 5000, 9999, 10_000];
         for (&m, got) in ms.iter().zip(oavar_many(x, 0.5, &ms)) {
             let (vd, _) = oavar(x, 0.5, m).unwrap();
-            assert!(((got.unwrap().0 - vd) / vd).abs() <= 1e-10);
+            assert!(((got.unwrap().0 - vd) / vd).abs() <= crate::prec::LONG_SUM_REL);
             if m <= 100 {
                 assert_eq!(got.unwrap().0.to_bits(), vd.to_bits());
             }

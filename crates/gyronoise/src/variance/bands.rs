@@ -39,7 +39,7 @@
 //! `n` products in each frequency bin, taken back to the time domain by Parseval and
 //! Cauchy–Schwarz); the wedges and the prefix sums as in [`super::allm`].
 
-use super::fastsum::{dot, fft_size, plans, prefix_squares, Correlator, FFT_ERR_PER_LOG2};
+use super::kernels::fastsum::{dot, fft_size, plans, prefix_squares, Correlator, FFT_ERR_PER_LOG2};
 use super::seq::Seq;
 use rayon::prelude::*;
 use realfft::num_complex::Complex;

@@ -54,8 +54,8 @@ mod allan;
 mod allm;
 mod bands;
 mod bias;
-mod fastsum;
 mod hadamard;
+mod kernels;
 mod modified;
 mod seq;
 mod theo;
@@ -362,7 +362,9 @@ pub(crate) fn tests_plan(estimator: Estimator, x: &[f64]) -> PlanKind {
     let n = x.len() - 1;
     let len = x.len();
     let ms = 1..=estimator.max_m(n);
-    match plan(estimator, x, 1.0, |span| direct_terms(ms.clone(), len, span)) {
+    match plan(estimator, x, 1.0, |span| {
+        direct_terms(ms.clone(), len, span)
+    }) {
         Plan::Dense(_) => PlanKind::Dense,
         Plan::Fused => PlanKind::Fused,
         Plan::PerTau => PlanKind::PerTau,
@@ -723,7 +725,7 @@ mod tests {
                 let (v, t) = e.evaluate(s.phase(), 0.1, p.m).unwrap();
                 assert_eq!(p.n_terms, t);
                 assert!(
-                    ((p.variance - v) / v).abs() < 1e-9,
+                    ((p.variance - v) / v).abs() < crate::prec::FAST_VS_NAIVE_REL,
                     "{e:?} m={}: {} vs {v}",
                     p.m,
                     p.variance
