@@ -184,6 +184,10 @@ pub struct OutputArgs {
 #[derive(Debug, Args, Clone)]
 pub struct TauArgs {
     /// Tau grid: octave, decade, per-decade:N, all, or a comma list of tau in seconds.
+    ///
+    /// `allan --taus all` writes its points as they are computed (memory about twice the
+    /// record's; the text table is laid out from a temporary file in TMPDIR about its own
+    /// size, --csv and --json need none; the figure keeps 500 points per decade).
     #[arg(long, default_value = "octave")]
     pub taus: String,
 }
