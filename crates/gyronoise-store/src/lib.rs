@@ -9,7 +9,9 @@
 //! SQLite 3 (the bundled library, the same everywhere), in WAL mode with
 //! `synchronous = FULL` (a committed import survives a power cut, not only a killed
 //! process), foreign keys on, and a busy timeout of [`BUSY_TIMEOUT`] so that importers
-//! running at once wait for each other instead of failing. `PRAGMA application_id` is
+//! running at once wait for each other instead of failing. A new store is made whole under
+//! a temporary name beside it and linked into place (never over an existing file), so
+//! importers racing to create it never see a half-made one. `PRAGMA application_id` is
 //! [`schema::APPLICATION_ID`]; a file that is not SQLite, or is another program's
 //! database, is refused and left untouched. `PRAGMA user_version` is the schema version
 //! ([`schema::SCHEMA_VERSION`]); an older store is migrated when opened, in one
@@ -315,6 +317,7 @@ impl Store {
                         path: path.to_path_buf(),
                     });
                 }
+                Store::create_new(path)?;
             }
             Err(source) => {
                 return Err(Error::Io {
@@ -363,11 +366,17 @@ impl Store {
         let conn = Connection::open_with_flags(path, flags).map_err(sql)?;
         conn.busy_timeout(BUSY_TIMEOUT).map_err(sql)?;
         // Identity before any write: a damaged or foreign file is refused untouched.
+        // The three answers are read in one read transaction, from one state of the file:
+        // another process may be creating the store at this moment, and read one by one
+        // they could pair its schema with the application_id of before (a new store refused
+        // as another program's).
         let probe = |conn: &Connection| -> rusqlite::Result<(i32, i64, i64)> {
-            let app: i32 = conn.query_row("PRAGMA application_id", [], |r| r.get(0))?;
-            let version: i64 = conn.query_row("PRAGMA user_version", [], |r| r.get(0))?;
+            let tx = conn.unchecked_transaction()?;
+            let app: i32 = tx.query_row("PRAGMA application_id", [], |r| r.get(0))?;
+            let version: i64 = tx.query_row("PRAGMA user_version", [], |r| r.get(0))?;
             let tables: i64 =
-                conn.query_row("SELECT count(*) FROM sqlite_schema", [], |r| r.get(0))?;
+                tx.query_row("SELECT count(*) FROM sqlite_schema", [], |r| r.get(0))?;
+            tx.commit()?;
             Ok((app, version, tables))
         };
         let (app, version, tables) = probe(&conn).map_err(|e| match e {
@@ -393,13 +402,18 @@ impl Store {
                 supported: schema::SCHEMA_VERSION,
             });
         }
+        // A store is made in WAL mode and stays in it; the switch (which needs the file to
+        // itself, and may fail at once rather than wait) is only for an empty file.
         let mode: String = conn
-            .query_row("PRAGMA journal_mode = WAL", [], |r| r.get(0))
+            .query_row("PRAGMA journal_mode", [], |r| r.get(0))
             .map_err(sql)?;
         if !mode.eq_ignore_ascii_case("wal") {
-            return Err(not_store(&format!(
-                "SQLite could not switch it to WAL mode (journal mode {mode})"
-            )));
+            Store::switch_to_wal(&conn).map_err(|e| match e {
+                Some(e) => sql(e),
+                None => not_store(&format!(
+                    "SQLite could not switch it to WAL mode (journal mode {mode})"
+                )),
+            })?;
         }
         conn.execute_batch("PRAGMA foreign_keys = ON; PRAGMA synchronous = FULL;")
             .map_err(sql)?;
@@ -409,6 +423,76 @@ impl Store {
         };
         store.migrate()?;
         Ok(store)
+    }
+
+    /// `PRAGMA journal_mode = WAL`: `Err(None)` when SQLite answers with another mode.
+    fn switch_to_wal(conn: &Connection) -> std::result::Result<(), Option<rusqlite::Error>> {
+        let mode: String = conn
+            .query_row("PRAGMA journal_mode = WAL", [], |r| r.get(0))
+            .map_err(Some)?;
+        if mode.eq_ignore_ascii_case("wal") {
+            Ok(())
+        } else {
+            Err(None)
+        }
+    }
+
+    /// Makes a new, empty store at `path` whole before anyone can see it: the schema is
+    /// written into a temporary file beside it (unpredictable name, created exclusively),
+    /// which is then linked to `path` only if `path` still does not exist. Two processes
+    /// creating the same store at once thus never see each other's half-made file; the one
+    /// that loses the race opens the winner's store. Nothing already at `path` is replaced.
+    fn create_new(path: &Path) -> Result<()> {
+        use std::os::unix::fs::PermissionsExt;
+        let io = |source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        let tmp = tempfile::Builder::new()
+            .prefix(".gyronoise-store-")
+            .suffix(".tmp")
+            // As SQLite creates its files (0644, less the umask).
+            .permissions(std::fs::Permissions::from_mode(0o644))
+            .tempfile_in(dir)
+            .map_err(io)?;
+        let sql = |source| Error::Sqlite {
+            path: path.to_path_buf(),
+            source,
+        };
+        {
+            let conn = Connection::open_with_flags(
+                tmp.path(),
+                OpenFlags::SQLITE_OPEN_READ_WRITE | OpenFlags::SQLITE_OPEN_NO_MUTEX,
+            )
+            .map_err(sql)?;
+            Store::switch_to_wal(&conn).map_err(|e| match e {
+                Some(e) => sql(e),
+                None => Error::NotAStore {
+                    path: path.to_path_buf(),
+                    reason: "SQLite could not make it in WAL mode".into(),
+                },
+            })?;
+            conn.execute_batch("PRAGMA synchronous = FULL;")
+                .map_err(sql)?;
+            let mut store = Store {
+                conn,
+                path: path.to_path_buf(),
+            };
+            store.migrate()?;
+            // Closing the only connection checkpoints the log into the file and removes
+            // the -wal and -shm files of the temporary name.
+            store.conn.close().map_err(|(_, e)| sql(e))?;
+        }
+        match tmp.persist_noclobber(path) {
+            Ok(_) => Ok(()),
+            // Another process made it first: its store is opened instead.
+            Err(e) if e.error.kind() == std::io::ErrorKind::AlreadyExists => Ok(()),
+            Err(e) => Err(io(e.error)),
+        }
     }
 
     fn sql(&self) -> impl Fn(rusqlite::Error) -> Error + '_ {

@@ -107,7 +107,9 @@ fn every_tau_needs_at_most_about_twice_the_angle_array() {
     ] {
         let (peak, n_points) = peak_above_start(&series, estimator);
         let ratio = peak as f64 / angle_bytes as f64;
-        eprintln!("{estimator:?}: {n_points} points, peak {peak} bytes = {ratio:.2} x the angle array");
+        eprintln!(
+            "{estimator:?}: {n_points} points, peak {peak} bytes = {ratio:.2} x the angle array"
+        );
         assert!(n_points > n / 4, "{estimator:?}: {n_points} points");
         assert!(
             ratio <= 2.0,
