@@ -5,7 +5,7 @@ use gyronoise::model::{FitWarning, ModelFit, NoiseTerm, Term};
 use gyronoise::outliers::{OutlierPolicy, OutlierReport};
 use gyronoise::sweep::CampaignFit;
 use gyronoise::theory::Arw;
-use gyronoise::{Curve, SeriesUnit};
+use gyronoise::{Curve, CurvePoint, SeriesUnit};
 use serde_json::{json, Value};
 use std::fmt::Write;
 
@@ -297,51 +297,55 @@ pub fn allan(curve: &Curve, outliers: Screened, source: &str, style: Style) -> S
             s
         }
         Style::Csv => {
-            // Numbers never need CSV quoting; each block of rows is written straight into
-            // one string (no string per cell), in parallel like the table.
-            use std::fmt::Write;
-            let blocks: Vec<String> = curve
-                .points
-                .par_chunks(TABLE_BLOCK_ROWS)
-                .map(|block| {
-                    let mut s = String::with_capacity(block.len() * 112);
-                    for p in block {
-                        write!(
-                            s,
-                            "{},{},{:e},{:e},{}",
-                            p.m, p.tau_s, p.variance, p.deviation, p.n_terms
-                        )
-                        .expect("write to String");
-                        if has_ci {
-                            // An empty cell for a missing value.
-                            s.push(',');
-                            if let Some(v) = p.edf {
-                                write!(s, "{v}").expect("write to String");
-                            }
-                            s.push(',');
-                            if let Some(a) = p.alpha {
-                                write!(s, "{a}").expect("write to String");
-                            }
-                            for v in [p.ci_low, p.ci_high] {
-                                s.push(',');
-                                if let Some(v) = v {
-                                    write!(s, "{v:e}").expect("write to String");
-                                }
-                            }
-                        }
-                        s.push('\n');
-                    }
-                    s
-                })
-                .collect();
             let mut out = headers.join(",");
             out.push('\n');
-            for b in blocks {
-                out.push_str(&b);
-            }
+            push_allan_csv_rows(&curve.points, has_ci, &mut out);
             out
         }
         Style::Json => allan_json_string(curve, outliers),
+    }
+}
+
+/// The CSV rows of `points` as `allan` writes them, appended to `out`: the shortest
+/// exact representations, an empty cell for a missing value, the four confidence columns
+/// when `has_ci`. Numbers never need CSV quoting; each block of rows is written straight
+/// into one string (no string per cell), in parallel like the table.
+pub(crate) fn push_allan_csv_rows(points: &[CurvePoint], has_ci: bool, out: &mut String) {
+    use rayon::prelude::*;
+    let blocks: Vec<String> = points
+        .par_chunks(TABLE_BLOCK_ROWS)
+        .map(|block| {
+            let mut s = String::with_capacity(block.len() * 112);
+            for p in block {
+                write!(
+                    s,
+                    "{},{},{:e},{:e},{}",
+                    p.m, p.tau_s, p.variance, p.deviation, p.n_terms
+                )
+                .expect("write to String");
+                if has_ci {
+                    s.push(',');
+                    if let Some(v) = p.edf {
+                        write!(s, "{v}").expect("write to String");
+                    }
+                    s.push(',');
+                    if let Some(a) = p.alpha {
+                        write!(s, "{a}").expect("write to String");
+                    }
+                    for v in [p.ci_low, p.ci_high] {
+                        s.push(',');
+                        if let Some(v) = v {
+                            write!(s, "{v:e}").expect("write to String");
+                        }
+                    }
+                }
+                s.push('\n');
+            }
+            s
+        })
+        .collect();
+    for b in blocks {
+        out.push_str(&b);
     }
 }
 

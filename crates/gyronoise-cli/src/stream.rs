@@ -362,7 +362,7 @@ impl Writer {
                     copy_lines(spool, out, |l, _| l.to_string())?;
                 }
                 self.buf.clear();
-                csv_rows(points, self.has_ci.unwrap_or(true), &mut self.buf);
+                render::push_allan_csv_rows(points, self.has_ci.unwrap_or(true), &mut self.buf);
                 match &mut self.spool {
                     Some(s) => s.write(&self.buf)?,
                     None => out.write(&self.buf)?,
@@ -521,47 +521,6 @@ fn table_rows(points: &[CurvePoint]) -> (String, [usize; 9]) {
         }
     }
     (text, widths)
-}
-
-/// CSV rows of `points`, as `render::allan` writes them: the shortest exact
-/// representations, an empty cell for a missing value.
-fn csv_rows(points: &[CurvePoint], has_ci: bool, out: &mut String) {
-    use rayon::prelude::*;
-    let blocks: Vec<String> = points
-        .par_chunks(BLOCK)
-        .map(|block| {
-            let mut s = String::with_capacity(block.len() * 112);
-            for p in block {
-                write!(
-                    s,
-                    "{},{},{:e},{:e},{}",
-                    p.m, p.tau_s, p.variance, p.deviation, p.n_terms
-                )
-                .expect("write to String");
-                if has_ci {
-                    s.push(',');
-                    if let Some(v) = p.edf {
-                        write!(s, "{v}").expect("write to String");
-                    }
-                    s.push(',');
-                    if let Some(a) = p.alpha {
-                        write!(s, "{a}").expect("write to String");
-                    }
-                    for v in [p.ci_low, p.ci_high] {
-                        s.push(',');
-                        if let Some(v) = v {
-                            write!(s, "{v:e}").expect("write to String");
-                        }
-                    }
-                }
-                s.push('\n');
-            }
-            s
-        })
-        .collect();
-    for b in blocks {
-        out.push_str(&b);
-    }
 }
 
 #[cfg(test)]

@@ -361,36 +361,37 @@ pub fn many_is_faster(n: usize, direct_terms: f64) -> bool {
 }
 
 #[cfg(test)]
+/// Direct sums of the stencil, each term in double-double (TwoSum and fused
+/// multiply-add products), so the reference is accurate to a few ulps even where the
+/// stencil cancels: for checking the expanded sums and their bounds (here and in
+/// [`super::bands`]).
+pub(super) fn direct_stencil(w: &[f64], c: &[f64], m: usize) -> f64 {
+    let k = c.len() - 1;
+    let (mut hi, mut lo) = (0.0f64, 0.0f64);
+    for i in 0..w.len() - k * m {
+        let (mut dh, mut dl) = (0.0f64, 0.0f64);
+        for (j, &cj) in c.iter().enumerate() {
+            let p = cj * w[i + j * m];
+            let pe = cj.mul_add(w[i + j * m], -p);
+            let (s, e) = super::kernels::fastsum::two_sum(dh, p);
+            dh = s;
+            dl += e + pe;
+        }
+        let (d, de) = super::kernels::fastsum::two_sum(dh, dl);
+        let sq = d * d;
+        let sqe = d.mul_add(d, -sq) + 2.0 * d * de;
+        let (s, e) = super::kernels::fastsum::two_sum(hi, sq);
+        hi = s;
+        lo += e + sqe;
+    }
+    hi + lo
+}
+
+#[cfg(test)]
 mod tests {
     use super::super::allan::oavar;
     use super::*;
     use crate::testutil::{cumsum, flicker, phase_from_rate, white};
-    use crate::variance::kernels::fastsum::two_sum;
-
-    /// Direct sums of the stencil, each term in double-double (TwoSum and fused
-    /// multiply-add products), so the reference is accurate to a few ulps even where the
-    /// stencil cancels: for checking the expanded sums and their bounds.
-    fn direct_stencil(w: &[f64], c: &[f64], m: usize) -> f64 {
-        let k = c.len() - 1;
-        let (mut hi, mut lo) = (0.0f64, 0.0f64);
-        for i in 0..w.len() - k * m {
-            let (mut dh, mut dl) = (0.0f64, 0.0f64);
-            for (j, &cj) in c.iter().enumerate() {
-                let p = cj * w[i + j * m];
-                let pe = cj.mul_add(w[i + j * m], -p);
-                let (s, e) = two_sum(dh, p);
-                dh = s;
-                dl += e + pe;
-            }
-            let (d, de) = two_sum(dh, dl);
-            let sq = d * d;
-            let sqe = d.mul_add(d, -sq) + 2.0 * d * de;
-            let (s, e) = two_sum(hi, sq);
-            hi = s;
-            lo += e + sqe;
-        }
-        hi + lo
-    }
 
     /// MVAR and OHVAR at every factor at once agree with the direct sums, on white,
     /// random-walk and drifting phase.

@@ -799,35 +799,7 @@ mod tests {
         }
     }
 
-    /// `a + b` as an unevaluated pair (Knuth's TwoSum).
-    fn two_sum(a: f64, b: f64) -> (f64, f64) {
-        let s = a + b;
-        let bb = s - a;
-        (s, (a - (s - bb)) + (b - bb))
-    }
-
-    /// The stencil sum in double-double (the reference of `allm`'s tests).
-    fn direct_stencil(w: &[f64], c: &[f64], m: usize) -> f64 {
-        let k = c.len() - 1;
-        let (mut hi, mut lo) = (0.0f64, 0.0f64);
-        for i in 0..w.len() - k * m {
-            let (mut dh, mut dl) = (0.0f64, 0.0f64);
-            for (j, &cj) in c.iter().enumerate() {
-                let p = cj * w[i + j * m];
-                let pe = cj.mul_add(w[i + j * m], -p);
-                let (s, e) = two_sum(dh, p);
-                dh = s;
-                dl += e + pe;
-            }
-            let (d, de) = two_sum(dh, dl);
-            let sq = d * d;
-            let sqe = d.mul_add(d, -sq) + 2.0 * d * de;
-            let (s, e) = two_sum(hi, sq);
-            hi = s;
-            lo += e + sqe;
-        }
-        hi + lo
-    }
+    use super::super::allm::direct_stencil;
 
     fn all(e: &Engine<Slice<'_>>) -> (Vec<f64>, Vec<f64>) {
         let (mut s, mut b) = (Vec::new(), Vec::new());
