@@ -472,70 +472,114 @@ fn term_list(f: &ModelFit) -> [(Term, NoiseTerm); 5] {
     IEEE_ORDER.map(|t| (t, f.terms.get(t)))
 }
 
-/// The fitted Markov and sinusoidal terms as (name, value, stderr, unit, resolved,
-/// meaning) rows, for the table and CSV.
-fn extra_rows(f: &ModelFit) -> Vec<[String; 6]> {
-    let yes = |r: bool, bound: bool| {
-        if r {
-            "yes".to_string()
-        } else if bound {
-            "NO (at bound)".into()
-        } else {
-            "NO".into()
+/// Whether a term of the extra table is resolved, and if not why.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Resolution {
+    Yes,
+    No,
+    AtBound,
+    AtSearchLimit,
+}
+
+impl Resolution {
+    fn of(resolved: bool, at_bound: bool) -> Resolution {
+        match (resolved, at_bound) {
+            (true, _) => Resolution::Yes,
+            (false, true) => Resolution::AtBound,
+            (false, false) => Resolution::No,
         }
-    };
+    }
+
+    /// A search parameter (T_c, f_0) stuck at the edge of its search is not resolved.
+    fn or_search_limit(self, at_search_limit: bool) -> Resolution {
+        if at_search_limit {
+            Resolution::AtSearchLimit
+        } else {
+            self
+        }
+    }
+
+    /// The `resolved` cell of the text table.
+    fn cell(self) -> &'static str {
+        match self {
+            Resolution::Yes => "yes",
+            Resolution::No => "NO",
+            Resolution::AtBound => "NO (at bound)",
+            Resolution::AtSearchLimit => "NO (at search limit)",
+        }
+    }
+}
+
+/// A row of the extra terms' table (Gauss-Markov, sinusoid).
+struct ExtraRow {
+    name: &'static str,
+    value: String,
+    stderr: String,
+    unit: &'static str,
+    resolution: Resolution,
+    kind: String,
+}
+
+impl ExtraRow {
+    /// The text table's cells.
+    fn cells(&self) -> Vec<String> {
+        vec![
+            self.name.to_string(),
+            self.value.clone(),
+            self.stderr.clone(),
+            self.unit.to_string(),
+            self.resolution.cell().to_string(),
+            self.kind.clone(),
+        ]
+    }
+}
+
+/// The fitted Markov and sinusoidal terms as rows, for the table and CSV.
+fn extra_rows(f: &ModelFit) -> Vec<ExtraRow> {
     let e = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.2e}"));
     let mut rows = Vec::new();
     if let Some(k) = f.markov {
-        let r = yes(k.resolved, k.at_bound);
-        let what = format!(
+        let r = Resolution::of(k.resolved, k.at_bound);
+        let kind = format!(
             "exponentially correlated (Gauss-Markov){}",
             if k.added { ", added" } else { "" }
         );
-        rows.push([
-            "markov q_c".into(),
-            format!("{:.5e}", k.q_c_deg_per_h_per_sqrt_h),
-            e(k.q_c_stderr),
-            "deg/h/sqrt(h)".into(),
-            r.clone(),
-            what.clone(),
-        ]);
-        rows.push([
-            "markov T_c".into(),
-            format!("{:.5e}", k.t_c_s),
-            e(k.t_c_s_stderr),
-            "s".into(),
-            if k.at_search_limit {
-                "NO (at search limit)".into()
-            } else {
-                r
-            },
-            what,
-        ]);
+        rows.push(ExtraRow {
+            name: "markov q_c",
+            value: format!("{:.5e}", k.q_c_deg_per_h_per_sqrt_h),
+            stderr: e(k.q_c_stderr),
+            unit: "deg/h/sqrt(h)",
+            resolution: r,
+            kind: kind.clone(),
+        });
+        rows.push(ExtraRow {
+            name: "markov T_c",
+            value: format!("{:.5e}", k.t_c_s),
+            stderr: e(k.t_c_s_stderr),
+            unit: "s",
+            resolution: r.or_search_limit(k.at_search_limit),
+            kind,
+        });
     }
     if let Some(s) = f.sinusoid {
-        let r = yes(s.resolved, s.at_bound);
-        let what = format!("sinusoidal{}", if s.added { ", added" } else { "" });
-        rows.push([
-            "sine amplitude".into(),
-            format!("{:.5e}", s.amplitude_deg_per_h),
-            e(s.amplitude_stderr),
-            "deg/h".into(),
-            r.clone(),
-            what.clone(),
-        ]);
-        rows.push([
-            "sine f_0".into(),
-            format!("{:.5e}", s.f_hz),
-            e(s.f_hz_stderr),
-            "Hz".into(),
-            if s.at_search_limit {
-                "NO (at search limit)".into()
-            } else {
-                r
-            },
-            what,
-        ]);
+        let r = Resolution::of(s.resolved, s.at_bound);
+        let kind = format!("sinusoidal{}", if s.added { ", added" } else { "" });
+        rows.push(ExtraRow {
+            name: "sine amplitude",
+            value: format!("{:.5e}", s.amplitude_deg_per_h),
+            stderr: e(s.amplitude_stderr),
+            unit: "deg/h",
+            resolution: r,
+            kind: kind.clone(),
+        });
+        rows.push(ExtraRow {
+            name: "sine f_0",
+            value: format!("{:.5e}", s.f_hz),
+            stderr: e(s.f_hz_stderr),
+            unit: "Hz",
+            resolution: r.or_search_limit(s.at_search_limit),
+            kind,
+        });
     }
     rows
 }
@@ -583,11 +627,11 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
             }
             for r in extra_rows(f) {
                 rows.push(vec![
-                    r[0].replace(' ', "_"),
-                    r[1].clone(),
-                    r[2].clone(),
-                    r[3].clone(),
-                    r[4].starts_with("yes").to_string(),
+                    r.name.replace(' ', "_"),
+                    r.value,
+                    r.stderr,
+                    r.unit.to_string(),
+                    (r.resolution == Resolution::Yes).to_string(),
                 ]);
             }
             csv(&["name", "value", "stderr", "unit", "resolved"], &rows)
@@ -642,7 +686,7 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                 &["coef", "value", "stderr", "unit", "resolved", "term"],
                 &rows,
             ));
-            let extra: Vec<Vec<String>> = extra_rows(f).into_iter().map(Vec::from).collect();
+            let extra: Vec<Vec<String>> = extra_rows(f).iter().map(ExtraRow::cells).collect();
             if !extra.is_empty() {
                 s.push('\n');
                 s.push_str(&table(
