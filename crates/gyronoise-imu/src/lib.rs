@@ -15,6 +15,7 @@ pub mod bag;
 pub mod db3;
 pub mod error;
 pub mod kalibr;
+mod le;
 pub mod mcap_io;
 pub mod msg;
 pub mod ros1;

@@ -12,29 +12,9 @@ use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader};
 
 use crate::bag::{is_imu_type, TopicInfo};
 use crate::error::{ImuError, Result};
+use crate::le::{le_u16, le_u32, le_u64};
 use crate::msg::{decode_cdr, encode_cdr, ImuLog, ImuSample};
 use crate::Progress;
-
-/// The little-endian `N` bytes of `b` at `i`, or `None` where `b` ends first (a damaged
-/// length or offset must never index past the data).
-fn le_bytes<const N: usize>(b: &[u8], i: usize) -> Option<[u8; N]> {
-    b.get(i..i.checked_add(N)?)?.try_into().ok()
-}
-
-/// The `u16` at byte `i` of `b` (MCAP fields are little-endian).
-fn le_u16(b: &[u8], i: usize) -> Option<u16> {
-    le_bytes(b, i).map(u16::from_le_bytes)
-}
-
-/// The `u32` at byte `i` of `b`.
-fn le_u32(b: &[u8], i: usize) -> Option<u32> {
-    le_bytes(b, i).map(u32::from_le_bytes)
-}
-
-/// The `u64` at byte `i` of `b`.
-fn le_u64(b: &[u8], i: usize) -> Option<u64> {
-    le_bytes(b, i).map(u64::from_le_bytes)
-}
 
 fn fmt_err(path: &Path, e: impl std::fmt::Display) -> ImuError {
     ImuError::Format {

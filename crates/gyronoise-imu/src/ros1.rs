@@ -20,6 +20,7 @@ use std::path::Path;
 
 use crate::bag::TopicInfo;
 use crate::error::{ImuError, Result};
+use crate::le::{le_u32, le_u64};
 use crate::msg::{decode_ros1, encode_ros1, ImuLog, ImuSample};
 use crate::Progress;
 
@@ -44,10 +45,7 @@ impl<'a> Fields<'a> {
     fn parse(mut b: &'a [u8]) -> std::result::Result<Fields<'a>, String> {
         let mut v = Vec::new();
         while !b.is_empty() {
-            if b.len() < 4 {
-                return Err("truncated header field".into());
-            }
-            let n = u32::from_le_bytes(b[..4].try_into().expect("4")) as usize;
+            let n = le_u32(b, 0).ok_or("truncated header field")? as usize;
             let f = b.get(4..4 + n).ok_or("header field runs past the header")?;
             let eq = f
                 .iter()
@@ -68,16 +66,12 @@ impl<'a> Fields<'a> {
 
     fn u32(&self, name: &str) -> std::result::Result<u32, String> {
         let v = self.get(name).ok_or_else(|| format!("no field {name}"))?;
-        Ok(u32::from_le_bytes(
-            v.get(..4).ok_or("short field")?.try_into().expect("4"),
-        ))
+        Ok(le_u32(v, 0).ok_or("short field")?)
     }
 
     fn u64(&self, name: &str) -> std::result::Result<u64, String> {
         let v = self.get(name).ok_or_else(|| format!("no field {name}"))?;
-        Ok(u64::from_le_bytes(
-            v.get(..8).ok_or("short field")?.try_into().expect("8"),
-        ))
+        Ok(le_u64(v, 0).ok_or("short field")?)
     }
 
     fn str(&self, name: &str) -> String {
@@ -151,12 +145,7 @@ fn records(mut b: &[u8]) -> impl Iterator<Item = std::result::Result<(&[u8], &[u
             return None;
         }
         let mut take = || -> std::result::Result<&[u8], String> {
-            let n = u32::from_le_bytes(
-                b.get(..4)
-                    .ok_or("truncated record in chunk")?
-                    .try_into()
-                    .expect("4"),
-            ) as usize;
+            let n = le_u32(b, 0).ok_or("truncated record in chunk")? as usize;
             let s = b.get(4..4 + n).ok_or("record runs past its chunk")?;
             b = &b[4 + n..];
             Ok(s)
@@ -238,8 +227,8 @@ pub fn topics(path: &Path) -> Result<Vec<TopicInfo>> {
                 OP_CONNECTION => conns.push(conn_of(&f, &d).map_err(fmt)?),
                 OP_CHUNK_INFO => {
                     for pair in d.chunks_exact(8) {
-                        let c = u32::from_le_bytes(pair[..4].try_into().expect("4"));
-                        let n = u32::from_le_bytes(pair[4..].try_into().expect("4"));
+                        let c = le_u32(pair, 0).expect("chunks of 8 bytes");
+                        let n = le_u32(pair, 4).expect("chunks of 8 bytes");
                         *counts.entry(c).or_default() += n as u64;
                     }
                 }
