@@ -275,6 +275,7 @@ fn fit_run(
     series: gyronoise::Series,
     o: &hiargs::Fit,
 ) -> Result<(gyronoise::Curve, gyronoise::model::ModelFit)> {
+    gyronoise::fit::check_grid(&o.grid, o.estimator, series.n_samples(), series.tau0_s())?;
     let (series, outliers) = screen(series, o.outliers)?;
     let mut fo = o.fit.clone();
     fo.counting = gyronoise::uncertainty::Counting::of_input(o.read.input, &series);

@@ -229,6 +229,14 @@ fn limits_threads_and_bootstrap_replicates() {
             &["--bootstrap-replicates", "at least 30"],
         );
     }
+    // A fit's work grows faster than the square of its taus: every tau of a long record
+    // is refused before anything is computed (10 000 taus ran for minutes).
+    rate_file(d.path(), "long.txt", 5000);
+    bad(
+        &["fit", "long.txt", "--input", "rate", "--taus", "all"],
+        d.path(),
+        &["--taus = all", "at most 2000 taus", "gives 2500"],
+    );
 }
 
 fn sweep_csv(dir: &Path, rows: &str) {

@@ -2,15 +2,67 @@
 //! [`crate::model`], then the parametric bootstrap of [`crate::uncertainty`] (which sits
 //! above the model: the model knows nothing of the bootstrap).
 
-use crate::error::Result;
+use crate::error::{Error, Param, Result};
 use crate::model::{
     apply_verdict, fit_least_squares, fit_unjudged, force_unresolved_a1, judge, noise_terms,
     FitOptions, FitWarning, ModelFit, Term, UncertaintyMethod, Unresolved, Verdict, MIN_REPLICATES,
 };
 use crate::outliers::{OutlierPolicy, OutlierReport};
+use crate::tau::TauGrid;
 use crate::uncertainty::analytic::apply_analytic;
 use crate::uncertainty::{affordable_replicates, bootstrap, simulated_coefficient};
-use crate::variance::Curve;
+use crate::variance::{Curve, Estimator};
+
+/// The most curve points a fit takes. The automatic range search refits every candidate
+/// range and the analytic covariance of the Allan points is a square matrix, so the work
+/// grows faster than the square of the points: 2 000 points (`--taus all` on 4 000
+/// samples) took 4.7 s, 4 000 took 20 s, 10 000 did not finish in 2 minutes (and 50 000, on
+/// 1e5 samples, held 2.4 GB after 10 minutes). The octave grid of any record has at most
+/// 64 points, `per-decade:N` about 10 N per decade.
+pub const MAX_FIT_POINTS: usize = 2000;
+
+/// Refuses a grid that would give a fit more than [`MAX_FIT_POINTS`] points on a record of
+/// `n_samples` samples of `tau0_s` (before the curve is computed: `--taus all` on a long
+/// record would first hold tens of times the record in points).
+///
+/// # Errors
+/// [`Error::InvalidParameter`] (of the tau grid), and those of [`TauGrid::resolve`].
+pub fn check_grid(
+    grid: &TauGrid,
+    estimator: Estimator,
+    n_samples: usize,
+    tau0_s: f64,
+) -> Result<()> {
+    let n = match grid {
+        TauGrid::All => estimator.max_m(n_samples),
+        TauGrid::List(taus) => taus.len(),
+        g => g
+            .resolve(n_samples, tau0_s, estimator.max_m(n_samples))?
+            .len(),
+    };
+    let spelled = match grid {
+        TauGrid::Octave => "octave".to_string(),
+        TauGrid::Decade => "decade".to_string(),
+        TauGrid::PerDecade(k) => format!("per-decade:{k}"),
+        TauGrid::All => "all".to_string(),
+        TauGrid::List(taus) => format!("a list of {} taus", taus.len()),
+    };
+    check_points(n, spelled)
+}
+
+fn check_points(n_points: usize, grid: impl std::fmt::Display) -> Result<()> {
+    if n_points > MAX_FIT_POINTS {
+        return Err(Error::invalid(
+            Param::Taus,
+            grid,
+            &format!(
+                "a fit takes at most {MAX_FIT_POINTS} taus (its work grows faster than their \
+                 square) and this grid gives {n_points}; use octave, decade or per-decade:N"
+            ),
+        ));
+    }
+    Ok(())
+}
 
 /// Fits eq. 1 to `curve`, with the standard errors `opts.uncertainty` asks for (by
 /// default the parametric bootstrap where its work limit allows it, else the analytic
@@ -19,7 +71,8 @@ use crate::variance::Curve;
 /// # Errors
 /// [`crate::Error::InvalidParameter`] for an empty term set or a bad tau range,
 /// [`crate::Error::TooFewSamples`] when the range holds fewer points than terms,
-/// [`crate::Error::Numerical`] for a singular problem.
+/// [`crate::Error::Numerical`] for a singular problem; [`crate::Error::InvalidParameter`]
+/// for more than [`MAX_FIT_POINTS`] points.
 ///
 /// # Examples
 /// ```
@@ -43,6 +96,7 @@ use crate::variance::Curve;
 /// assert!((f.coefficients[1].value.unwrap() - 2e-7).abs() < 1e-15);
 /// ```
 pub fn fit(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
+    check_points(curve.points.len(), format!("{} points", curve.points.len()))?;
     let mut f = fit_unjudged(curve, opts)?;
     // The bootstrap's replicates would each need the profile over T_c / f_0 of
     // crate::model::extra (tens of refits per replicate): fits with a Markov or
@@ -332,5 +386,63 @@ mod outlier_tests {
         apply_outliers(&mut k, &r, OutlierPolicy::Keep);
         assert_eq!(k.coefficients, f.coefficients);
         assert_eq!(k.warnings.len(), f.warnings.len() + 1);
+    }
+}
+
+#[cfg(test)]
+mod limit_tests {
+    use super::*;
+    use crate::units::SeriesUnit;
+    use crate::variance::CurvePoint;
+
+    fn arw_curve(n_points: usize) -> Curve {
+        let points = (1..=n_points)
+            .map(|m| {
+                let tau_s = m as f64;
+                let v = 2e-7 / (tau_s / 3600.0);
+                CurvePoint {
+                    m,
+                    tau_s,
+                    variance: v,
+                    deviation: v.sqrt(),
+                    n_terms: 100_000,
+                    edf: None,
+                    alpha: None,
+                    ci_low: None,
+                    ci_high: None,
+                }
+            })
+            .collect();
+        Curve {
+            estimator: Estimator::Oavar,
+            tau0_s: 1.0,
+            n_samples: 2 * n_points + 1,
+            unit: SeriesUnit::DegPerHour,
+            points,
+        }
+    }
+
+    #[test]
+    fn more_points_than_a_fit_takes_are_refused() {
+        let mut o = FitOptions::new();
+        o.uncertainty = UncertaintyMethod::Independent;
+        let e = fit(&arw_curve(MAX_FIT_POINTS + 1), &o).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                Error::InvalidParameter {
+                    param: Param::Taus,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        assert!(fit(&arw_curve(40), &o).is_ok());
+        // The grid is judged before any curve exists.
+        let n = 2 * MAX_FIT_POINTS;
+        assert!(check_grid(&TauGrid::All, Estimator::Oavar, n, 1.0).is_ok());
+        assert!(check_grid(&TauGrid::All, Estimator::Oavar, n + 2, 1.0).is_err());
+        assert!(check_grid(&TauGrid::Octave, Estimator::Oavar, 1 << 40, 1.0).is_ok());
+        assert!(check_grid(&TauGrid::PerDecade(1000), Estimator::Oavar, 1 << 20, 1.0).is_err());
     }
 }
