@@ -139,7 +139,12 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
             let mut curves = Vec::with_capacity(series.len());
             let mut fits = Vec::new();
             for (name, s) in &series {
-                let curve = gyronoise::compute(s, o.estimator, &o.grid)?;
+                let curve = if o.grid == gyronoise::TauGrid::All && o.fit.is_none() {
+                    // Every tau: only the points a figure can show are held.
+                    crate::stream::figure_curve(s, o.estimator, &o.grid)?
+                } else {
+                    gyronoise::compute(s, o.estimator, &o.grid)?
+                };
                 if let Some(f) = &o.fit {
                     fits.push(gyronoise::fit::fit(&curve, f)?);
                 }

@@ -32,7 +32,7 @@ use anyhow::{Context, Result};
 use gyronoise::confidence::AnnotateOptions;
 use gyronoise::outliers::OutlierReport;
 use gyronoise::stream::{compute_streamed, StreamOptions};
-use gyronoise::{Curve, CurvePoint, Series};
+use gyronoise::{Curve, CurvePoint, Estimator, Series, TauGrid};
 use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{BufRead, BufReader, BufWriter, Seek, Write};
@@ -133,6 +133,34 @@ pub fn allan_streamed(
         Some(d) => plot_cmd::plot_allan(o.plot.as_ref(), &d.finish(), None, &src),
         None => Ok(()),
     })
+}
+
+/// The points of `estimator` on `series` over `grid` that a figure shows (see the module
+/// documentation), computed a chunk at a time: `plot allan --taus all` in the memory of
+/// `allan --taus all`.
+///
+/// # Errors
+/// Those of the computation.
+pub fn figure_curve(series: &Series, estimator: Estimator, grid: &TauGrid) -> Result<Curve> {
+    return_large_blocks();
+    let mut d = Decimated::new(Curve {
+        estimator,
+        tau0_s: series.tau0_s(),
+        n_samples: series.n_samples(),
+        unit: series.unit(),
+        points: Vec::new(),
+    });
+    compute_streamed(
+        series,
+        estimator,
+        grid,
+        &StreamOptions::default(),
+        |points| {
+            d.keep(points);
+            Ok::<(), anyhow::Error>(())
+        },
+    )?;
+    Ok(d.finish())
 }
 
 /// Makes the allocator give blocks of 128 KiB and more back to the system as soon as

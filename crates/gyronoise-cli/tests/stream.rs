@@ -88,6 +88,42 @@ fn all_grid_draws_its_figure() {
     );
 }
 
+/// `plot allan --taus all` holds and draws only the points a figure shows: fewer than
+/// the same taus given as a list (every point drawn).
+#[test]
+fn plot_allan_all_grid_is_decimated() {
+    let d = tempfile::tempdir().unwrap();
+    let n = 5000;
+    let f = rate_file(d.path(), n);
+    let (all, list) = (d.path().join("all.svg"), d.path().join("list.svg"));
+    let taus: Vec<String> = (1..=n / 2).map(|m| m.to_string()).collect();
+    let taus = taus.join(",");
+    for (grid, svg) in [("all", &all), (taus.as_str(), &list)] {
+        run(&[
+            "plot",
+            "allan",
+            f.to_str().unwrap(),
+            "--tau0",
+            "1",
+            "--taus",
+            grid,
+            "-o",
+            svg.to_str().unwrap(),
+        ]);
+    }
+    let (a, l) = (
+        std::fs::read_to_string(&all).unwrap(),
+        std::fs::read_to_string(&list).unwrap(),
+    );
+    assert!(a.contains("<svg") && l.contains("<svg"));
+    assert!(
+        a.len() * 2 < l.len(),
+        "decimated {} bytes, every point {} bytes",
+        a.len(),
+        l.len()
+    );
+}
+
 /// A failing run writes nothing: not the table's first lines to standard output, not
 /// the output file.
 #[test]
