@@ -20,7 +20,7 @@ use anyhow::{Context, Result};
 use args::{Cli, Command, TheoryCommand};
 use clap::Parser;
 use gyronoise::manifest::{analyze, sweep_runs, Manifest};
-use gyronoise::outliers::{OutlierPolicy, OutlierReport};
+use gyronoise::outliers::OutlierReport;
 use gyronoise::read::ReadOptions;
 use gyronoise::sweep::{fit_sweep, read_sweep_csv};
 use gyronoise::theory::{lock_in_arw, quantum_arw};
@@ -106,7 +106,7 @@ fn run(cli: Cli) -> Result<()> {
                 let series = read_run(&a.read.file, &o.read, a.out.json)?;
                 if o.grid == gyronoise::TauGrid::All {
                     // Every tau: written as computed, in memory about twice the angle array.
-                    let (series, outliers) = screen(series, o.outliers)?;
+                    let (series, outliers) = gyronoise::outliers::screen(series, o.outliers)?;
                     return stream::allan_streamed(&series, &outliers, &o, &a.out, &a.read.file);
                 }
                 let (curve, outliers) = allan_curve(series, &o, None)?;
@@ -251,7 +251,7 @@ fn allan_curve(
     axis: Option<&str>,
 ) -> Result<(gyronoise::Curve, OutlierReport)> {
     let who = axis.map_or(String::new(), |n| format!("axis {}: ", render::clean(n)));
-    let (series, outliers) = screen(series, o.outliers)?;
+    let (series, outliers) = gyronoise::outliers::screen(series, o.outliers)?;
     let mut curve = gyronoise::compute(&series, o.estimator, &o.grid)?;
     if series.n_missing() > 0 {
         eprintln!(
@@ -276,7 +276,7 @@ fn fit_run(
     o: &hiargs::Fit,
 ) -> Result<(gyronoise::Curve, gyronoise::model::ModelFit)> {
     gyronoise::fit::check_grid(&o.grid, o.estimator, series.n_samples(), series.tau0_s())?;
-    let (series, outliers) = screen(series, o.outliers)?;
+    let (series, outliers) = gyronoise::outliers::screen(series, o.outliers)?;
     let mut fo = o.fit.clone();
     fo.counting = gyronoise::uncertainty::Counting::of_input(o.read.input, &series);
     let mut curve = gyronoise::compute(&series, o.estimator, &o.grid)?;
@@ -320,19 +320,6 @@ fn unresolved_terms(f: &gyronoise::model::ModelFit) -> Vec<(gyronoise::model::Te
         })
         .map(|t| (t, f.coefficients[t.index()].at_bound))
         .collect()
-}
-
-/// Screens `series` for outliers; with `--outliers remove` returns the cleaned series.
-fn screen(
-    series: gyronoise::Series,
-    policy: OutlierPolicy,
-) -> Result<(gyronoise::Series, OutlierReport)> {
-    let report = gyronoise::outliers::detect(&series);
-    if policy == OutlierPolicy::Remove && report.any() {
-        let clean = gyronoise::outliers::remove(&series, &report)?;
-        return Ok((clean, report));
-    }
-    Ok((series, report))
 }
 
 /// Reads one run, with a progress bar on a terminal (never with `--json`).

@@ -334,6 +334,21 @@ fn excursion(n: usize, y: &impl Fn(usize) -> f64, first: usize, len: usize) -> f
     y(first) - line(a, b, 0, len)
 }
 
+/// Screens `series` for outliers under `policy`: the report of what was found and the
+/// series the analysis goes on with (cleaned with [`OutlierPolicy::Remove`] when any
+/// were found, else as recorded). Every front end screens through this one function.
+///
+/// # Errors
+/// Those of [`remove`].
+pub fn screen(series: Series, policy: OutlierPolicy) -> Result<(Series, OutlierReport)> {
+    let report = detect(&series);
+    if policy == OutlierPolicy::Remove && report.any() {
+        let clean = remove(&series, &report)?;
+        return Ok((clean, report));
+    }
+    Ok((series, report))
+}
+
 /// `series` with every outlier run of `report` replaced by the straight line between
 /// its good neighbours ([`OutlierPolicy::Remove`]); gaps stay gaps. The cleaned rates
 /// go straight into the new angle array (as [`Series::from_rate`] builds it): the
