@@ -3,6 +3,7 @@
 //! checked before any data are read, so a typo costs nothing) are [`crate::args_shared`].
 
 use crate::args_shared::{FigureOut, FitFlags, ReadArgs, SweepFlags, TauArgs};
+use crate::choices::OutliersArg;
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
 
@@ -34,6 +35,10 @@ pub struct PlotAllanArgs {
     /// The estimator and, with --fit, the fit.
     #[command(flatten)]
     pub fit_flags: FitFlags,
+    /// Outliers: single samples or bursts of up to 4 far off their neighbours, found by
+    /// the MAD test on the rate's first differences (as `allan` and `fit` screen them).
+    #[arg(long, value_enum, default_value = "flag")]
+    pub outliers: OutliersArg,
     /// The figure.
     #[command(flatten)]
     pub fig: FigureOut,

@@ -11,6 +11,7 @@ use crate::args_shared::{AxesRead, FigureOut, PlotTarget, SweepFlags};
 use crate::output::check_outputs;
 use crate::store_cmd::args::{AddArgs, TrendArgs};
 use anyhow::Result;
+use gyronoise::analysis::AnalysisRequest;
 use gyronoise::manifest::AnalysisOptions;
 use gyronoise::model::FitOptions;
 use gyronoise::outliers::OutlierPolicy;
@@ -48,16 +49,8 @@ pub fn threads(n: Option<usize>) -> Result<Option<usize>> {
 pub struct Allan {
     /// How to read the run.
     pub read: ReadOptions,
-    /// The estimator.
-    pub estimator: Estimator,
-    /// The tau grid.
-    pub grid: TauGrid,
-    /// The confidence level of the intervals.
-    pub confidence: f64,
-    /// Whether to apply the bias correction (an estimator that has one).
-    pub bias_correction: bool,
-    /// What to do with outliers.
-    pub outliers: OutlierPolicy,
+    /// What to compute (no fit).
+    pub request: AnalysisRequest,
     /// The figure, when asked for.
     pub plot: Option<PlotTarget>,
     /// Several axes or a time column, when asked for.
@@ -89,11 +82,12 @@ pub fn allan(a: &AllanArgs) -> Result<Allan> {
     Ok(Allan {
         axes: a.read.axes()?,
         read: a.read.options(estimator == E::Oavar)?,
-        estimator,
-        grid,
-        confidence: a.confidence,
-        bias_correction: a.bias_correction,
-        outliers: a.outliers.into(),
+        request: AnalysisRequest {
+            confidence: a.confidence,
+            bias_correction: a.bias_correction,
+            outliers: a.outliers.into(),
+            ..AnalysisRequest::curve(estimator, grid)
+        },
         plot,
     })
 }
@@ -102,14 +96,9 @@ pub fn allan(a: &AllanArgs) -> Result<Allan> {
 pub struct Fit {
     /// How to read the run (no gaps: the fit needs the whole record).
     pub read: ReadOptions,
-    /// The variance fitted.
-    pub estimator: Estimator,
-    /// The tau grid.
-    pub grid: TauGrid,
-    /// The fit; [`FitOptions::counting`] is filled once the run is read.
-    pub fit: FitOptions,
-    /// What to do with outliers.
-    pub outliers: OutlierPolicy,
+    /// What to compute: the curve and its fit (the fit's counting is filled once the
+    /// run is read).
+    pub request: AnalysisRequest,
     /// The figure, when asked for.
     pub plot: Option<PlotTarget>,
     /// Several axes or a time column, when asked for.
@@ -126,10 +115,7 @@ pub fn fit(a: &FitArgs) -> Result<Fit> {
     Ok(Fit {
         axes: a.read.axes()?,
         read,
-        estimator,
-        grid,
-        fit: a.fit.options()?,
-        outliers: a.outliers.into(),
+        request: AnalysisRequest::fitted(estimator, grid, a.fit.options()?, a.outliers.into()),
         plot,
     })
 }
@@ -140,12 +126,9 @@ pub struct PlotAllan {
     pub target: PlotTarget,
     /// How to read the run.
     pub read: ReadOptions,
-    /// The estimator (with `--fit`, one the noise model describes).
-    pub estimator: Estimator,
-    /// The tau grid.
-    pub grid: TauGrid,
-    /// The fit, with `--fit`.
-    pub fit: Option<FitOptions>,
+    /// What to compute: the curve as `allan` computes it, with `--fit` the fit as `fit`
+    /// does (the estimator then one the noise model describes).
+    pub request: AnalysisRequest,
     /// Several axes or a time column, when asked for.
     pub axes: Option<AxesRead>,
 }
@@ -161,11 +144,13 @@ pub fn plot_allan(a: &PlotAllanArgs) -> Result<PlotAllan> {
     };
     Ok(PlotAllan {
         axes: a.read.axes()?,
-        fit: a.fit.then(|| a.fit_flags.options()).transpose()?,
-        grid: a.tau.grid()?,
+        request: AnalysisRequest {
+            fit: a.fit.then(|| a.fit_flags.options()).transpose()?,
+            outliers: a.outliers.into(),
+            ..AnalysisRequest::curve(estimator, a.tau.grid()?)
+        },
         read: a.read.options(false)?,
         target,
-        estimator,
     })
 }
 

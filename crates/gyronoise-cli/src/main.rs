@@ -104,13 +104,14 @@ fn run(cli: Cli) -> Result<()> {
             let src = a.read.file.display().to_string();
             let Some(ax) = &o.axes else {
                 let series = read_run(&a.read.file, &o.read, a.out.json)?;
-                if o.grid == gyronoise::TauGrid::All {
+                if o.request.grid == gyronoise::TauGrid::All {
                     // Every tau: written as computed, in memory about twice the angle array.
-                    let (series, outliers) = gyronoise::outliers::screen(series, o.outliers)?;
+                    let (series, outliers) =
+                        gyronoise::outliers::screen(series, o.request.outliers)?;
                     return stream::allan_streamed(&series, &outliers, &o, &a.out, &a.read.file);
                 }
                 let (curve, outliers) = allan_curve(series, &o, None)?;
-                let screened = Some((&outliers, o.outliers));
+                let screened = Some((&outliers, o.request.outliers));
                 return results_then_figure(
                     emit(
                         &a.out,
@@ -124,7 +125,7 @@ fn run(cli: Cli) -> Result<()> {
                 &o.read,
                 ax,
                 &a.read.column,
-                o.estimator.name(),
+                o.request.estimator.name(),
                 a.out.json,
             )?;
             let mut per = axes_cmd::each(
@@ -133,7 +134,12 @@ fn run(cli: Cli) -> Result<()> {
                 &src,
                 |series, named| allan_curve(series, &o, named),
                 |curve, outliers, source| {
-                    render::allan(curve, Some((outliers, o.outliers)), source, style(&a.out))
+                    render::allan(
+                        curve,
+                        Some((outliers, o.request.outliers)),
+                        source,
+                        style(&a.out),
+                    )
                 },
             )?;
             let blocks = std::mem::take(&mut per.blocks);
@@ -242,52 +248,53 @@ fn run(cli: Cli) -> Result<()> {
     }
 }
 
-/// One run's Allan curve as `allan` computes it: screened for outliers, with intervals
-/// (none for data with gaps) and the bias correction when asked; notes on standard
-/// error, prefixed by the axis's name for one of several axes.
+/// One run's Allan curve as `allan` computes it ([`analyse`] of the request).
 fn allan_curve(
     series: gyronoise::Series,
     o: &hiargs::Allan,
     axis: Option<&str>,
 ) -> Result<(gyronoise::Curve, OutlierReport)> {
-    let who = axis.map_or(String::new(), |n| format!("axis {}: ", render::clean(n)));
-    let (series, outliers) = gyronoise::outliers::screen(series, o.outliers)?;
-    let mut curve = gyronoise::compute(&series, o.estimator, &o.grid)?;
-    if series.n_missing() > 0 {
-        eprintln!(
-            "gyronoise: note: {who}{} missing sample(s) skipped (gap-tolerant OAVAR: a term is used only when its window has no gap); no confidence intervals for data with gaps",
-            series.n_missing()
-        );
-    } else {
-        annotate(&mut curve, &series, o.confidence)?;
-    }
-    if o.bias_correction {
-        gyronoise::variance::apply_bias_correction(&mut curve);
-    }
-    if let Some(note) = render::allan_outlier_note(Some((&outliers, o.outliers))) {
-        eprintln!("gyronoise: warning: {who}{note}");
-    }
-    Ok((curve, outliers))
+    let a = analyse(series, o.read.input, &o.request, axis)?;
+    Ok((a.curve, a.outliers))
 }
 
-/// One run's noise-model fit as `fit` computes it.
+/// One run's noise-model fit as `fit` computes it ([`analyse`] of the request).
 fn fit_run(
     series: gyronoise::Series,
     o: &hiargs::Fit,
 ) -> Result<(gyronoise::Curve, gyronoise::model::ModelFit)> {
-    gyronoise::fit::check_grid(&o.grid, o.estimator, series.n_samples(), series.tau0_s())?;
-    let (series, outliers) = gyronoise::outliers::screen(series, o.outliers)?;
-    let mut fo = o.fit.clone();
-    fo.counting = gyronoise::uncertainty::Counting::of_input(o.read.input, &series);
-    let mut curve = gyronoise::compute(&series, o.estimator, &o.grid)?;
-    annotate(
-        &mut curve,
-        &series,
-        gyronoise::confidence::DEFAULT_CONFIDENCE,
-    )?;
-    let mut f = gyronoise::fit::fit(&curve, &fo)?;
-    gyronoise::fit::apply_outliers(&mut f, &outliers, o.outliers);
-    Ok((curve, f))
+    let a = analyse(series, o.read.input, &o.request, None)?;
+    let f = a
+        .fit
+        .context("the analysis of a fit request returned no fit")?;
+    Ok((a.curve, f))
+}
+
+/// The library's one analysis ([`gyronoise::analysis::run`]), its warnings said on
+/// stderr (prefixed by the axis's name for one of several axes). A fit's outlier
+/// verdict is among the fit's own warnings, which the results print.
+pub(crate) fn analyse(
+    series: gyronoise::Series,
+    input: gyronoise::InputKind,
+    req: &gyronoise::analysis::AnalysisRequest,
+    axis: Option<&str>,
+) -> Result<gyronoise::analysis::Analysis> {
+    let a = gyronoise::analysis::run(series, input, req)?;
+    let who = axis.map_or(String::new(), |n| format!("axis {}: ", render::clean(n)));
+    for w in &a.warnings {
+        match w {
+            gyronoise::analysis::AnalysisWarning::Gaps { n_missing } => {
+                eprintln!("gyronoise: note: {who}{}", render::gaps_note(*n_missing))
+            }
+            gyronoise::analysis::AnalysisWarning::Outliers { policy, .. } if a.fit.is_none() => {
+                if let Some(note) = render::allan_outlier_note(Some((&a.outliers, *policy))) {
+                    eprintln!("gyronoise: warning: {who}{note}");
+                }
+            }
+            gyronoise::analysis::AnalysisWarning::Outliers { .. } => {}
+        }
+    }
+    Ok(a)
 }
 
 /// The results of a several-axes read: per axis (`--columns`), or as for one run when
@@ -334,19 +341,6 @@ fn read_run(file: &Path, opts: &ReadOptions, quiet: bool) -> Result<gyronoise::S
     )?;
     bar.finish();
     Ok(v.pop().expect("one column"))
-}
-
-/// Fills edf, noise type and confidence interval of every point, for the estimators
-/// that have an edf model (the classical variance has none: its points keep n_terms).
-fn annotate(
-    curve: &mut gyronoise::Curve,
-    series: &gyronoise::Series,
-    confidence: f64,
-) -> Result<()> {
-    if let Some(kind) = curve.estimator.edf_kind() {
-        gyronoise::confidence::annotate(curve, series, kind, confidence)?;
-    }
-    Ok(())
 }
 
 /// Run details in the campaign order of the sweep output.

@@ -121,6 +121,7 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
             crate::axes_cmd::warn_assumed_tau0(&a.read);
             let t = o.target;
             let src = a.read.file.display().to_string();
+            let several = o.axes.as_ref().is_some_and(|ax| ax.select.is_some());
             let series: Vec<(String, gyronoise::Series)> = match &o.axes {
                 None => vec![(src.clone(), read_series(&a.read.file, &o.read)?)],
                 Some(ax) => crate::axes_cmd::read(
@@ -128,7 +129,7 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
                     &o.read,
                     ax,
                     &a.read.column,
-                    o.estimator.name(),
+                    o.request.estimator.name(),
                     true,
                 )?
                 .axes
@@ -138,19 +139,21 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
             };
             let mut curves = Vec::with_capacity(series.len());
             let mut fits = Vec::new();
-            for (name, s) in &series {
-                let curve = if o.grid == gyronoise::TauGrid::All && o.fit.is_none() {
+            for (name, s) in series {
+                let req = &o.request;
+                let curve = if req.grid == gyronoise::TauGrid::All && req.fit.is_none() {
                     // Every tau: only the points a figure can show are held.
-                    crate::stream::figure_curve(s, o.estimator, &o.grid)?
+                    crate::stream::figure_curve(&s, req.estimator, &req.grid)?
                 } else {
-                    gyronoise::compute(s, o.estimator, &o.grid)?
+                    // The analysis of `allan` (without --fit) or `fit` (with it).
+                    let axis = several.then_some(name.as_str());
+                    let analysis = crate::analyse(s, o.read.input, req, axis)?;
+                    fits.extend(analysis.fit);
+                    analysis.curve
                 };
-                if let Some(f) = &o.fit {
-                    fits.push(gyronoise::fit::fit(&curve, f)?);
-                }
-                curves.push((name.as_str(), curve));
+                curves.push((name, curve));
             }
-            if o.axes.as_ref().is_none_or(|ax| ax.select.is_none()) {
+            if !several {
                 let fig = allan_figure(
                     &file_label(&src),
                     &curves[0].1,
@@ -159,8 +162,8 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
                 );
                 return write_prepared(&t, &fig);
             }
-            let curves: Vec<(&str, &Curve)> = curves.iter().map(|(n, c)| (*n, c)).collect();
-            let fits = o.fit.is_some().then_some(fits.as_slice());
+            let curves: Vec<(&str, &Curve)> = curves.iter().map(|(n, c)| (n.as_str(), c)).collect();
+            let fits = o.request.fit.is_some().then_some(fits.as_slice());
             crate::axes_cmd::plot(Some(&t), &src, &curves, fits, a.fig.title.clone())
         }
         PlotCommand::AllanSweep(a) => {

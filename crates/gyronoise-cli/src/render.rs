@@ -209,6 +209,13 @@ fn variance_unit(u: SeriesUnit) -> String {
 /// The outliers of a screened record and what was done with them.
 pub type Screened<'a> = Option<(&'a OutlierReport, OutlierPolicy)>;
 
+/// The note on a record with gaps ([`gyronoise::analysis::AnalysisWarning::Gaps`]).
+pub fn gaps_note(n_missing: usize) -> String {
+    format!(
+        "{n_missing} missing sample(s) skipped (gap-tolerant OAVAR: a term is used only when its window has no gap); no confidence intervals for data with gaps"
+    )
+}
+
 /// What the outliers of a screened record mean for its curve (`None` without outliers).
 pub fn allan_outlier_note(screened: Screened) -> Option<String> {
     let (r, policy) = screened.filter(|(r, _)| r.any())?;

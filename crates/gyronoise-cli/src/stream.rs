@@ -75,19 +75,19 @@ pub fn allan_streamed(
     let annotate = if series.n_missing() > 0 {
         None
     } else {
-        o.estimator.edf_kind().map(|k| {
+        o.request.estimator.edf_kind().map(|k| {
             (
                 k,
                 AnnotateOptions {
-                    confidence: o.confidence,
+                    confidence: o.request.confidence,
                     ..AnnotateOptions::default()
                 },
             )
         })
     };
-    let screened: Screened = Some((outliers, o.outliers));
+    let screened: Screened = Some((outliers, o.request.outliers));
     let head = Curve {
-        estimator: o.estimator,
+        estimator: o.request.estimator,
         tau0_s: series.tau0_s(),
         n_samples: series.n_samples(),
         unit: series.unit(),
@@ -95,7 +95,7 @@ pub fn allan_streamed(
     };
     let options = StreamOptions {
         annotate,
-        bias_correction: o.bias_correction,
+        bias_correction: o.request.bias_correction,
         chunk_points: 0,
     };
     let mut figure = o.plot.as_ref().map(|_| Decimated::new(head.clone()));
@@ -104,10 +104,7 @@ pub fn allan_streamed(
     // checks (as when the curve is computed first).
     let begin = |w: &mut Writer| -> Result<()> {
         if series.n_missing() > 0 {
-            eprintln!(
-                "gyronoise: note: {} missing sample(s) skipped (gap-tolerant OAVAR: a term is used only when its window has no gap); no confidence intervals for data with gaps",
-                series.n_missing()
-            );
+            eprintln!("gyronoise: note: {}", render::gaps_note(series.n_missing()));
         }
         if let Some(note) = render::allan_outlier_note(screened) {
             eprintln!("gyronoise: warning: {note}");
@@ -115,7 +112,7 @@ pub fn allan_streamed(
         w.begin(&head, screened, &src)
     };
     let written = (|| -> Result<()> {
-        compute_streamed(series, o.estimator, &o.grid, &options, |points| {
+        compute_streamed(series, o.request.estimator, &o.request.grid, &options, |points| {
             if !w.begun {
                 begin(&mut w)?;
             }

@@ -13,11 +13,12 @@
 //!   sigma^2(tau) = K^2 tau / 3;
 //! - bias instability B = sqrt(a0 pi / (2 ln 2)), rad/s or m/s^2.
 
-use gyronoise::fit::fit;
+use gyronoise::analysis::AnalysisRequest;
 use gyronoise::model::{FitOptions, ModelFit, NoiseTerm};
+use gyronoise::outliers::OutlierPolicy;
 use gyronoise::timebase::TimeBase;
 use gyronoise::units::{Sensor, DEG_PER_RAD, S_PER_H};
-use gyronoise::{Curve, Estimator, SeriesUnit, TauGrid};
+use gyronoise::{Curve, Estimator, InputKind, RateUnit, SeriesUnit, TauGrid};
 use serde::Serialize;
 
 use crate::error::Result;
@@ -113,16 +114,25 @@ pub fn analyze_axis(
         Sensor::Accel => (1.0, SeriesUnit::None),
     };
     let series = tb.series(values_si, scale, unit)?;
-    let mut curve = gyronoise::compute(&series, Estimator::Oavar, &TauGrid::Octave)?;
-    if series.n_missing() == 0 {
-        gyronoise::confidence::annotate(
-            &mut curve,
-            &series,
-            gyronoise::confidence::EdfKind::Allan { overlapping: true },
-            gyronoise::confidence::DEFAULT_CONFIDENCE,
-        )?;
-    }
-    let f = fit(&curve, opts)?;
+    // The analysis of `gyronoise fit` (gyronoise::analysis::run): the OAVAR on the
+    // octave grid, intervals, outliers flagged, the fit. An IMU's samples are rates
+    // (no counting readout), whatever their unit.
+    let req = AnalysisRequest::fitted(
+        Estimator::Oavar,
+        TauGrid::Octave,
+        opts.clone(),
+        OutlierPolicy::Flag,
+    );
+    let a = gyronoise::analysis::run(series, InputKind::Rate(RateUnit::DegPerHour), &req)?;
+    let (curve, f) = match a.fit {
+        Some(f) => (a.curve, f),
+        None => {
+            return Err(gyronoise::Error::Numerical(
+                "the analysis of a fit request returned no fit".into(),
+            )
+            .into())
+        }
+    };
     Ok(AxisAnalysis {
         sensor,
         name: name.to_string(),

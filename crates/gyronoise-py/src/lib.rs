@@ -8,6 +8,7 @@
 //! error into `ValueError` / `OSError` and a panic into `RuntimeError`. Arrays come in as
 //! read-only NumPy views (no copy for contiguous `float64`) and go out as new arrays.
 
+use gyronoise::analysis::AnalysisRequest;
 use gyronoise::confidence::{check_confidence, DEFAULT_CONFIDENCE};
 use gyronoise::manifest::{analyze, sweep_runs, AnalysisOptions, Manifest};
 use gyronoise::model::{FitOptions, Term, TermSet, Weighting};
@@ -258,15 +259,6 @@ fn read(
     })
 }
 
-/// Fills edf, noise type and interval of every point (as the CLI does), for the
-/// estimators that have an edf model.
-fn annotate(curve: &mut Curve, series: &Series, confidence: f64) -> gyronoise::Result<()> {
-    if let Some(kind) = curve.estimator.edf_kind() {
-        gyronoise::confidence::annotate(curve, series, kind, confidence)?;
-    }
-    Ok(())
-}
-
 fn curve_dict<'py>(py: Python<'py>, c: &Curve) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let col = |f: &dyn Fn(&gyronoise::CurvePoint) -> f64| -> Vec<f64> {
@@ -313,7 +305,7 @@ fn curve_dict<'py>(py: Python<'py>, c: &Curve) -> PyResult<Bound<'py, PyDict>> {
 
 /// The stability curve of one series, as `gyronoise allan` computes it.
 #[pyfunction]
-#[pyo3(signature = (series, estimator="oavar", taus="octave", confidence=DEFAULT_CONFIDENCE, bias_correction=false))]
+#[pyo3(signature = (series, estimator="oavar", taus="octave", confidence=DEFAULT_CONFIDENCE, bias_correction=false, outliers="flag"))]
 fn allan<'py>(
     py: Python<'py>,
     series: &PySeries,
@@ -321,6 +313,7 @@ fn allan<'py>(
     taus: &str,
     confidence: f64,
     bias_correction: bool,
+    outliers: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = &series.inner;
     let curve = guarded(py, || {
@@ -340,14 +333,13 @@ fn allan<'py>(
                 "bias correction applies to totdev, mtotdev, ttotdev, htotdev and theo1",
             ));
         }
-        let mut curve = gyronoise::compute(s, estimator, &grid)?;
-        if s.n_missing() == 0 {
-            annotate(&mut curve, s, confidence)?;
-        }
-        if bias_correction {
-            gyronoise::variance::apply_bias_correction(&mut curve);
-        }
-        Ok(curve)
+        let req = AnalysisRequest {
+            confidence,
+            bias_correction,
+            outliers: outliers.parse()?,
+            ..AnalysisRequest::curve(estimator, grid)
+        };
+        Ok(gyronoise::analysis::run(s.clone(), series.input, &req)?.curve)
     })?;
     let d = curve_dict(py, &curve)?;
     d.set_item("confidence", confidence)?;
@@ -406,7 +398,7 @@ impl FitArgs<'_> {
 
 /// The noise-model fit of one series, as `gyronoise fit` computes it: (fit JSON, curve).
 #[pyfunction]
-#[pyo3(signature = (series, estimator="oavar", taus="octave", weighting="gls", quantization="counting", nonneg=true, terms="auto", tau_min=None, tau_max=None, uncertainty="bootstrap", bootstrap_replicates=DEFAULT_REPLICATES, bootstrap_seed=DEFAULT_SEED, bootstrap_max_work=DEFAULT_MAX_WORK))]
+#[pyo3(signature = (series, estimator="oavar", taus="octave", weighting="gls", quantization="counting", nonneg=true, terms="auto", tau_min=None, tau_max=None, uncertainty="bootstrap", bootstrap_replicates=DEFAULT_REPLICATES, bootstrap_seed=DEFAULT_SEED, bootstrap_max_work=DEFAULT_MAX_WORK, outliers="flag"))]
 #[allow(clippy::too_many_arguments)]
 fn fit<'py>(
     py: Python<'py>,
@@ -423,6 +415,7 @@ fn fit<'py>(
     bootstrap_replicates: usize,
     bootstrap_seed: u64,
     bootstrap_max_work: u64,
+    outliers: &str,
 ) -> PyResult<(String, Bound<'py, PyDict>)> {
     let s = &series.inner;
     let input = series.input;
@@ -441,11 +434,18 @@ fn fit<'py>(
     let (json, curve) = guarded(py, || {
         let estimator = fit_estimator(estimator)?;
         let grid: TauGrid = taus.parse()?;
-        let mut opts = args.options()?;
-        opts.counting = Counting::of_input(input, s);
-        let mut curve = gyronoise::compute(s, estimator, &grid)?;
-        annotate(&mut curve, s, DEFAULT_CONFIDENCE)?;
-        let f = gyronoise::fit::fit(&curve, &opts)?;
+        // The analysis of `gyronoise fit` (gyronoise::analysis::run): screen, curve,
+        // intervals, counting readout, fit, outlier verdict.
+        let req = AnalysisRequest::fitted(estimator, grid, args.options()?, outliers.parse()?);
+        let a = gyronoise::analysis::run(s.clone(), input, &req)?;
+        let (curve, f) = match a.fit {
+            Some(f) => (a.curve, f),
+            None => {
+                return Err(Error::Numerical(
+                    "the analysis of a fit request returned no fit".into(),
+                ))
+            }
+        };
         let json = serde_json::to_string(&json!({
             "fit": f,
             // The messages as the CLI prints them; `fit.warnings` keeps the structured kinds.
@@ -454,6 +454,13 @@ fn fit<'py>(
             "uncertainty_method": gyronoise::uncertainty::describe(&f.uncertainty),
             // Whether each IEEE term is resolved, as the CLI's JSON gives it beside each
             // term (N with a filter Markov is judged as the total white level).
+            // The outlier screen's report, as the CLI's JSON gives it (only when some were
+            // found).
+            "outliers": a.outliers.any().then(|| {
+                let mut v = json!(a.outliers);
+                v["policy"] = json!(req.outliers.name());
+                v
+            }),
             "terms_resolved": Term::ALL
                 .iter()
                 .map(|&t| (t.ieee_key().to_string(), serde_json::Value::Bool(f.term_resolved(t))))

@@ -1,18 +1,98 @@
-//! The whole analysis in one call: from a sweep manifest to every run's Allan curve and
-//! model fit, and each campaign's `a1 = b0 + b1/P` (eq. 10, docs/conventions.md §6);
-//! or from one run's file to its curve and fit.
+//! The whole analysis of a record in one call: [`AnalysisRequest`] says what to compute,
+//! [`run`] computes it and returns one [`Analysis`]. Every front end builds a request and
+//! calls [`run`] (the CLI's `allan`, `fit`, `plot allan`, `imu`, `sweep`, `report` and
+//! `store add`, manifest runs, the Python package), so that one record gives one answer
+//! whichever front end asked; a front end prints the result and computes nothing.
 //!
-//! The stages stay callable one by one ([`crate::read`], [`crate::variance`],
-//! [`crate::confidence`], [`crate::fit`](mod@crate::fit), [`crate::sweep`]); this module only chains them
-//! as the `gyronoise sweep` and `gyronoise fit` commands do.
+//! The chain, in this order (docs/architecture.md draws it):
+//!
+//! 1. with a fit, the tau grid is checked against [`crate::fit::MAX_FIT_POINTS`] before
+//!    any curve is computed ([`crate::fit::check_grid`]);
+//! 2. the record is screened for outliers under the request's policy
+//!    ([`crate::outliers::screen`]: `remove` goes on with the cleaned record);
+//! 3. the stability curve is computed ([`crate::compute`]);
+//! 4. each point's edf and interval at the request's confidence
+//!    ([`crate::confidence::annotate`]), unless the record has gaps (the gap-tolerant
+//!    OAVAR has no edf model for them: [`AnalysisWarning::Gaps`] says so);
+//! 5. the bias correction of the total/Theo1 estimators when asked;
+//! 6. with a fit: the counting readout of a counts input ([`crate::uncertainty::Counting`]),
+//!    the noise-model fit ([`crate::fit::fit`]) and the outlier verdict
+//!    ([`crate::fit::apply_outliers`]: under `flag` a record with outliers resolves
+//!    nothing).
+//!
+//! A manifest ([`analyze_manifest`], [`crate::manifest::analyze`]) runs every run through
+//! the same [`run`] with [`AnalysisRequest::manifest`], then fits each campaign's
+//! `a1 = b0 + b1/P` (eq. 10, docs/conventions.md §6).
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::manifest::{analyze, sweep_runs, AnalysisOptions, Manifest, RunAnalysis};
-use crate::model::FitOptions;
-use crate::read::ReadOptions;
+use crate::model::{FitOptions, ModelFit};
+use crate::outliers::{OutlierPolicy, OutlierReport};
+use crate::read::{InputKind, ReadOptions};
 use crate::sweep::{fit_sweep, CampaignFit, SweepOptions};
-use crate::{Curve, Estimator, TauGrid};
+use crate::{Curve, Estimator, Series, TauGrid};
+use serde::Serialize;
 use std::path::Path;
+
+/// What to compute from one record: the options of every front end, in one place. One
+/// request serves many records (the axes of a table, the runs of a manifest).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnalysisRequest {
+    /// The variance estimator.
+    pub estimator: Estimator,
+    /// The tau grid.
+    pub grid: TauGrid,
+    /// The confidence level of the points' intervals.
+    pub confidence: f64,
+    /// Whether to apply the bias correction (the total and Theo1 estimators).
+    pub bias_correction: bool,
+    /// What to do with outliers.
+    pub outliers: OutlierPolicy,
+    /// The noise-model fit, when one is asked for. Its `counting` is filled from the
+    /// record's input kind when it is `None`.
+    pub fit: Option<FitOptions>,
+}
+
+impl AnalysisRequest {
+    /// A curve only (`allan`): `estimator` on `grid`, intervals at the default
+    /// confidence, no bias correction, outliers flagged.
+    pub fn curve(estimator: Estimator, grid: TauGrid) -> Self {
+        AnalysisRequest {
+            estimator,
+            grid,
+            confidence: crate::confidence::DEFAULT_CONFIDENCE,
+            bias_correction: false,
+            outliers: OutlierPolicy::Flag,
+            fit: None,
+        }
+    }
+
+    /// A curve and its noise-model fit (`fit`): intervals at the default confidence
+    /// (the fit's weights use the points' edf), outliers under `outliers`.
+    pub fn fitted(
+        estimator: Estimator,
+        grid: TauGrid,
+        fit: FitOptions,
+        outliers: OutlierPolicy,
+    ) -> Self {
+        AnalysisRequest {
+            outliers,
+            fit: Some(fit),
+            ..AnalysisRequest::curve(estimator, grid)
+        }
+    }
+
+    /// The request of a manifest's runs: `opts` fitted, outliers flagged (a manifest has
+    /// no outlier key: a run with outliers resolves nothing).
+    pub fn manifest(opts: &AnalysisOptions) -> Self {
+        AnalysisRequest::fitted(
+            opts.estimator,
+            opts.grid.clone(),
+            opts.fit.clone(),
+            OutlierPolicy::Flag,
+        )
+    }
+}
 
 impl Default for AnalysisOptions {
     /// The commands' defaults: overlapping Allan variance on the octave grid, the default
@@ -24,6 +104,147 @@ impl Default for AnalysisOptions {
             fit: FitOptions::new(),
         }
     }
+}
+
+/// A warning of the analysis, typed: each front end says it in its own words.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum AnalysisWarning {
+    /// Missing samples (NaN) were skipped by the gap-tolerant OAVAR: a term is used only
+    /// when its window has no gap, and the points have no confidence intervals.
+    Gaps {
+        /// The missing samples.
+        n_missing: usize,
+    },
+    /// The record holds outliers ([`Analysis::outliers`] lists them); the curve is of the
+    /// cleaned record under [`OutlierPolicy::Remove`], else of the record as it is.
+    Outliers {
+        /// The policy the analysis applied.
+        policy: OutlierPolicy,
+        /// The outlier runs found.
+        n_runs: usize,
+        /// The outlier samples (the runs' lengths summed).
+        n_samples_flagged: usize,
+    },
+}
+
+/// One record analysed: what [`run`] returns, and what every front end prints.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Analysis {
+    /// Rate samples of the record as read (missing ones included).
+    pub n_samples: usize,
+    /// The stability curve, with intervals unless the record has gaps.
+    pub curve: Curve,
+    /// What the outlier screen found (the policy is [`AnalysisRequest::outliers`]).
+    pub outliers: OutlierReport,
+    /// The policy the screen applied.
+    pub outlier_policy: OutlierPolicy,
+    /// The noise-model fit, when the request asked for one; its own warnings (including
+    /// the outlier verdict) are in [`ModelFit::warnings`].
+    pub fit: Option<ModelFit>,
+    /// The analysis's own warnings, in the order they arose.
+    pub warnings: Vec<AnalysisWarning>,
+}
+
+/// The stage a [`run`] failed in: a manifest names a failed fit as such.
+#[derive(Debug)]
+pub(crate) enum Failure {
+    /// Before the fit (the grid check, the screen, the curve, the intervals).
+    Curve(Error),
+    /// The noise-model fit.
+    Fit(Error),
+}
+
+impl From<Failure> for Error {
+    fn from(f: Failure) -> Error {
+        match f {
+            Failure::Curve(e) | Failure::Fit(e) => e,
+        }
+    }
+}
+
+/// Analyses `series`, read as `input`, as `req` asks (the chain of the module's doc).
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for a grid too long for a fit; those of
+/// [`crate::outliers::screen`], [`crate::compute`], [`crate::confidence::annotate`] and
+/// [`crate::fit::fit`].
+///
+/// # Examples
+/// ```
+/// use gyronoise::analysis::{run, AnalysisRequest};
+/// use gyronoise::{Estimator, InputKind, RateUnit, Series, SeriesUnit, TauGrid};
+/// // A deterministic white-ish record: a linear congruential sequence, deg/h.
+/// let mut x = 1u64;
+/// let y: Vec<f64> = (0..4096).map(|_| {
+///     x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+///     (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+/// }).collect();
+/// let s = Series::from_rate(&y, 1.0, SeriesUnit::DegPerHour).unwrap();
+/// let req = AnalysisRequest::curve(Estimator::Oavar, TauGrid::Octave);
+/// let a = run(s, InputKind::Rate(RateUnit::DegPerHour), &req).unwrap();
+/// assert!(a.fit.is_none() && !a.curve.points.is_empty());
+/// assert!(a.curve.points[0].ci_low.is_some());
+/// ```
+pub fn run(series: Series, input: InputKind, req: &AnalysisRequest) -> Result<Analysis> {
+    run_staged(series, input, req).map_err(Error::from)
+}
+
+/// [`run`], saying which stage failed.
+pub(crate) fn run_staged(
+    series: Series,
+    input: InputKind,
+    req: &AnalysisRequest,
+) -> std::result::Result<Analysis, Failure> {
+    let n_samples = series.n_samples();
+    if req.fit.is_some() {
+        crate::fit::check_grid(&req.grid, req.estimator, n_samples, series.tau0_s())
+            .map_err(Failure::Curve)?;
+    }
+    let (series, outliers) =
+        crate::outliers::screen(series, req.outliers).map_err(Failure::Curve)?;
+    let mut curve = crate::compute(&series, req.estimator, &req.grid).map_err(Failure::Curve)?;
+    let mut warnings = Vec::new();
+    if series.n_missing() > 0 {
+        warnings.push(AnalysisWarning::Gaps {
+            n_missing: series.n_missing(),
+        });
+    } else if let Some(kind) = curve.estimator.edf_kind() {
+        // Each point's edf (Greenhall & Riley) and interval; a fit's weights use the edf.
+        crate::confidence::annotate(&mut curve, &series, kind, req.confidence)
+            .map_err(Failure::Curve)?;
+    }
+    if req.bias_correction {
+        crate::variance::apply_bias_correction(&mut curve);
+    }
+    if outliers.any() {
+        warnings.push(AnalysisWarning::Outliers {
+            policy: req.outliers,
+            n_runs: outliers.outliers.len(),
+            n_samples_flagged: outliers.n_samples_flagged,
+        });
+    }
+    let fit = match &req.fit {
+        None => None,
+        Some(opts) => {
+            let mut opts = opts.clone();
+            if opts.counting.is_none() {
+                // A counts record's readout: the bootstrap simulates its counting error.
+                opts.counting = crate::uncertainty::Counting::of_input(input, &series);
+            }
+            let mut f = crate::fit::fit(&curve, &opts).map_err(Failure::Fit)?;
+            crate::fit::apply_outliers(&mut f, &outliers, req.outliers);
+            Some(f)
+        }
+    };
+    Ok(Analysis {
+        n_samples,
+        curve,
+        outliers,
+        outlier_policy: req.outliers,
+        fit,
+        warnings,
+    })
 }
 
 /// A manifest's analysis: its runs, each analysed, and each campaign's sweep fit.
@@ -57,24 +278,12 @@ pub fn analyze_manifest(
     })
 }
 
-/// One run's file read with `read`, its curve with intervals, and its model fit: what
-/// `gyronoise fit FILE` computes.
+/// One run's file read with `read` and analysed as `req` asks: what `gyronoise allan
+/// FILE` or `gyronoise fit FILE` computes.
 ///
 /// # Errors
-/// The reader's (with file, line and column), the estimator's or the fit's error.
-pub fn analyze_file(
-    path: &Path,
-    read: &ReadOptions,
-    opts: &AnalysisOptions,
-) -> Result<(Curve, crate::model::ModelFit)> {
-    let run = crate::manifest::ManifestRun {
-        campaign: String::new(),
-        current_ma: f64::NAN,
-        intensity: f64::NAN,
-        file: path.to_path_buf(),
-        file_as_written: path.to_path_buf(),
-        read: read.clone(),
-    };
-    let a = crate::manifest::analyze_run(&run, opts)?;
-    Ok((a.curve, a.fit))
+/// The reader's (with file, line and column), and those of [`run`].
+pub fn analyze_file(path: &Path, read: &ReadOptions, req: &AnalysisRequest) -> Result<Analysis> {
+    let series = crate::read::read_series(path, read)?;
+    run(series, read.input, req)
 }

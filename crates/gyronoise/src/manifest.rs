@@ -33,7 +33,6 @@
 //! other top-level tables (for example a simulator's `[truth]`) are ignored.
 
 use crate::error::{respell, Error, Keys, Result};
-use crate::fit::fit;
 use crate::model::{FitOptions, ModelFit};
 use crate::read::{read_series, Column, Format, InputKind, ReadOptions};
 use crate::series::Series;
@@ -497,44 +496,30 @@ pub struct RunAnalysis {
     pub fit: ModelFit,
 }
 
-/// Reads, computes and fits one run. A run read from counts passes its counting
-/// readout (the scale factor and the mean rate) to the fit, so the bootstrap standard
-/// errors simulate the real counting error (unless `opts.fit.counting` is already set).
-/// A run whose record holds outliers ([`crate::outliers`]) has no coefficient resolved,
-/// with a [`FitWarning::Outliers`](crate::model::FitWarning::Outliers) saying where.
+/// Reads one run and analyses it with [`crate::analysis::run`] under
+/// [`AnalysisRequest::manifest`](crate::analysis::AnalysisRequest::manifest): the chain of
+/// `gyronoise fit` with outliers flagged. A run read from counts passes its counting
+/// readout to the fit (unless `opts.fit.counting` is already set); a run whose record
+/// holds outliers has no coefficient resolved, with a
+/// [`FitWarning::Outliers`](crate::model::FitWarning::Outliers) saying where.
 ///
 /// # Errors
-/// Any error of [`read_series`], [`compute`] or [`fit`], prefixed with the run.
+/// Any error of [`read_series`] or [`crate::analysis::run`]; a failed fit is named as
+/// the run's.
 pub fn analyze_run(run: &ManifestRun, opts: &AnalysisOptions) -> Result<RunAnalysis> {
     let series: Series = read_series(&run.file, &run.read)?;
-    let mut curve = compute(&series, opts.estimator, &opts.grid)?;
-    // Each point's edf (Greenhall & Riley) and interval; the fit's weights use the edf.
-    if let Some(kind) = opts.estimator.edf_kind() {
-        crate::confidence::annotate(
-            &mut curve,
-            &series,
-            kind,
-            crate::confidence::DEFAULT_CONFIDENCE,
-        )?;
-    }
-    let mut fit_opts = opts.fit.clone();
-    if fit_opts.counting.is_none() {
-        fit_opts.counting = Counting::of_input(run.read.input, &series);
-    }
-    let mut fit = fit(&curve, &fit_opts)
-        .map_err(|e| Error::Numerical(format!("{}: model fit failed: {e}", run.file.display())))?;
-    // A run with outliers resolves nothing (the default policy of `fit`): its numbers
-    // are partly the outliers'. The fit's warning says where they are.
-    crate::fit::apply_outliers(
-        &mut fit,
-        &crate::outliers::detect(&series),
-        crate::outliers::OutlierPolicy::Flag,
-    );
+    let req = crate::analysis::AnalysisRequest::manifest(opts);
+    let a = crate::analysis::run_staged(series, run.read.input, &req).map_err(|f| match f {
+        crate::analysis::Failure::Curve(e) => e,
+        crate::analysis::Failure::Fit(e) => {
+            Error::Numerical(format!("{}: model fit failed: {e}", run.file.display()))
+        }
+    })?;
     Ok(RunAnalysis {
         run: run.clone(),
-        n_samples: series.n_samples(),
-        curve,
-        fit,
+        n_samples: a.n_samples,
+        curve: a.curve,
+        fit: a.fit.ok_or_else(|| Error::Numerical("a manifest run without its fit".into()))?,
     })
 }
 

@@ -257,6 +257,7 @@ def allan(
     *,
     scale_factor: Optional[float] = None,
     bias_correction: bool = False,
+    outliers: str = "flag",
 ) -> AllanResult:
     """The Allan variance (or one of its family) of a run, with confidence intervals.
 
@@ -278,9 +279,15 @@ def allan(
         Greenhall & Riley edf of the identified noise type).
     bias_correction : bool
         NIST SP 1065's bias correction (total family and Thêo1).
+    outliers : str
+        ``flag`` (default) or ``keep``: the curve of the record as it is; ``remove``: of
+        the record with each outlier run replaced by the line between its neighbours (as
+        ``gyronoise allan --outliers``).
     """
     s = _as_series(data, tau0, input, unit, scale_factor, estimator in ("oavar", "oadev"))
-    d = _native.allan(s, estimator, _taus_arg(taus), float(confidence), bool(bias_correction))
+    d = _native.allan(
+        s, estimator, _taus_arg(taus), float(confidence), bool(bias_correction), outliers
+    )
     return AllanResult(d)
 
 
@@ -323,6 +330,8 @@ class FitResult:
         points to is named by its keyword here (``tau_min``, ``quantization="fit"``) where
         the CLI gives its flag; ``raw["warnings"]`` has each as a structured dict,
         ``{"kind": ..., ...}``, for code that acts on them
+    outliers : the outlier screen's report (``outliers``, ``n_samples_flagged``,
+        ``threshold_sigma``, ``policy``, ...) when the record has outliers, else ``None``
     raw : the library's fit as a dict
     """
 
@@ -351,6 +360,7 @@ class FitResult:
         self.resolved: Dict[str, bool] = {k: c.resolved for k, c in self.coefficients.items()}
         self.reduced_chi2: float = f["reduced_chi2"]
         self.warnings: List[str] = list(d["warnings"])
+        self.outliers: Optional[Dict[str, Any]] = d.get("outliers")
         self.adequacy: Dict[str, Any] = {
             "reduced_chi2": self.reduced_chi2,
             "warnings": self.warnings,
@@ -441,6 +451,7 @@ def fit(
     bootstrap_replicates: int = _native.DEFAULT_REPLICATES,
     bootstrap_seed: int = _native.DEFAULT_SEED,
     bootstrap_max_work: int = _native.DEFAULT_MAX_WORK,
+    outliers: str = "flag",
 ) -> FitResult:
     """Fits sigma^2(tau) = a0 + a1/tau + a2/tau^2 + a3 tau + a4 tau^2 (tau in hours) to
     the run's Allan variance, as ``gyronoise fit`` does: GLS weighting by default,
@@ -451,7 +462,10 @@ def fit(
     makes the model adequate, as the CLI's default) or a comma list (or a sequence) of
     ``a0`` .. ``a4``, ``markov``, ``sine``; ``tau_min`` / ``tau_max`` in seconds; with counts input
     (``input="counts"``, ``scale_factor=K``) the quantization term comes from the counting
-    step unless ``quantization="fit"``.
+    step unless ``quantization="fit"``. ``outliers`` is ``flag`` (the default: a record
+    with outliers resolves no coefficient, as ``gyronoise fit``), ``remove`` (fit the
+    record with each outlier run replaced by the line between its neighbours) or
+    ``keep``; ``outliers`` of the result is the screen's report (``None`` when clean).
     """
     s = _as_series(data, tau0, input, unit, scale_factor, False)
     if not isinstance(terms, str):
@@ -470,6 +484,7 @@ def fit(
         int(bootstrap_replicates),
         int(bootstrap_seed),
         int(bootstrap_max_work),
+        outliers,
     )
     return FitResult(fit_json, AllanResult(curve))
 

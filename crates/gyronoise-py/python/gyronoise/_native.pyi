@@ -56,6 +56,7 @@ def allan(
     taus: str = ...,
     confidence: float = ...,
     bias_correction: bool = ...,
+    outliers: str = ...,
 ) -> Dict[str, Any]: ...
 def fit(
     series: Series,
@@ -71,6 +72,7 @@ def fit(
     bootstrap_replicates: int = ...,
     bootstrap_seed: int = ...,
     bootstrap_max_work: int = ...,
+    outliers: str = ...,
 ) -> Tuple[str, Dict[str, Any]]: ...
 def sweep_file(
     path: str,
