@@ -20,7 +20,9 @@
 //! reported here; at the record's two ends, where the return cannot be seen, a large
 //! first or last difference marks the end sample.
 //!
-//! The scale is `sigma_d = 1.4826 MAD(d)` (the normal-consistent MAD), floored at the
+//! The scale is `sigma_d = 1.4826 MAD(d)` (the normal-consistent MAD, of every
+//! difference or, in a longer record, of a spread sample of [`SCALE_SAMPLE`] of them),
+//! floored at the
 //! smallest non-zero `|d_k|` so that a quantized record (counts, an LSB), whose MAD can be
 //! zero, is judged against its own step. The threshold is `z sigma_d` with `z` the
 //! larger of [`MIN_SIGMA`] and the two-sided normal quantile that gives a whole-record
@@ -36,7 +38,17 @@
 //! (Stable32's outlier removal leaves gaps; a line keeps the record gap-free for every
 //! estimator, and with outliers a small share of the record it changes the white level
 //! by that share at most) and fits the cleaned record; `keep` fits the record as it is
-//! and resolves as usual (the user says the excursions are real motion).
+//! and resolves as usual (the user says the excursions are real motion). `keep` does
+//! not screen at all ([`screen`] returns an empty report): a user who declared the
+//! excursions real has no use for their list, and the analysis then runs at the bare
+//! estimator's speed (the yardstick `bench/guard.sh` measures the default against).
+//!
+//! ## Cost
+//!
+//! The scale comes from a bounded sample of the differences ([`SCALE_SAMPLE`]; exact
+//! medians up to that length), and one parallel pass over the angle array, without a
+//! division or a branch per sample, finds the large differences: a screen costs about
+//! one read of the record, a few percent of an octave Allan pass.
 
 use crate::error::{Error, Param, Result};
 use crate::series::Series;
@@ -89,6 +101,18 @@ pub struct OutlierReport {
 }
 
 impl OutlierReport {
+    /// The report of a record of `n_samples` that was not screened
+    /// ([`OutlierPolicy::Keep`]): no outliers, no scale.
+    pub fn not_screened(n_samples: usize) -> Self {
+        OutlierReport {
+            outliers: Vec::new(),
+            n_samples_flagged: 0,
+            n_samples,
+            sigma_diff: 0.0,
+            threshold_sigma: threshold_sigma(n_samples.saturating_sub(1)),
+        }
+    }
+
     /// True when some outlier was found.
     pub fn any(&self) -> bool {
         !self.outliers.is_empty()
@@ -104,7 +128,9 @@ pub enum OutlierPolicy {
     Flag,
     /// Replace them by the line between their neighbours and analyse the cleaned record.
     Remove,
-    /// Report them and analyse the record as it is.
+    /// Analyse the record as it is, without screening it: the user says the
+    /// excursions are real motion, so none is looked for or reported, and the analysis
+    /// costs what the bare estimator costs.
     Keep,
 }
 
@@ -150,7 +176,7 @@ pub fn threshold_sigma(n: usize) -> f64 {
 /// The rate samples of `series` as a function of the index, NaN where a sample is
 /// missing: the values of [`Series::rates`] (computed from the angle array as it does),
 /// so that the screen holds no copy of the record.
-fn rates_with_gaps(series: &Series) -> impl Fn(usize) -> f64 + '_ {
+fn rates_with_gaps(series: &Series) -> impl Fn(usize) -> f64 + Sync + '_ {
     let (x, t, c) = (series.phase(), series.tau0_s(), series.rate_offset());
     let missing = series.missing_prefix();
     move |k| {
@@ -162,106 +188,146 @@ fn rates_with_gaps(series: &Series) -> impl Fn(usize) -> f64 + '_ {
     }
 }
 
-/// The `k`-th smallest (from 0) of the `count` values that `each` hands over, in the
-/// order of `f64::total_cmp`: the value `select_nth_unstable_by(k, f64::total_cmp)`
-/// leaves at `k` in the array of them, found without the array. The values' order keys
-/// (their bits, sign folded as `total_cmp` folds it) are narrowed 16 bits at a time by
-/// counting, one pass of `each` per step, until the values left fit in a small array.
-fn kth_smallest(count: usize, mut k: usize, each: impl Fn(&mut dyn FnMut(f64))) -> f64 {
-    debug_assert!(k < count);
-    let key = |v: f64| {
-        let b = v.to_bits() as i64;
-        ((b ^ ((((b >> 63) as u64) >> 1) as i64)) as u64) ^ (1 << 63)
-    };
-    // The keys' first `fixed` bits are `prefix`; `left` values share them.
-    let (mut prefix, mut fixed, mut left) = (0u64, 0u32, count);
-    let matches = |kv: u64, prefix: u64, fixed: u32| fixed == 0 || kv >> (64 - fixed) == prefix;
-    while left > SELECT_SMALL && fixed < 64 {
-        let mut counts = vec![0usize; 1 << 16];
-        each(&mut |v| {
-            let kv = key(v);
-            if matches(kv, prefix, fixed) {
-                counts[((kv << fixed) >> 48) as usize] += 1;
-            }
-        });
-        let mut digit = 0;
-        while k >= counts[digit] {
-            k -= counts[digit];
-            digit += 1;
-        }
-        left = counts[digit];
-        prefix = (prefix << 16) | digit as u64;
-        fixed += 16;
-    }
-    let mut rest = Vec::with_capacity(left);
-    each(&mut |v| {
-        if matches(key(v), prefix, fixed) {
-            rest.push(v);
-        }
-    });
-    let (_, m, _) = rest.select_nth_unstable_by(k, f64::total_cmp);
-    *m
+/// Differences the robust scale is computed from: every one up to this count; beyond
+/// it, [`SCALE_BLOCKS`] blocks of consecutive differences spread evenly over the
+/// record, this many in all.
+///
+/// Why a sample sets the threshold as well as the whole record does: the MAD of `M`
+/// differences estimates the record's with a relative standard error of about
+/// `1.166 / sqrt(M)` (the MAD's asymptotic efficiency for normal data is 36.8 %,
+/// Hampel et al. 1986, *Robust Statistics*, §2.3), 0.46 % at `M = 65 536`; the
+/// threshold is raised by [`SCALE_MARGIN_SE`] of these errors, so that a sampled
+/// scale gives a lower limit than the whole record's medians in fewer than 1 record
+/// in 100 (and then by a fraction of a percent): the 1 % false alarm of a clean record
+/// stays, and a spike is missed only where it lies within 1.5 % of the threshold (6.1
+/// against 6.2 sigma at 1e7 samples). The medians of 65 536 values cost two selections
+/// of a 512 kB array, whatever the record's length, where exact medians of 1e7
+/// differences took several passes over the record (70 % of an `allan` run).
+pub const SCALE_SAMPLE: usize = 1 << 16;
+
+/// Blocks of the scale's sample: many short blocks (32 differences each), so that the
+/// sample covers the whole record, sees little of any one stretch's correlation, and
+/// costs a few thousand cache misses.
+const SCALE_BLOCKS: usize = 2048;
+
+/// Standard errors of the sampled MAD by which the threshold is raised (one-sided
+/// normal 0.6 %).
+pub const SCALE_MARGIN_SE: f64 = 2.5;
+
+/// `sqrt(M)` times the relative standard error of the MAD of `M` normal values as an
+/// estimate of sigma (`1 / sqrt(2 x 0.3676)`).
+const MAD_REL_SE_SQRT_M: f64 = 1.166;
+
+/// Sampled differences below which the sample is taken as too thin (a record that is
+/// mostly gaps) and every difference is used instead.
+const SCALE_SAMPLE_MIN: usize = 1024;
+
+/// Samples per task of the parallel scan.
+const SCAN_CHUNK: usize = 1 << 16;
+
+/// The rates a screen reads: `y(k)` for `k < n`, NaN where a sample is missing, and,
+/// for a series without gaps, the angle array they come from (the fast scan's input).
+struct Rates<'a, Y> {
+    n: usize,
+    y: Y,
+    phase: Option<Phase<'a>>,
 }
 
-/// Values [`kth_smallest`] selects from in an array.
-const SELECT_SMALL: usize = 1 << 16;
+/// An angle array without gaps: `y(k) = (x[k + 1] - x[k]) / tau0 + offset`.
+#[derive(Clone, Copy)]
+struct Phase<'a> {
+    x: &'a [f64],
+    tau0: f64,
+    offset: f64,
+}
+
+/// The robust scale of the differences ([`scale`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Scale {
+    /// The differences' median, rate unit.
+    median: f64,
+    /// `sigma_d`, rate unit.
+    sigma: f64,
+    /// The threshold, in units of `sigma`.
+    threshold_sigma: f64,
+}
 
 /// Screens `series` for outliers (see the module docs). Missing samples are skipped: a
 /// difference is used only between two present samples.
 pub fn detect(series: &Series) -> OutlierReport {
-    detect_with(series.n_samples(), rates_with_gaps(series), series.tau0_s())
+    let n = series.n_samples();
+    let (n_diff, phase) = match series.missing_prefix() {
+        // A difference at k needs samples k - 1 and k.
+        Some(m) => ((1..n).filter(|&k| m[k + 1] == m[k - 1]).count(), None),
+        None => (
+            n.saturating_sub(1),
+            Some(Phase {
+                x: series.phase(),
+                tau0: series.tau0_s(),
+                offset: series.rate_offset(),
+            }),
+        ),
+    };
+    let rates = Rates {
+        n,
+        y: rates_with_gaps(series),
+        phase,
+    };
+    detect_with(&rates, n_diff, series.tau0_s())
 }
 
 /// [`detect`] on rate samples (NaN for a missing sample) at the interval `tau0_s`.
 pub fn detect_rates(y: &[f64], tau0_s: f64) -> OutlierReport {
-    detect_with(y.len(), |k| y[k], tau0_s)
+    let n = y.len();
+    let n_diff = (1..n)
+        .filter(|&k| (y[k] - y[k - 1]).is_finite())
+        .count();
+    let rates = Rates {
+        n,
+        y: |k: usize| y[k],
+        phase: None,
+    };
+    detect_with(&rates, n_diff, tau0_s)
 }
 
-/// [`detect`] on the `n` rate samples `y(0) .. y(n - 1)`. The medians are selected in a
-/// few passes over the samples ([`kth_smallest`]): nothing the size of the record is
-/// held.
-fn detect_with(n: usize, y: impl Fn(usize) -> f64, tau0_s: f64) -> OutlierReport {
-    let diff = |k: usize| y(k) - y(k - 1);
-    let n_diff = (1..n).filter(|&k| diff(k).is_finite()).count();
-    let mut report = OutlierReport {
+/// [`detect`] on `r`, of which `n_diff` differences are finite: the scale from a
+/// bounded sample ([`scale`]), then one parallel pass over the record for the large
+/// differences ([`candidates`]), then the runs among them.
+fn detect_with<Y>(r: &Rates<'_, Y>, n_diff: usize, tau0_s: f64) -> OutlierReport
+where
+    Y: Fn(usize) -> f64 + Sync,
+{
+    let report = OutlierReport {
         outliers: Vec::new(),
         n_samples_flagged: 0,
-        n_samples: n,
+        n_samples: r.n,
         sigma_diff: 0.0,
         threshold_sigma: threshold_sigma(n_diff),
     };
     if n_diff < 3 {
         return report;
     }
-    // Rates rebuilt from an integrated angle differ by rounding where the readout gave
-    // equal values: such a difference is no step of the readout.
-    let n_rates = (0..n).filter(|&k| y(k).is_finite()).count();
-    let typical = kth_smallest(n_rates, n_rates / 2, |f| {
-        (0..n)
-            .map(&y)
-            .filter(|v| v.is_finite())
-            .for_each(|v| f(v.abs()))
-    });
-    let diffs = |f: &mut dyn FnMut(f64)| (1..n).map(diff).filter(|v| v.is_finite()).for_each(f);
-    let rounding = crate::prec::STEP_ROUNDING_REL * typical;
-    let mut smallest_step = f64::INFINITY;
-    diffs(&mut |v| {
-        if v.abs() > rounding {
-            smallest_step = smallest_step.min(v.abs());
-        }
-    });
-    if !smallest_step.is_finite() {
+    match scale(r, n_diff) {
+        Some(s) => runs(r, s, tau0_s, report),
         // A constant record: no noise to judge against.
-        return report;
+        None => report,
     }
-    let med = kth_smallest(n_diff, n_diff / 2, diffs);
-    let mad = kth_smallest(n_diff, n_diff / 2, |f| diffs(&mut |v| f((v - med).abs())));
-    let sigma = (MAD_TO_SIGMA * mad).max(smallest_step);
-    report.sigma_diff = sigma;
-    let limit = report.threshold_sigma * sigma;
+}
+
+/// The outlier runs of `r` under the scale `s`, into `report`.
+fn runs<Y>(r: &Rates<'_, Y>, s: Scale, tau0_s: f64, mut report: OutlierReport) -> OutlierReport
+where
+    Y: Fn(usize) -> f64 + Sync,
+{
+    let n = r.n;
+    report.sigma_diff = s.sigma;
+    report.threshold_sigma = s.threshold_sigma;
+    let limit = s.threshold_sigma * s.sigma;
+    let y = &r.y;
+    let diff = |k: usize| y(k) - y(k - 1);
     // +1 / -1 for a difference beyond the limit (about the differences' median), 0 else.
     let big = |k: usize| -> i8 {
-        let v = diff(k) - med;
+        let v = diff(k) - s.median;
         if v > limit {
             1
         } else if v < -limit {
@@ -270,13 +336,16 @@ fn detect_with(n: usize, y: impl Fn(usize) -> f64, tau0_s: f64) -> OutlierReport
             0
         }
     };
+    // Every k with big(k) != 0, increasing; the walk below visits them as a scan of
+    // every k would.
+    let cands = candidates(r, s.median, limit, &big);
     let mut k = 1;
-    while k < n {
-        let s = big(k);
-        if s == 0 {
-            k += 1;
+    for &c in &cands {
+        if c < k {
             continue;
         }
+        k = c;
+        let s = big(k);
         // The return: the first large difference of the opposite sign within MAX_RUN.
         let back = (k + 1..(k + 1 + MAX_RUN).min(n)).find(|&j| big(j) == -s);
         let run = match back {
@@ -293,7 +362,7 @@ fn detect_with(n: usize, y: impl Fn(usize) -> f64, tau0_s: f64) -> OutlierReport
                     index: first,
                     len,
                     time_s: first as f64 * tau0_s,
-                    excursion: excursion(n, &y, first, len),
+                    excursion: excursion(n, y, first, len),
                 });
                 report.n_samples_flagged += len;
                 k = if first == 0 { 2 } else { first + len + 1 };
@@ -302,6 +371,176 @@ fn detect_with(n: usize, y: impl Fn(usize) -> f64, tau0_s: f64) -> OutlierReport
         }
     }
     report
+}
+
+/// The differences' indices the scale is computed from: every `k` in `1..n`, or
+/// [`SCALE_BLOCKS`] evenly spread blocks of them ([`SCALE_SAMPLE`] in all) when there
+/// are more. Blocks do not overlap: their starts are at least a block apart.
+fn sample_positions(n: usize) -> Box<dyn Iterator<Item = usize>> {
+    if n <= SCALE_SAMPLE + 1 {
+        return Box::new(1..n);
+    }
+    let block = SCALE_SAMPLE / SCALE_BLOCKS;
+    let span = (n - 1 - block) as u128;
+    Box::new((0..SCALE_BLOCKS).flat_map(move |b| {
+        let start = 1 + (b as u128 * span / (SCALE_BLOCKS as u128 - 1)) as usize;
+        start..start + block
+    }))
+}
+
+/// The median of `v` (its element at `len / 2` in order, as the screen has always
+/// taken it), reordering `v`.
+fn median(v: &mut [f64]) -> f64 {
+    let k = v.len() / 2;
+    *v.select_nth_unstable_by(k, f64::total_cmp).1
+}
+
+/// The robust scale of the differences of `r` (`n_diff` of them finite): median and
+/// MAD of [`sample_positions`]' differences, the MAD floored at the smallest step of
+/// the whole record, the threshold raised by the sample's error when it is a sample
+/// (see [`SCALE_SAMPLE`]). `None` for a constant record.
+fn scale<Y>(r: &Rates<'_, Y>, n_diff: usize) -> Option<Scale>
+where
+    Y: Fn(usize) -> f64 + Sync,
+{
+    let (n, y) = (r.n, &r.y);
+    let diff = |k: usize| y(k) - y(k - 1);
+    let mut sampled = n > SCALE_SAMPLE + 1;
+    let collect = |ks: Box<dyn Iterator<Item = usize>>| {
+        let mut d = Vec::with_capacity(SCALE_SAMPLE.min(n));
+        let mut a = Vec::with_capacity(SCALE_SAMPLE.min(n) + 1);
+        for k in ks {
+            let v = diff(k);
+            if v.is_finite() {
+                d.push(v);
+            }
+            let v = y(k);
+            if v.is_finite() {
+                a.push(v.abs());
+            }
+        }
+        (d, a)
+    };
+    let (mut d, mut a) = collect(sample_positions(n));
+    if sampled && d.len() < SCALE_SAMPLE_MIN {
+        // The sampled blocks are nearly all gaps: every difference instead.
+        (d, a) = collect(Box::new(1..n));
+        sampled = false;
+    }
+    if !sampled && y(0).is_finite() {
+        a.push(y(0).abs());
+    }
+    // Rates rebuilt from an integrated angle differ by rounding where the readout gave
+    // equal values: such a difference is no step of the readout.
+    let rounding = crate::prec::STEP_ROUNDING_REL * median(&mut a);
+    let step = |v: f64| if v.abs() > rounding { v.abs() } else { f64::INFINITY };
+    let mut smallest_step = d.iter().map(|&v| step(v)).fold(f64::INFINITY, f64::min);
+    let med = median(&mut d);
+    d.iter_mut().for_each(|v| *v = (*v - med).abs());
+    let sigma_mad = MAD_TO_SIGMA * median(&mut d);
+    if sampled && smallest_step >= sigma_mad {
+        // The floor may bind (a quantized record, MAD zero): the whole record's
+        // smallest step, as the unsampled screen takes it.
+        use rayon::prelude::*;
+        smallest_step = (1..n)
+            .into_par_iter()
+            .with_min_len(SCAN_CHUNK)
+            .map(|k| {
+                let v = diff(k);
+                if v.is_finite() {
+                    step(v)
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .reduce(|| f64::INFINITY, f64::min);
+    }
+    if !smallest_step.is_finite() {
+        return None;
+    }
+    let margin = if sampled {
+        1.0 + SCALE_MARGIN_SE * MAD_REL_SE_SQRT_M / (d.len() as f64).sqrt()
+    } else {
+        1.0
+    };
+    Some(Scale {
+        median: med,
+        sigma: sigma_mad.max(smallest_step),
+        threshold_sigma: threshold_sigma(n_diff) * margin,
+    })
+}
+
+/// Every `k` in `1..r.n` with `big(k) != 0` (`big` judges the difference `y(k) -
+/// y(k - 1)` against `median +- limit`), increasing: the record in parallel chunks.
+/// Without gaps the angle array is scanned in blocks without a division or a branch
+/// per sample (a loose test on `x[k+1] - 2 x[k] + x[k-1]`), and `big` decides only in
+/// the rare blocks where the loose test fires: about the cost of reading the array
+/// once.
+fn candidates<Y>(
+    r: &Rates<'_, Y>,
+    median: f64,
+    limit: f64,
+    big: &(impl Fn(usize) -> i8 + Sync),
+) -> Vec<usize>
+where
+    Y: Fn(usize) -> f64 + Sync,
+{
+    use rayon::prelude::*;
+    let n = r.n;
+    let chunks: Vec<usize> = (1..n).step_by(SCAN_CHUNK).collect();
+    let per: Vec<Vec<usize>> = chunks
+        .par_iter()
+        .map(|&lo| {
+            let hi = (lo + SCAN_CHUNK).min(n);
+            let mut out = Vec::new();
+            match r.phase {
+                Some(p) => scan_phase(p, lo, hi, median, limit, big, &mut out),
+                None => out.extend((lo..hi).filter(|&k| big(k) != 0)),
+            }
+            out
+        })
+        .collect();
+    per.concat()
+}
+
+/// Differences per block of [`scan_phase`]'s loose test.
+const SCAN_BLOCK: usize = 256;
+
+/// [`candidates`] on the angle points `p` for `k` in `lo..hi`. The loose test
+/// `|(x[k+1] - x[k]) - (x[k] - x[k-1]) - median tau0| > limit tau0 - tol` holds
+/// wherever `big(k) != 0`: `tol` (a thousandth of the limit and 16 ulp of the terms)
+/// is above the rounding difference between it and `big`'s `(y(k) - y(k-1)) - median`.
+fn scan_phase(
+    p: Phase<'_>,
+    lo: usize,
+    hi: usize,
+    median: f64,
+    limit: f64,
+    big: &impl Fn(usize) -> i8,
+    out: &mut Vec<usize>,
+) {
+    let (x, t) = (p.x, p.tau0);
+    let mt = median * t;
+    let loose = limit * t * (1.0 - 1e-3);
+    let eps = 16.0 * f64::EPSILON;
+    let fixed = eps * (p.offset.abs() * t + mt.abs());
+    let mut k = lo;
+    while k < hi {
+        let e = (k + SCAN_BLOCK).min(hi);
+        let (a, b, c) = (&x[k + 1..e + 1], &x[k..e], &x[k - 1..e - 1]);
+        let hit = a
+            .iter()
+            .zip(b)
+            .zip(c)
+            .fold(false, |h, ((&a, &b), &c)| {
+                let (d1, d0) = (a - b, b - c);
+                h | ((d1 - d0 - mt).abs() > loose - eps * (d1.abs() + d0.abs()) - fixed)
+            });
+        if hit {
+            out.extend((k..e).filter(|&j| big(j) != 0));
+        }
+        k = e;
+    }
 }
 
 /// The good neighbours of the run `first..first + len` of the `n` samples `y`: the
@@ -341,6 +580,11 @@ fn excursion(n: usize, y: &impl Fn(usize) -> f64, first: usize, len: usize) -> f
 /// # Errors
 /// Those of [`remove`].
 pub fn screen(series: Series, policy: OutlierPolicy) -> Result<(Series, OutlierReport)> {
+    if policy == OutlierPolicy::Keep {
+        // The user says the excursions are real: nothing to screen for, and the
+        // analysis is the bare kernel's.
+        return Ok((series, OutlierReport::not_screened(series.n_samples())));
+    }
     let report = detect(&series);
     if policy == OutlierPolicy::Remove && report.any() {
         let clean = remove(&series, &report)?;
@@ -601,31 +845,121 @@ mod tests {
         }
     }
 
-    /// The selection without the array is the array's selection, bit for bit: ties,
-    /// signed zeros, infinities, subnormals, clustered values (many passes) and sizes
-    /// on both sides of the array cut-off.
-    #[test]
-    fn kth_smallest_is_the_arrays_selection() {
-        let mut rng = ChaCha8Rng::seed_from_u64(7);
-        for n in [1usize, 2, 5, 1000, SELECT_SMALL + 1, 3 * SELECT_SMALL + 17] {
-            let specials = [0.0, -0.0, f64::INFINITY, -f64::INFINITY, 5e-324, -5e-324];
-            let v: Vec<f64> = (0..n)
-                .map(|i| match rng.random_range(0..10) {
-                    0 => specials[i % specials.len()],
-                    1 => 1.0,
-                    // Clustered: the same leading bits, so the counting takes several
-                    // passes before few enough are left.
-                    2..=4 => 1.0 + rng.random::<f64>() * 1e-12,
-                    _ => rng.sample::<f64, _>(StandardNormal) * 1e3,
-                })
-                .collect();
-            for k in [0, n / 3, n / 2, n - 1] {
-                let got = kth_smallest(n, k, |f| v.iter().for_each(|&x| f(x)));
-                let mut a = v.clone();
-                let (_, want, _) = a.select_nth_unstable_by(k, f64::total_cmp);
-                assert_eq!(got.to_bits(), want.to_bits(), "n={n} k={k}");
-            }
+    /// The scale from every difference, by sorting (the reference the sampled scale is
+    /// checked against): median, MAD, smallest step, as the module docs define them.
+    fn exact_scale(y: &[f64]) -> Scale {
+        let mut d: Vec<f64> = y.windows(2).map(|w| w[1] - w[0]).collect();
+        let mut a: Vec<f64> = y.iter().map(|v| v.abs()).collect();
+        a.sort_by(f64::total_cmp);
+        let rounding = crate::prec::STEP_ROUNDING_REL * a[a.len() / 2];
+        let smallest = d
+            .iter()
+            .filter(|v| v.abs() > rounding)
+            .fold(f64::INFINITY, |m, v| m.min(v.abs()));
+        d.sort_by(f64::total_cmp);
+        let med = d[d.len() / 2];
+        let mut dev: Vec<f64> = d.iter().map(|v| (v - med).abs()).collect();
+        dev.sort_by(f64::total_cmp);
+        Scale {
+            median: med,
+            sigma: (MAD_TO_SIGMA * dev[dev.len() / 2]).max(smallest),
+            threshold_sigma: threshold_sigma(d.len()),
         }
+    }
+
+    /// Seeded records longer than the sample, with isolated spikes and bursts of 12 to
+    /// 60 sigma, on white noise, on a random walk with drift, on low-pass-filtered
+    /// noise and on a quantized readout: the sampled scale finds the outliers that the
+    /// exact medians find, and its sigma is within 2 % of theirs.
+    #[test]
+    fn the_sampled_scale_finds_what_the_exact_medians_find() {
+        let n = 300_000;
+        for seed in 0..8u64 {
+            let mut rng = ChaCha8Rng::seed_from_u64(1000 + seed);
+            let mut y = white(n, seed + 50);
+            match seed % 4 {
+                1 => {
+                    let mut w = 0.0;
+                    for (k, v) in y.iter_mut().enumerate() {
+                        w += 0.05 * rng.sample::<f64, _>(StandardNormal);
+                        *v += w + 1e-5 * k as f64;
+                    }
+                }
+                2 => {
+                    let mut f = 0.0;
+                    for v in y.iter_mut() {
+                        f = 0.7 * f + 0.3 * *v;
+                        *v = f;
+                    }
+                }
+                3 => y.iter_mut().for_each(|v| *v = (*v * 3.0).round() + 500.0),
+                _ => {}
+            }
+            let sd = exact_scale(&y).sigma;
+            for _ in 0..40 {
+                let k = rng.random_range(1..n - 6);
+                let size = rng.random_range(12.0..60.0) * sd * if rng.random() { 1.0 } else { -1.0 };
+                for j in 0..rng.random_range(1..=3) {
+                    y[k + j] += size;
+                }
+            }
+            let got = detect_rates(&y, 1.0);
+            let rates = Rates {
+                n,
+                y: |k: usize| y[k],
+                phase: None,
+            };
+            let exact = exact_scale(&y);
+            let want = runs(&rates, exact, 1.0, detect_rates(&y[..10], 1.0));
+            assert_eq!(got.outliers, want.outliers, "seed {seed}");
+            assert!(got.outliers.len() >= 30, "seed {seed}: {}", got.outliers.len());
+            assert!(
+                (got.sigma_diff / exact.sigma - 1.0).abs() < 0.02,
+                "seed {seed}: {} vs {}",
+                got.sigma_diff,
+                exact.sigma
+            );
+            let margin = got.threshold_sigma / exact.threshold_sigma - 1.0;
+            assert!((0.0..0.02).contains(&margin), "{margin}");
+        }
+    }
+
+    #[test]
+    fn clean_long_records_are_rarely_flagged_with_the_sampled_scale() {
+        // 40 records longer than the sample: at a 1 % false alarm, 3 or more flagged
+        // has probability 0.8 %.
+        let flagged = (0..40)
+            .filter(|&s| detect_rates(&white(100_000, 500 + s), 1.0).any())
+            .count();
+        assert!(flagged <= 2, "{flagged} of 40 clean records flagged");
+    }
+
+    /// The fast scan of the angle array finds what judging every difference finds, on
+    /// a series longer than the sample with a large rate offset.
+    #[test]
+    fn the_angle_scan_finds_what_every_difference_finds() {
+        let mut y: Vec<f64> = white(200_000, 12).iter().map(|v| v + 3e5).collect();
+        for k in [1, 777, 65_535, 65_536, 65_537 + 3, 150_001, 199_999] {
+            y[k] += 9.0;
+        }
+        y[100_000] -= 7.0;
+        y[100_001] -= 7.5;
+        let s = Series::from_rate(&y, 0.01, SeriesUnit::DegPerHour).unwrap();
+        let rates: Vec<f64> = s.rates().collect();
+        let r = detect(&s);
+        assert_eq!(r, detect_rates(&rates, 0.01));
+        assert_eq!(r.outliers.len(), 8, "{r}");
+    }
+
+    #[test]
+    fn keep_does_not_screen() {
+        let mut y = white(1000, 3);
+        y[10] += 50.0;
+        let s = Series::from_rate(&y, 1.0, SeriesUnit::DegPerHour).unwrap();
+        let (kept, r) = screen(s.clone(), OutlierPolicy::Keep).unwrap();
+        assert!(!r.any());
+        assert_eq!(kept.phase(), s.phase());
+        assert!(screen(s, OutlierPolicy::Flag).unwrap().1.any());
     }
 
     #[test]

@@ -343,6 +343,8 @@ enum Plan<'a> {
     Dense(Box<Dense<'a>>),
     /// OAVAR's cache-blocked pass over the array (sparse grids): [`oavar_fused`].
     Fused,
+    /// MTIE on many factors from one doubling table of window extrema: [`tie::mtie_many`].
+    MtieTable,
     /// Each factor on its own, the taus in parallel.
     PerTau,
 }
@@ -367,7 +369,7 @@ pub(crate) fn tests_plan(estimator: Estimator, x: &[f64]) -> PlanKind {
     }) {
         Plan::Dense(_) => PlanKind::Dense,
         Plan::Fused => PlanKind::Fused,
-        Plan::PerTau => PlanKind::PerTau,
+        Plan::MtieTable | Plan::PerTau => PlanKind::PerTau,
     }
 }
 
@@ -389,6 +391,12 @@ fn plan<'a>(
             Plan::Dense(Box::new(Dense::oavar(x, tau0)))
         }
         Estimator::Oavar => Plan::Fused,
+        // The table (two arrays the size of the record) pays for itself once the
+        // windows sum to a few passes over the record; beyond MTIE_TABLE_MAX points
+        // the deques' O(window) memory is kept.
+        Estimator::Mtie if direct(1) >= 4.0 * x.len() as f64 && x.len() <= MTIE_TABLE_MAX => {
+            Plan::MtieTable
+        }
         Estimator::Mdev | Estimator::Tdev if allm::many_is_faster(n, direct(3)) => {
             Plan::Dense(Box::new(Dense::mvar(x, tau0)))
         }
@@ -398,6 +406,10 @@ fn plan<'a>(
         _ => Plan::PerTau,
     }
 }
+
+/// The longest angle array whose MTIE over many factors is computed from a table of
+/// window extrema ([`tie::mtie_many`], two more arrays of its size: 512 MB here).
+const MTIE_TABLE_MAX: usize = 1 << 25;
 
 /// The terms of the direct sums at `span m` for the factors `ms` on `len` angle points
 /// (the cost model of [`plan`]).
@@ -461,6 +473,7 @@ fn run_plan<E>(
                 }
             }
             Plan::Fused => f(&ms, &oavar_fused(x, tau0, &ms))?,
+            Plan::MtieTable => f(&ms, &tie::mtie_many(x, &ms))?,
             Plan::PerTau => {
                 // The largest, most costly factors first so the threads stay busy.
                 let mut r: Vec<Option<(f64, usize)>> = ms

@@ -42,6 +42,84 @@ pub fn mtie(x: &[f64], _tau0_s: f64, m: usize) -> Option<(f64, usize)> {
     Some((best * best, len - m))
 }
 
+/// MTIE at every factor of `ms` (increasing, as [`mtie`] gives each) from one table of
+/// window extrema built by doubling (the sparse table of range-extremum queries, Bender
+/// & Farach-Colton 2000, kept at one level at a time): level `l` holds
+/// `max x[i .. i + 2^l)` and `min` for every `i`, built from level `l - 1` in one pass,
+/// and a window of `w = m + 1` points with `2^l <= w < 2^(l+1)` is the union of the two
+/// level-`l` windows starting at `i` and `i + w - 2^l`. Every tau then costs one
+/// branch-free pass of two loads, a max, a min and a subtraction per window, where the
+/// sliding deques cost a branchy pass each; the levels cost `log2(m_max)` passes in
+/// all. The values are [`mtie`]'s, bit for bit (maxima and minima are exact). Holds
+/// two arrays the size of `x`.
+pub fn mtie_many(x: &[f64], ms: &[usize]) -> Vec<Option<(f64, usize)>> {
+    use rayon::prelude::*;
+    debug_assert!(ms.windows(2).all(|w| w[0] < w[1]));
+    let len = x.len();
+    let (mut hi, mut lo) = (x.to_vec(), x.to_vec());
+    // The width 2^l of the windows `hi` and `lo` hold.
+    let mut width = 1usize;
+    let mut out = Vec::with_capacity(ms.len());
+    let mut k = 0;
+    while k < ms.len() {
+        let w = ms[k] + 1;
+        if ms[k] == 0 || len < ms[k] + 2 {
+            out.push(None);
+            k += 1;
+            continue;
+        }
+        while 2 * width <= w {
+            // Level l + 1 from level l: valid starts shrink to len - 2 width + 1.
+            let valid = len + 1 - 2 * width;
+            for i in 0..valid {
+                hi[i] = hi[i].max(hi[i + width]);
+                lo[i] = lo[i].min(lo[i + width]);
+            }
+            width *= 2;
+        }
+        // The factors this level serves, in parallel.
+        let mut e = k;
+        while e < ms.len() && ms[e] + 1 < 2 * width && len >= ms[e] + 2 {
+            e += 1;
+        }
+        let (hi, lo) = (&hi, &lo);
+        let vals: Vec<Option<(f64, usize)>> = ms[k..e]
+            .par_iter()
+            .map(|&m| {
+                let w = m + 1;
+                let windows = len - m;
+                let s = w - width;
+                let pp = widest(&hi[..windows], &hi[s..s + windows], &lo[..windows], &lo[s..s + windows]);
+                Some((pp * pp, windows))
+            })
+            .collect();
+        out.extend(vals);
+        k = e;
+    }
+    out
+}
+
+/// `max_i (max(a[i], b[i]) - min(c[i], d[i]))` (0 for none), in eight independent
+/// lanes so that it vectorizes.
+fn widest(a: &[f64], b: &[f64], c: &[f64], d: &[f64]) -> f64 {
+    const L: usize = 8;
+    let pick = |p: f64, q: f64| if p > q { p } else { q };
+    let low = |p: f64, q: f64| if p < q { p } else { q };
+    let mut acc = [0.0f64; L];
+    let n = a.len() / L * L;
+    for j in (0..n).step_by(L) {
+        for l in 0..L {
+            let i = j + l;
+            acc[l] = pick(acc[l], pick(a[i], b[i]) - low(c[i], d[i]));
+        }
+    }
+    let mut best = acc.iter().copied().fold(0.0, pick);
+    for i in n..a.len() {
+        best = pick(best, pick(a[i], b[i]) - low(c[i], d[i]));
+    }
+    best
+}
+
 /// RMS time interval error (NIST SP 1065 §5.2.17 eq. 35):
 ///
 /// `TIE rms(tau) = sqrt( 1/(N - m) * sum_{i=1}^{N-m} (x_{i+m} - x_i)^2 )`
@@ -115,6 +193,22 @@ mod tests {
                     assert_rel(v.sqrt(), vn, FAST_VS_NAIVE_REL, "tierms");
                 }
                 assert!(mtie(&x, 1.0, n).is_none());
+                let ms: Vec<usize> = (1..=n + 1).collect();
+                let many = mtie_many(&x, &ms);
+                for (&m, v) in ms.iter().zip(&many) {
+                    let one = mtie(&x, 1.0, m);
+                    assert_eq!(v.map(|(v, t)| (v.to_bits(), t)), one.map(|(v, t)| (v.to_bits(), t)), "m={m}");
+                    if let Some((v, _)) = v {
+                        let naive = naive_mtie(&x, m).0;
+                        assert_eq!(v.to_bits(), (naive * naive).to_bits(), "m={m}");
+                    }
+                }
+                // A sparse grid (octave factors) from the same table.
+                let octave: Vec<usize> = (0..12).map(|j| 1usize << j).filter(|&m| m < n).collect();
+                let sparse = mtie_many(&x, &octave);
+                for (&m, v) in octave.iter().zip(&sparse) {
+                    assert_eq!(*v, mtie(&x, 1.0, m), "m={m}");
+                }
             }
         }
     }
