@@ -333,16 +333,34 @@ pub fn store_add(a: &AddArgs) -> Result<StoreAdd> {
 pub fn store_trend(a: &TrendArgs, store: &Path) -> Result<Option<PlotTarget>> {
     let plot = a.plot.target()?;
     check_outputs(&a.out, plot.as_ref(), &[store])?;
+    not_store_file(Param::Output, a.out.output.as_deref(), store)?;
+    not_store_file(Param::Plot, plot.as_ref().map(|t| t.path.as_path()), store)?;
     Ok(plot)
 }
 
 /// Checks the output file of `store list`, `show` and `export`: it may not be the
-/// store file `store` (the database would be replaced by the text).
+/// store file `store` (the database would be replaced by the text) nor one of its side
+/// files.
 pub fn store_output(output: Option<&Path>, store: &Path) -> Result<()> {
     if let Some(o) = output {
         check_output(Param::Output, o, &[store])?;
     }
-    Ok(())
+    not_store_file(Param::Output, output, store)
+}
+
+/// Refuses an output that is one of the store's files (`-wal`, `-shm`, `-journal`):
+/// SQLite removes them when the store closes, or a writer's log would be overwritten.
+fn not_store_file(param: Param, output: Option<&Path>, store: &Path) -> Result<()> {
+    match output {
+        Some(o) if gyronoise_store::is_store_file(store, o) => Err(Error::invalid(
+            param,
+            o.display(),
+            "that is one of the store's own files (the store, its -wal, -shm or -journal \
+             file): SQLite removes or rewrites them; write the output elsewhere",
+        )
+        .into()),
+        _ => Ok(()),
+    }
 }
 
 /// The cavity of `theory quantum` (clap requires one of --loss, --q-factor and one of

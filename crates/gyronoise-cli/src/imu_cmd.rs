@@ -287,8 +287,15 @@ fn read_bag(a: &ImuArgs) -> Result<Log> {
     })
 }
 
+/// A bag by its content, or by its name: a file named `.bag`, `.mcap` or `.db3` that is
+/// not such a bag gets the bag reader's error (random bytes named `.db3` were answered
+/// with a text log's column error).
 fn is_bag(p: &Path) -> bool {
-    p.is_dir() || gyronoise_imu::BagKind::detect(p).is_ok()
+    let named = p
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| ["bag", "mcap", "db3"].contains(&e.to_ascii_lowercase().as_str()));
+    named || p.is_dir() || gyronoise_imu::BagKind::detect(p).is_ok()
 }
 
 fn sci(v: Option<f64>) -> String {
@@ -344,9 +351,25 @@ pub fn run(a: &ImuArgs) -> Result<()> {
     let opts = FitOptions::new();
     let mut axes: Vec<AxisAnalysis> = Vec::new();
     for (sensor, name, v) in &log.axes {
+        if let Some(c) = gyronoise_imu::analysis::constant_value(v) {
+            eprintln!(
+                "gyronoise: warning: {} axis {name} holds {} in every sample: no noise to \
+                 analyse, skipped (a gyro-only IMU publishes a constant accelerometer)",
+                sensor.name(),
+                gyronoise::fmt::short(c, 6)
+            );
+            continue;
+        }
         let r = analyze_axis(tb, v, *sensor, name, &opts)
             .with_context(|| format!("{} axis {name}", sensor.name()))?;
         axes.push(r);
+    }
+    if axes.is_empty() {
+        return Err(gyronoise::Error::Numerical(format!(
+            "{}: every axis holds one value in every sample: nothing to analyse",
+            log.source
+        ))
+        .into());
     }
     let rostopic = a
         .rostopic

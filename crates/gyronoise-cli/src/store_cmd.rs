@@ -51,7 +51,7 @@ pub fn run(a: StoreArgs) -> Result<()> {
         StoreCommand::Add(x) => add(&path, &x, crate::hiargs::store_add(&x)?),
         StoreCommand::List(x) => {
             crate::hiargs::store_output(x.out.output.as_deref(), &path)?;
-            let store = open(&path, OpenMode::Existing)?;
+            let store = open(&path, OpenMode::Read)?;
             let rows = store.list(x.gyro.as_deref())?;
             let text = match style(&x.out) {
                 crate::render::Style::Json => json_text(&rows)?,
@@ -83,7 +83,7 @@ pub fn run(a: StoreArgs) -> Result<()> {
         }
         StoreCommand::Show(x) => {
             crate::hiargs::store_output(x.output.as_deref(), &path)?;
-            let store = open(&path, OpenMode::Existing)?;
+            let store = open(&path, OpenMode::Read)?;
             let d = store.show(&x.campaign, x.gyro.as_deref())?;
             let text = if x.json {
                 json_text(&d)?
@@ -101,7 +101,7 @@ pub fn run(a: StoreArgs) -> Result<()> {
         }
         StoreCommand::Trend(x) => {
             let plot = crate::hiargs::store_trend(&x, &path)?;
-            let store = open(&path, OpenMode::Existing)?;
+            let store = open(&path, OpenMode::Read)?;
             let t = store.trend(&x.gyro)?;
             if let Some(target) = &plot {
                 let fig = gyronoise_report::figures::trend_figure(&t, None);
@@ -118,7 +118,7 @@ pub fn run(a: StoreArgs) -> Result<()> {
         }
         StoreCommand::Export(x) => {
             crate::hiargs::store_output(x.output.as_deref(), &path)?;
-            let store = open(&path, OpenMode::Existing)?;
+            let store = open(&path, OpenMode::Read)?;
             let all = store.export()?;
             let text = if x.json {
                 json_text(&serde_json::json!({
@@ -139,7 +139,7 @@ pub fn run(a: StoreArgs) -> Result<()> {
             )
         }
         StoreCommand::Check(x) => {
-            let store = open(&path, OpenMode::Existing)?;
+            let store = open(&path, OpenMode::Read)?;
             let r = store.check()?;
             let text = if x.json {
                 json_text(&r)?
@@ -154,7 +154,7 @@ pub fn run(a: StoreArgs) -> Result<()> {
 
 /// A gyro's trend from the store at `path`, for the report.
 pub fn trend_of(path: &Path, gyro: &str) -> Result<Trend> {
-    Ok(open(path, OpenMode::Existing)?.trend(gyro)?)
+    Ok(open(path, OpenMode::Read)?.trend(gyro)?)
 }
 
 fn check_verdict(r: &CheckReport) -> Result<()> {

@@ -97,6 +97,15 @@ pub fn si_terms(sensor: Sensor, f: &ModelFit) -> SiTerms {
     }
 }
 
+/// The value of an axis that holds the same value in every sample (a gyro-only IMU
+/// publishes an all-zero accelerometer), `None` otherwise. Such an axis has no noise to
+/// analyse: its Allan deviation is zero at every tau and no fit exists, so the front
+/// ends skip it with a warning instead of refusing the whole log.
+pub fn constant_value(values: &[f64]) -> Option<f64> {
+    let first = *values.first()?;
+    values.iter().all(|&v| v == first).then_some(first)
+}
+
 /// Analyses one axis: `values_si` (rad/s or m/s^2, one per time of `tb`).
 ///
 /// # Errors

@@ -229,5 +229,23 @@ pub fn read_imu(path: &Path, topic: Option<&str>, progress: Progress<'_>) -> Res
             }
         }
     }
+    check_values(path, &log)?;
     Ok(log)
+}
+
+/// Refuses a NaN, infinite or absurd sample of any axis under the core's one rule for
+/// sample values ([`gyronoise::read::sample_allowed`]), as text and binary input
+/// refuse it: a bag's NaN once entered the analysis with exit 0 and an ARW 28 % low.
+fn check_values(path: &Path, log: &ImuLog) -> Result<()> {
+    let source = path.display().to_string();
+    let name = |k: usize| format!("message {} on {}", k + 1, log.topic);
+    for (field, arrays) in [
+        ("angular_velocity", &log.gyro),
+        ("linear_acceleration", &log.accel),
+    ] {
+        for (axis, v) in ["x", "y", "z"].iter().zip(arrays.iter()) {
+            gyronoise::read::check_samples(v, &source, &format!("{field}.{axis}"), &name)?;
+        }
+    }
+    Ok(())
 }

@@ -76,6 +76,17 @@ pub enum Error {
         #[source]
         source: rusqlite::Error,
     },
+    /// A store whose schema lacks tables it must have (dropped by hand or by another
+    /// program): nothing is read from it or written to it.
+    #[error("{path}: the store is damaged: table(s) {} missing from its schema (version {version}); restore it from a backup", missing.join(", "))]
+    Damaged {
+        /// The store.
+        path: PathBuf,
+        /// Its schema version.
+        version: i64,
+        /// The tables not there.
+        missing: Vec<String>,
+    },
     /// A stored JSON document could not be read back.
     #[error("stored JSON: {0}")]
     Json(#[from] serde_json::Error),
@@ -85,7 +96,10 @@ impl Error {
     /// Whether the user can fix it by changing the input or the flags (the command line
     /// exits with 2 for these).
     pub fn is_user_error(&self) -> bool {
-        !matches!(self, Error::Sqlite { .. } | Error::Json(_))
+        !matches!(
+            self,
+            Error::Sqlite { .. } | Error::Json(_) | Error::Damaged { .. }
+        )
     }
 }
 

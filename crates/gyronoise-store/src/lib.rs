@@ -75,13 +75,73 @@ pub struct Store {
     path: PathBuf,
 }
 
+/// The suffixes of the files SQLite keeps beside a store: the write-ahead log, its
+/// shared-memory index and the rollback journal (`STORE-wal`, `STORE-shm`,
+/// `STORE-journal`).
+pub const SIDE_FILE_SUFFIXES: [&str; 3] = ["-wal", "-shm", "-journal"];
+
+/// Whether `candidate` is one of the store's files: the store at `store` itself or one
+/// of its side files ([`SIDE_FILE_SUFFIXES`]), whether or not it exists now, also
+/// through a symbolic link or another spelling of its folder. An output written there
+/// would be removed by SQLite when the store closes, or would damage the store for its
+/// other readers.
+pub fn is_store_file(store: &Path, candidate: &Path) -> bool {
+    // The folder resolved, the name kept: a side file that does not exist yet still
+    // compares by name.
+    let resolve = |p: &Path| -> Option<PathBuf> {
+        let name = p.file_name()?;
+        let dir = match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        Some(std::fs::canonicalize(dir).ok()?.join(name))
+    };
+    let Some(s) = resolve(store) else {
+        return false;
+    };
+    let mut names = vec![s.clone()];
+    for suffix in SIDE_FILE_SUFFIXES {
+        let mut n = s.clone().into_os_string();
+        n.push(suffix);
+        names.push(PathBuf::from(n));
+    }
+    let through_link = std::fs::canonicalize(candidate).ok();
+    [resolve(candidate), through_link]
+        .into_iter()
+        .flatten()
+        .any(|c| names.contains(&c))
+}
+
+/// `path` for an SQLite `file:` URI (RFC 3986): every byte but unreserved characters
+/// and `/` percent-encoded, so `?`, `#` and `%` in a file name stay in the name.
+fn uri_path(path: &Path) -> String {
+    use std::os::unix::ffi::OsStrExt;
+    let abs = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    let mut out = String::new();
+    for &b in abs.as_os_str().as_bytes() {
+        if b.is_ascii_alphanumeric() || b"-._~/".contains(&b) {
+            out.push(b as char);
+        } else {
+            out.push_str(&format!("%{b:02X}"));
+        }
+    }
+    out
+}
+
 /// Whether [`Store::open`] may create the file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum OpenMode {
     /// Create the store when the file does not exist (`store add`).
     Create,
-    /// The file must exist (the commands that read).
+    /// The file must exist; opened for reading and writing (an older schema is
+    /// migrated).
     Existing,
+    /// The file must exist and be a store; opened read-only (SQLite's `mode=ro`, or
+    /// `immutable=1` when no writer can exist: no `-wal` file and a folder this process
+    /// cannot write), so a store in a read-only folder can be read, and an empty file is
+    /// refused rather than given a schema: only [`OpenMode::Create`] creates. A store of
+    /// an older schema is opened read-write once to migrate it.
+    Read,
 }
 
 /// What [`Store::add`] did, campaign by campaign.
@@ -312,7 +372,7 @@ impl Store {
         };
         match std::fs::metadata(path) {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                if mode == OpenMode::Existing {
+                if mode != OpenMode::Create {
                     return Err(Error::NoStore {
                         path: path.to_path_buf(),
                     });
@@ -353,17 +413,27 @@ impl Store {
                     return Err(not_store("not an SQLite database"));
                 }
             }
+            Ok(_) if mode == OpenMode::Read => {
+                return Err(not_store(
+                    "an empty file (0 bytes); only adding results creates a store, and \
+                     reading leaves the file as it is",
+                ))
+            }
             Ok(_) => {}
-        }
-        let mut flags = OpenFlags::SQLITE_OPEN_READ_WRITE | OpenFlags::SQLITE_OPEN_NO_MUTEX;
-        if mode == OpenMode::Create {
-            flags |= OpenFlags::SQLITE_OPEN_CREATE;
         }
         let sql = |source| Error::Sqlite {
             path: path.to_path_buf(),
             source,
         };
-        let conn = Connection::open_with_flags(path, flags).map_err(sql)?;
+        let conn = if mode == OpenMode::Read {
+            Store::open_read_only(path).map_err(sql)?
+        } else {
+            let mut flags = OpenFlags::SQLITE_OPEN_READ_WRITE | OpenFlags::SQLITE_OPEN_NO_MUTEX;
+            if mode == OpenMode::Create {
+                flags |= OpenFlags::SQLITE_OPEN_CREATE;
+            }
+            Connection::open_with_flags(path, flags).map_err(sql)?
+        };
         conn.busy_timeout(BUSY_TIMEOUT).map_err(sql)?;
         // Identity before any write: a damaged or foreign file is refused untouched.
         // The three answers are read in one read transaction, from one state of the file:
@@ -402,6 +472,20 @@ impl Store {
                 supported: schema::SCHEMA_VERSION,
             });
         }
+        if mode == OpenMode::Read {
+            if version < schema::SCHEMA_VERSION {
+                // An older schema is migrated once, read-write, as before.
+                drop(conn);
+                return Store::open(path, OpenMode::Existing);
+            }
+            conn.execute_batch("PRAGMA foreign_keys = ON;").map_err(sql)?;
+            let store = Store {
+                conn,
+                path: path.to_path_buf(),
+            };
+            store.check_tables(version)?;
+            return Ok(store);
+        }
         // A store is made in WAL mode and stays in it; the switch (which needs the file to
         // itself, and may fail at once rather than wait) is only for an empty file.
         let mode: String = conn
@@ -422,7 +506,57 @@ impl Store {
             path: path.to_path_buf(),
         };
         store.migrate()?;
+        store.check_tables(schema::SCHEMA_VERSION)?;
         Ok(store)
+    }
+
+    /// Refuses a store whose schema lacks one of [`schema::TABLES`] with a typed error
+    /// ([`Error::Damaged`]), before any command meets it as a raw SQL error.
+    fn check_tables(&self, version: i64) -> Result<()> {
+        let mut st = self
+            .conn
+            .prepare("SELECT name FROM sqlite_schema WHERE type = 'table'")
+            .map_err(self.sql())?;
+        let have: Vec<String> = st
+            .query_map([], |r| r.get(0))
+            .map_err(self.sql())?
+            .collect::<rusqlite::Result<_>>()
+            .map_err(self.sql())?;
+        let missing: Vec<String> = schema::TABLES
+            .iter()
+            .filter(|t| !have.iter().any(|h| h == *t))
+            .map(|t| t.to_string())
+            .collect();
+        if missing.is_empty() {
+            Ok(())
+        } else {
+            Err(Error::Damaged {
+                path: self.path.clone(),
+                version,
+                missing,
+            })
+        }
+    }
+
+    /// A read-only connection to the existing store at `path`: `SQLITE_OPEN_READ_ONLY`
+    /// (`mode=ro`), which still takes part in WAL locking through the `-shm` file;
+    /// `immutable=1` when there is no `-wal` file and the folder cannot be written (a
+    /// read-only folder or medium), where no writer can exist and SQLite could not
+    /// create the `-shm` file it otherwise needs (SQLITE_READONLY_DIRECTORY).
+    fn open_read_only(path: &Path) -> rusqlite::Result<Connection> {
+        let flags = OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX;
+        let mut wal = path.as_os_str().to_owned();
+        wal.push("-wal");
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        let writable_dir = tempfile::tempfile_in(dir).is_ok();
+        if Path::new(&wal).exists() || writable_dir {
+            return Connection::open_with_flags(path, flags);
+        }
+        let uri = format!("file:{}?immutable=1", uri_path(path));
+        Connection::open_with_flags(uri, flags | OpenFlags::SQLITE_OPEN_URI)
     }
 
     /// `PRAGMA journal_mode = WAL`: `Err(None)` when SQLite answers with another mode.
@@ -648,8 +782,14 @@ impl Store {
     /// Every campaign (of one gyro, when given), by gyro, date and name.
     ///
     /// # Errors
-    /// [`Error::Sqlite`].
+    /// [`Error::NotFound`] for a gyro not stored; [`Error::Sqlite`].
     pub fn list(&self, gyro: Option<&str>) -> Result<Vec<CampaignSummary>> {
+        // An unknown gyro is refused as `trend` refuses it, never an empty list.
+        if let Some(g) = gyro {
+            if !self.gyros()?.iter().any(|k| k == g) {
+                return Err(self.unknown_gyro(g)?);
+            }
+        }
         let mut st = self
             .conn
             .prepare_cached(

@@ -11,6 +11,9 @@ pub const SCHEMA_VERSION: i64 = MIGRATIONS.len() as i64;
 /// program's SQLite database, which is refused rather than written to.
 pub const APPLICATION_ID: i32 = 0x4779_4E73;
 
+/// The tables of the current schema: a store without one of them is damaged.
+pub const TABLES: [&str; 6] = ["gyro", "campaign", "analysis", "run", "term", "curve_point"];
+
 /// The migrations, in order: `MIGRATIONS[k]` takes version `k` to `k + 1`.
 ///
 /// Version 1 kept campaigns, analyses, runs, fitted terms and curve points. Version 2

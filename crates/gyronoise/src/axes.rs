@@ -148,7 +148,17 @@ pub fn read_axes(
         });
     }
     // The header is read ahead only from a file, which can be opened twice.
-    let rereadable = path != Path::new("-") && std::fs::metadata(path).is_ok_and(|m| m.is_file());
+    let rereadable = if path == Path::new("-") {
+        false
+    } else {
+        // A missing file is said as such, not as a pipe that cannot be read ahead.
+        std::fs::metadata(path)
+            .map_err(|source| Error::Io {
+                path: path.to_path_buf(),
+                source,
+            })?
+            .is_file()
+    };
     let layout = if rereadable {
         Some(layout(path, opts.decimal_comma)?)
     } else {

@@ -334,6 +334,31 @@ pub enum Error {
         /// What else it could be.
         hint: String,
     },
+    /// A text file in UTF-16 (a byte-order mark, or NUL bytes between ASCII
+    /// characters); gyronoise reads UTF-8 (and ASCII).
+    #[error("{}: the file is UTF-16 text; gyronoise reads UTF-8: convert it (iconv -f UTF-16 -t UTF-8 IN > OUT, or save as UTF-8)", file.display())]
+    Utf16 {
+        /// The file.
+        file: PathBuf,
+    },
+    /// A column asked for by a header name that several columns have.
+    #[error("{at}: the header has {} columns named {name:?} (columns {}); name the column by its number", columns.len(), columns.iter().map(|c| c.to_string()).collect::<Vec<_>>().join(", "))]
+    AmbiguousColumn {
+        /// The header line.
+        at: Location,
+        /// The name asked for.
+        name: String,
+        /// The 1-based columns of that name.
+        columns: Vec<usize>,
+    },
+    /// A blank line between data lines (a sample or row left empty).
+    #[error("{at}: a blank line between data lines (the next is line {next}); skipping it would shift the time base by one sample: write nan for a missing sample (a gap where gaps are allowed), or delete the line")]
+    BlankLine {
+        /// The blank line.
+        at: Location,
+        /// The data line after it.
+        next: u64,
+    },
     /// A data line with more or fewer cells than the first data line.
     #[error("{at}: {found} cell(s) where the first data line (line {first_line}) has {expected}")]
     RaggedRow {
@@ -447,6 +472,37 @@ pub enum Error {
         at: String,
         /// What is wrong, with the times.
         reason: String,
+    },
+    /// A sampling clock whose rate changes within the record: one sample interval
+    /// cannot describe it, and an average of the two would be neither.
+    #[error(
+        "{source_name}: {at}: the sampling rate changes here: {} Hz against {} Hz over \
+         most of the record; one record has one sample interval: cut the record where \
+         the rate changes and analyse each part",
+        crate::fmt::short(*rate_here_hz, 6),
+        crate::fmt::short(*rate_hz, 6)
+    )]
+    RateChange {
+        /// The file or bag.
+        source_name: String,
+        /// The first sample at the other rate, as the source counts it.
+        at: String,
+        /// The rate there, Hz.
+        rate_here_hz: f64,
+        /// The rate of most of the record, Hz.
+        rate_hz: f64,
+    },
+    /// A sample value that is not allowed (NaN, infinity, or a magnitude above
+    /// [`crate::read::MAX_SAMPLE_MAGNITUDE`]), in a source named by sample (a bag's
+    /// message) rather than by line and column.
+    #[error("{source_name}: {at}: non-finite value {value} (NaN, infinity and, as samples, magnitudes above 1e150 in the input's unit are not allowed here)")]
+    NonFiniteSample {
+        /// The file or bag.
+        source_name: String,
+        /// The sample and field: "message 5 on /imu, angular_velocity.x".
+        at: String,
+        /// The value.
+        value: f64,
     },
 }
 

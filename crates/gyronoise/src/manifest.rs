@@ -302,6 +302,56 @@ impl Manifest {
     }
 }
 
+/// Line numbers (1-based) of the `[[run]]` headers of a manifest's text, in order.
+fn run_lines(text: &str) -> Vec<usize> {
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| {
+            l.trim_start()
+                .strip_prefix("[[")
+                .and_then(|r| r.trim_start().strip_prefix("run"))
+                .is_some_and(|r| r.trim_start().starts_with("]]"))
+        })
+        .map(|(i, _)| i + 1)
+        .collect()
+}
+
+/// Refuses two runs that read the same data (the same file, also through links, the
+/// same column and format), naming both runs and their lines: a run listed twice
+/// counts twice in the sweep's line and halves b0's standard error, and one file under
+/// several intensities fits a line through copies of one a1.
+fn refuse_repeated_runs(runs: &[ManifestRun], text: &str) -> std::result::Result<(), String> {
+    let lines = run_lines(text);
+    let at = |k: usize| match lines.get(k) {
+        Some(l) if lines.len() == runs.len() => format!("run {} (line {l})", k + 1),
+        _ => format!("run {}", k + 1),
+    };
+    let mut seen: std::collections::HashMap<(PathBuf, String, &str), usize> =
+        std::collections::HashMap::new();
+    for (k, r) in runs.iter().enumerate() {
+        let id = std::fs::canonicalize(&r.file).unwrap_or_else(|_| r.file.clone());
+        let key = (id, r.read.column.to_string(), r.read.format.name());
+        if let Some(&first) = seen.get(&key) {
+            let f = &runs[first];
+            return Err(format!(
+                "{} reads the same data as {}: file {}, column {} (campaign {:?} at {} V, and \
+                 campaign {:?} at {} V); a run listed twice counts twice in the fit and \
+                 understates the standard errors: keep one",
+                at(k),
+                at(first),
+                r.file_as_written.display(),
+                r.read.column,
+                f.campaign,
+                crate::fmt::short(f.intensity, 6),
+                r.campaign,
+                crate::fmt::short(r.intensity, 6),
+            ));
+        }
+        seen.insert(key, k);
+    }
+    Ok(())
+}
+
 impl Manifest {
     /// Loads and checks a manifest: every run's options are complete and valid and every
     /// named file exists.
@@ -384,12 +434,8 @@ impl Manifest {
             if let Column::Index(0) = read.column {
                 return Err(err(format!("{ctx}: column numbers start at 1")));
             }
-            if !(r.intensity.is_finite() && r.intensity > 0.0) {
-                return Err(err(format!(
-                    "{ctx}: invalid intensity = {}: the intensity P must be positive",
-                    r.intensity
-                )));
-            }
+            crate::sweep::check_run_point(&r.campaign, r.current_ma, r.intensity)
+                .map_err(in_run)?;
             let file = dir.join(&r.file);
             if !file.is_file() {
                 return Err(err(format!(
@@ -407,6 +453,7 @@ impl Manifest {
                 read,
             });
         }
+        refuse_repeated_runs(&runs, &text).map_err(err)?;
         let cavity = keys
             .cavity
             .map(|c| -> Result<Cavity> {

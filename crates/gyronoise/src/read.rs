@@ -784,10 +784,39 @@ impl Sink {
 /// errors rather than carried as infinities.
 pub const MAX_SAMPLE_MAGNITUDE: f64 = 1e150;
 
-/// A sample the reader takes: finite and at most [`MAX_SAMPLE_MAGNITUDE`].
+/// The one rule for a sample value, every reader's (text, binary, a time-stamped table,
+/// ROS bags, arrays from Python): finite and at most [`MAX_SAMPLE_MAGNITUDE`] in the
+/// input's unit. NaN is a missing sample only where the reader is told gaps are allowed.
+#[inline]
+pub fn sample_allowed(v: f64) -> bool {
+    in_range(v)
+}
+
 #[inline]
 fn in_range(v: f64) -> bool {
     v.abs() <= MAX_SAMPLE_MAGNITUDE
+}
+
+/// Checks the samples of a reader whose records are named by sample rather than by line
+/// and column (a bag's messages), under the rule of [`sample_allowed`]: `field` names
+/// the value within the sample ("angular_velocity.x"), `name(k)` the 0-based sample `k`.
+///
+/// # Errors
+/// [`Error::NonFiniteSample`] at the first value not allowed.
+pub fn check_samples(
+    values: &[f64],
+    source_name: &str,
+    field: &str,
+    name: &dyn Fn(usize) -> String,
+) -> Result<()> {
+    match values.iter().position(|&v| !in_range(v)) {
+        None => Ok(()),
+        Some(k) => Err(Error::NonFiniteSample {
+            source_name: source_name.to_string(),
+            at: format!("{}, {field}", name(k)),
+            value: values[k],
+        }),
+    }
 }
 
 /// Builds a run from samples already in memory (a NumPy array handed over by the Python
@@ -819,9 +848,20 @@ pub fn series_from_samples(samples: &[f64], opts: &ReadOptions) -> Result<Series
 
 /// Parses one numeric cell: a decimal float, or `nan` in any case (the fast-float2
 /// parser, which implements the Eisel–Lemire algorithm with correct rounding).
+/// A cell in one pair of double quotes is read as its content (`"1.5"` is 1.5): most
+/// CSV writers quote every cell.
 #[inline]
 fn parse_cell(cell: &[u8]) -> Option<f64> {
-    fast_float2::parse::<f64, _>(cell).ok()
+    fast_float2::parse::<f64, _>(unquote(cell)).ok()
+}
+
+/// A cell without one pair of surrounding double quotes.
+#[inline]
+fn unquote(cell: &[u8]) -> &[u8] {
+    match cell {
+        [b'"', inner @ .., b'"'] => inner,
+        c => c,
+    }
 }
 
 /// Parses a cell written with a decimal comma (`1,5` = 1.5).
@@ -847,7 +887,7 @@ fn is_decimal_comma(cell: &[u8]) -> bool {
 /// True when a cell begins as a number does (optional sign, then a digit or a point and
 /// a digit): such a cell that does not parse is a typo, never a header name.
 fn starts_like_number(cell: &[u8]) -> bool {
-    let c = cell
+    let c = unquote(cell)
         .strip_prefix(b"-")
         .or_else(|| cell.strip_prefix(b"+"))
         .unwrap_or(cell);
@@ -920,6 +960,14 @@ fn cells(line: &[u8], delim: Delim) -> impl Iterator<Item = &[u8]> {
         .chain(ws.into_iter().flatten())
 }
 
+/// Whether a first line is UTF-16 text: a UTF-16 byte-order mark (`FF FE` or `FE FF`),
+/// or a NUL byte in one of the first two places (ASCII text in UTF-16 without a mark).
+/// UTF-8 text has no NUL bytes.
+fn is_utf16(first_line: &[u8]) -> bool {
+    matches!(first_line, [0xFF, 0xFE, ..] | [0xFE, 0xFF, ..])
+        || matches!(first_line, [a, 0, ..] | [0, a, ..] if *a != 0)
+}
+
 /// Strips a line end and a trailing comment; `None` for a blank or comment line.
 #[inline]
 fn content(raw: &[u8]) -> Option<&[u8]> {
@@ -960,6 +1008,8 @@ struct TextParser<'a> {
     /// Cells per data line and the line that set it (the first data line).
     n_cells: Option<(usize, u64)>,
     decimal_comma: bool,
+    /// The first blank line after a data line, until the next data line refuses it.
+    blank: Option<u64>,
 }
 
 impl<'a> TextParser<'a> {
@@ -971,6 +1021,40 @@ impl<'a> TextParser<'a> {
             layout: None,
             n_cells: None,
             decimal_comma,
+            blank: None,
+        }
+    }
+
+    /// The content of the current line (`raw`, numbered `line_no`), `None` for a blank
+    /// or comment line. A blank line between data lines is refused at the next data
+    /// line (blank lines before the data and after it are skipped): skipping it would
+    /// shift the time base by one sample silently, and reading it as a gap would guess.
+    #[inline]
+    fn content<'b>(&mut self, raw: &'b [u8]) -> Result<Option<&'b [u8]>> {
+        if self.line_no == 1 && is_utf16(raw) {
+            return Err(Error::Utf16 {
+                file: self.file.to_path_buf(),
+            });
+        }
+        match content(raw) {
+            None => {
+                if self.blank.is_none() && self.n_cells.is_some() && raw.trim_ascii().is_empty()
+                {
+                    self.blank = Some(self.line_no);
+                }
+                Ok(None)
+            }
+            Some(l) => match self.blank {
+                Some(line) => Err(Error::BlankLine {
+                    at: Location {
+                        file: self.file.to_path_buf(),
+                        line,
+                        column: 0,
+                    },
+                    next: self.line_no,
+                }),
+                None => Ok(Some(l)),
+            },
         }
     }
 
@@ -990,7 +1074,7 @@ impl<'a> TextParser<'a> {
         } else {
             raw
         };
-        let Some(line) = content(raw) else {
+        let Some(line) = self.content(raw)? else {
             return Ok(());
         };
         if self.layout.is_none() && self.first_line(line)? {
@@ -1105,15 +1189,28 @@ impl<'a> TextParser<'a> {
             let i = match column {
                 Column::Index(i) => i - 1,
                 Column::Name(name) => {
-                    let pos = if is_header {
-                        row.iter().position(|c| {
-                            let c = c.strip_prefix(b"\"").unwrap_or(c);
-                            let c = c.strip_suffix(b"\"").unwrap_or(c);
-                            c == name.as_bytes()
-                        })
+                    let named: Vec<usize> = if is_header {
+                        row.iter()
+                            .enumerate()
+                            .filter(|(_, c)| {
+                                let c = c.strip_prefix(b"\"").unwrap_or(c);
+                                let c = c.strip_suffix(b"\"").unwrap_or(c);
+                                c == name.as_bytes()
+                            })
+                            .map(|(i, _)| i)
+                            .collect()
                     } else {
-                        None
+                        Vec::new()
                     };
+                    // Two columns of one name: taking the first would be a guess.
+                    if named.len() > 1 {
+                        return Err(Error::AmbiguousColumn {
+                            at: self.at(0),
+                            name: name.clone(),
+                            columns: named.iter().map(|i| i + 1).collect(),
+                        });
+                    }
+                    let pos = named.first().copied();
                     pos.ok_or_else(|| Error::UnknownColumnName {
                         file: self.file.to_path_buf(),
                         name: name.clone(),
@@ -1200,6 +1297,11 @@ pub fn layout(path: &Path, decimal_comma: bool) -> Result<Layout> {
         raw.clear();
         if r.read_until(b'\n', &mut raw).map_err(io)? == 0 {
             return Err(Error::Empty {
+                file: path.to_path_buf(),
+            });
+        }
+        if first && is_utf16(&raw) {
+            return Err(Error::Utf16 {
                 file: path.to_path_buf(),
             });
         }
@@ -1298,7 +1400,7 @@ pub fn read_table(path: &Path, columns: &[Column], decimal_comma: bool) -> Resul
     let mut row: Vec<&[u8]> = Vec::new();
     for raw in text.split(|&b| b == b'\n') {
         parser.line_no += 1;
-        let Some(line) = content(raw) else {
+        let Some(line) = parser.content(raw)? else {
             continue;
         };
         if parser.layout.is_none() && parser.first_line(line)? {
@@ -1313,7 +1415,7 @@ pub fn read_table(path: &Path, columns: &[Column], decimal_comma: bool) -> Resul
                 return Err(parser.missing(line, delim, k));
             };
             let v = parser.number(cell, i)?;
-            if !v.is_finite() {
+            if !in_range(v) {
                 return Err(Error::NonFinite {
                     at: parser.at(i + 1),
                     cell: lossy(cell),

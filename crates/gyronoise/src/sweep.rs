@@ -121,6 +121,56 @@ pub struct CampaignFit {
     pub warnings: Vec<String>,
 }
 
+/// The intensities a sweep takes, V: a detector's intensity is within a few decades of
+/// 1 V, and outside this range 1/P and its squares leave f64's range in the line's sums
+/// (an intensity of 1e-160 printed `b0 = 26.18 +- NaN`; 1e-200 read as "all runs have
+/// the same intensity").
+pub const INTENSITY_RANGE_V: (f64, f64) = (1e-30, 1e30);
+
+/// The largest current a sweep takes, mA (1 kA: a ring laser runs at about 1 mA; a
+/// larger number is a unit error).
+pub const MAX_CURRENT_MA: f64 = 1e6;
+
+/// The largest a1 a sweep takes (1e-8 deg^2/h): 1e100 leaves room for every product
+/// of the line's sums.
+pub const MAX_A1: f64 = 1e100;
+
+/// Checks one run's current and intensity (the sweep's rule, also the manifest's): the
+/// intensity within [`INTENSITY_RANGE_V`], the current positive and at most
+/// [`MAX_CURRENT_MA`] (a discharge current is positive; a negative or zero one is a
+/// sign or unit error). Values in messages are in exponent notation when large.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming [`Param::Intensity`] or [`Param::CurrentMa`].
+pub fn check_run_point(campaign: &str, current_ma: f64, intensity: f64) -> Result<()> {
+    let short = |v: f64| crate::fmt::short(v, 6);
+    let (lo, hi) = INTENSITY_RANGE_V;
+    if !(intensity >= lo && intensity <= hi) {
+        return Err(Error::invalid(
+            Param::Intensity,
+            short(intensity),
+            &format!(
+                "campaign {campaign:?}, current {} mA: the intensity P must be from {} to {} V",
+                short(current_ma),
+                short(lo),
+                short(hi)
+            ),
+        ));
+    }
+    if !(current_ma > 0.0 && current_ma <= MAX_CURRENT_MA) {
+        return Err(Error::invalid(
+            Param::CurrentMa,
+            short(current_ma),
+            &format!(
+                "campaign {campaign:?}, intensity {} V: the discharge current must be positive and at most {} mA",
+                short(intensity),
+                short(MAX_CURRENT_MA)
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Fits eq. 10 to every campaign, campaigns in order of first appearance.
 ///
 /// # Errors
@@ -140,35 +190,18 @@ pub struct CampaignFit {
 pub fn fit_sweep(runs: &[SweepRun], opts: SweepOptions) -> Result<Vec<CampaignFit>> {
     let mut names: Vec<&str> = Vec::new();
     for r in runs {
-        if !(r.intensity.is_finite() && r.intensity > 0.0) {
-            return Err(Error::invalid(
-                Param::Intensity,
-                r.intensity,
-                &format!(
-                    "campaign {:?}, current {} mA: the intensity P must be positive",
-                    r.campaign, r.current_ma
-                ),
-            ));
-        }
-        if !r.current_ma.is_finite() {
-            return Err(Error::invalid(
-                Param::CurrentMa,
-                r.current_ma,
-                &format!(
-                    "campaign {:?}, intensity {} V: the current must be a finite number",
-                    r.campaign, r.intensity
-                ),
-            ));
-        }
+        check_run_point(&r.campaign, r.current_ma, r.intensity)?;
         // a1 is a variance coefficient: a negative one is a sign or unit error upstream,
         // and a line through it would give a meaningless b0.
-        if !(r.a1.is_finite() && r.a1 >= 0.0) {
+        if !(r.a1.is_finite() && r.a1 >= 0.0 && r.a1 <= MAX_A1) {
             return Err(Error::invalid(
                 Param::A1,
-                r.a1,
+                crate::fmt::short(r.a1, 6),
                 &format!(
-                    "campaign {:?}, current {} mA: a1 must be finite and not negative",
-                    r.campaign, r.current_ma
+                    "campaign {:?}, current {} mA: a1 must be finite, not negative and at most {}",
+                    r.campaign,
+                    crate::fmt::short(r.current_ma, 6),
+                    crate::fmt::short(MAX_A1, 6)
                 ),
             ));
         }
@@ -334,6 +367,14 @@ fn fit_campaign(name: &str, runs: &[&SweepRun], opts: SweepOptions) -> Result<Ca
             .inverse_cdf(0.975)
     };
     let (b0_se, b1_se) = (var_b0.sqrt(), var_b1.sqrt());
+    if ![b0, b1, b0_se, b1_se].iter().all(|v| v.is_finite()) {
+        return Err(Error::Numerical(format!(
+            "campaign {name:?}: the line's sums leave the range of floating point (b0 = {}, \
+             b1 = {}); check the units of a1 and the intensities",
+            crate::fmt::short(b0, 6),
+            crate::fmt::short(b1, 6)
+        )));
+    }
     let mut warnings = Vec::new();
     for r in runs {
         if let Some(se) = r.a1_stderr {

@@ -5,13 +5,22 @@
 //! sample instead of a nominal interval. The Allan estimators need one interval tau0 and
 //! a regular grid, so this module turns the times into that grid:
 //!
-//! - the median step classifies every step: a step over [`GAP_FACTOR`] times it is a gap
-//!   of `round(step / median) - 1` missing samples, the rest are regular;
-//! - tau0 is the mean of the regular steps (the median for a clean clock; the mean keeps
-//!   a clock that runs at 399.97 Hz at 399.97 Hz when its stamps are quantised);
-//! - the jitter is the standard deviation of the regular steps;
+//! - the stamps are placed on a grid of slots: each stamp is compared with a tracked
+//!   grid time (a second-order tracking loop started at the mean of the steps within
+//!   [`GAP_FACTOR`] of the median), and a stamp two or more slots ahead ends a gap of
+//!   the slots skipped. On a clean clock that is the step rule (a step over
+//!   `GAP_FACTOR` periods is a gap); under heavy stamp jitter (10 ms +- 4 ms) the grid
+//!   averages the jitter out, so jitter is never read as gaps;
+//! - tau0 is the least-squares slope of the times on their slots (a clock that runs at
+//!   399.97 Hz stays at 399.97 Hz when its stamps are quantised);
+//! - the jitter is the standard deviation of the one-slot steps;
 //! - a step that is zero or negative is refused, naming both samples, since no
-//!   estimator can place such a sample on the grid.
+//!   estimator can place such a sample on the grid;
+//! - a sampling rate that changes within the record is refused, naming the first
+//!   sample at the other rate ([`Error::RateChange`]): a run of [`RATE_RUN`] equal gaps
+//!   is a lower rate, and a block of 256 steps whose period differs from the median
+//!   block's by more than 2 % (plus six standard errors under the jitter) is another
+//!   rate. One record has one tau0; an average of two rates is neither.
 //!
 //! Gaps become missing samples of the [`Series`] ([`PhaseBuilder::push_missing`]), which
 //! the gap-tolerant overlapping Allan variance skips; [`TimeBase::refuse_gaps`] gives the
@@ -59,6 +68,169 @@ pub struct TimeBase {
     pub n_samples: usize,
     /// The gaps, in order.
     pub gaps: Vec<Gap>,
+}
+
+/// The phase gain of the grid tracking in [`TimeBase::from_times`]: each stamp moves
+/// the tracked grid by this fraction of its residual, so one stamp's jitter moves it by
+/// a sixteenth; the period gain is `TRACK_GAIN^2 / 4` (a critically damped second-order
+/// loop), so a period off its starting estimate is followed within about 50 samples.
+const TRACK_GAIN: f64 = 1.0 / 16.0;
+
+/// Steps per block of the rate check: each block's period (time over grid slots) is
+/// compared with the median block's.
+const RATE_BLOCK: usize = 256;
+
+/// A block period this far (relative) from the median block's, plus six standard errors
+/// of a block period under the measured jitter, is another sampling rate. Crystal
+/// clocks drift by 1e-4 at most; 2 % is a rate change, never drift.
+const RATE_TOLERANCE: f64 = 0.02;
+
+/// This many consecutive gaps of one size are a lower sampling rate (every other
+/// sample "missing" for 16 samples in a row is a clock at half the rate), not losses.
+pub const RATE_RUN: usize = 16;
+
+/// The grid a record's stamps are placed on: the gaps, the period, the statistics the
+/// rate check and the jitter need.
+struct Track {
+    gaps: Vec<Gap>,
+    /// The least-squares slope of the times on their grid slots, s.
+    period_s: f64,
+    /// Regular steps (one slot): sum and sum of squares of their differences from the
+    /// starting period, and their count.
+    reg: (f64, f64, usize),
+    /// Each block's first sample and period, s.
+    blocks: Vec<(usize, f64)>,
+    /// The first run of [`RATE_RUN`] equal gaps: its first sample and slots per step.
+    run: Option<(usize, u64)>,
+}
+
+impl Track {
+    /// Places every stamp of `t_s` (checked: finite, increasing) on a grid of slots.
+    ///
+    /// Each stamp is compared with a tracked grid time, not with the previous stamp:
+    /// the slots it advances are `max(1, round((t - grid) / period))`, and a stamp two
+    /// or more slots ahead ends a gap. Jitter on the stamps (10 ms +- 4 ms) thus never
+    /// reads as gaps, since the grid averages it out, while a clean clock's gaps are
+    /// those of the step rule (a step over [`GAP_FACTOR`] periods). The period is
+    /// tracked too (a second-order loop) and finally fitted by least squares over all
+    /// stamps and their slots.
+    fn run(
+        t_s: &[f64],
+        start_period: f64,
+        bad: &dyn Fn(usize, String) -> Error,
+    ) -> Result<Track> {
+        let t0 = t_s[0];
+        let (mut grid, mut period) = (0.0f64, start_period);
+        let (lo, hi) = (start_period / GAP_FACTOR, start_period * GAP_FACTOR);
+        let mut slot: u64 = 0;
+        // Welford's running means and co-moments of (slot, time) for the slope.
+        let (mut mean_n, mut mean_t, mut c_nt, mut m2_n) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        let mut count = 1.0f64;
+        let mut gaps: Vec<Gap> = Vec::new();
+        let max_missing = MAX_MISSING_PER_SAMPLE.saturating_mul(t_s.len() as u64);
+        let mut missing_total = 0u64;
+        let mut reg = (0.0, 0.0, 0usize);
+        let mut blocks = Vec::new();
+        let mut block = (0usize, 0u64, 0.0f64);
+        let (mut run_len, mut run_slots, mut run) = (0usize, 0u64, None);
+        for k in 1..t_s.len() {
+            let t = t_s[k] - t0;
+            let step = t_s[k] - t_s[k - 1];
+            let ahead = ((t - grid) / period).round().max(1.0);
+            // `as` saturates: an infinite lead (times near f64::MAX) is u64::MAX slots,
+            // refused below like any too-long gap.
+            let slots = ahead as u64;
+            if slots >= 2 {
+                let missing = slots - 1;
+                missing_total = missing_total.saturating_add(missing);
+                if missing_total > max_missing {
+                    return Err(bad(
+                        k,
+                        format!(
+                            "a gap of {step:e} s after time {} s is {missing} missing samples \
+                             of the sample interval {start_period:e} s; the gaps would leave \
+                             more than {MAX_MISSING_PER_SAMPLE} missing samples per timestamp \
+                             (check the time column and its unit)",
+                            t_s[k - 1] - t0
+                        ),
+                    ));
+                }
+                let follows = gaps.last().is_some_and(|g: &Gap| g.index + 1 == k);
+                if follows && slots == run_slots {
+                    run_len += 1;
+                } else {
+                    (run_len, run_slots) = (1, slots);
+                }
+                if run_len == RATE_RUN && run.is_none() {
+                    run = Some((k + 1 - RATE_RUN, slots));
+                }
+                gaps.push(Gap {
+                    index: k,
+                    t_before_s: t_s[k - 1] - t0,
+                    step_s: step,
+                    missing,
+                });
+            } else {
+                let d = step - start_period;
+                reg.0 += d;
+                reg.1 += d * d;
+                reg.2 += 1;
+            }
+            slot = slot.saturating_add(slots);
+            let predicted = grid + ahead * period;
+            let r = t - predicted;
+            grid = predicted + TRACK_GAIN * r;
+            period = (period + TRACK_GAIN * TRACK_GAIN / 4.0 * r / ahead).clamp(lo, hi);
+            count += 1.0;
+            let n = slot as f64;
+            let dn = n - mean_n;
+            mean_n += dn / count;
+            mean_t += (t - mean_t) / count;
+            c_nt += dn * (t - mean_t);
+            m2_n += dn * (n - mean_n);
+            if k - block.0 == RATE_BLOCK {
+                blocks.push((block.0, (t - block.2) / (slot - block.1) as f64));
+                block = (k, slot, t);
+            }
+        }
+        Ok(Track {
+            gaps,
+            period_s: c_nt / m2_n,
+            reg,
+            blocks,
+            run,
+        })
+    }
+
+    /// Standard deviation of the regular steps, s.
+    fn jitter_s(&self) -> f64 {
+        let (sum, sum2, n) = self.reg;
+        if n < 2 {
+            return 0.0;
+        }
+        let nf = n as f64;
+        let mean = sum / nf;
+        ((sum2 / nf - mean * mean).max(0.0) * nf / (nf - 1.0)).sqrt()
+    }
+
+    /// The first place where the sampling rate differs from the record's: `(sample,
+    /// period there, period of most of the record)`, s.
+    fn rate_change(&self) -> Option<(usize, f64, f64)> {
+        if let Some((k, slots)) = self.run {
+            return Some((k, slots as f64 * self.period_s, self.period_s));
+        }
+        if self.blocks.len() < 2 {
+            return None;
+        }
+        let mut p: Vec<f64> = self.blocks.iter().map(|b| b.1).collect();
+        let mid = p.len() / 2;
+        let most = *p.select_nth_unstable_by(mid, |a, b| a.total_cmp(b)).1;
+        let tol = RATE_TOLERANCE + 6.0 * self.jitter_s() / (most * (RATE_BLOCK as f64).sqrt());
+        self.blocks
+            .iter()
+            .find(|b| !((b.1 / most - 1.0).abs() <= tol))
+            .map(|b| (b.0, b.1, most))
+    }
 }
 
 impl TimeBase {
@@ -136,50 +308,34 @@ impl TimeBase {
             .collect();
         let mid = sample.len() / 2;
         let median = *sample.select_nth_unstable_by(mid, |a, b| a.total_cmp(b)).1;
-        let (mut sum, mut sum2, mut n_reg) = (0.0, 0.0, 0usize);
-        let mut gaps = Vec::new();
-        let max_missing = MAX_MISSING_PER_SAMPLE.saturating_mul(t_s.len() as u64);
-        let mut missing_total = 0u64;
-        for (k, w) in t_s.windows(2).enumerate() {
-            let step = w[1] - w[0];
-            if step > GAP_FACTOR * median {
-                // `as` saturates: an infinite step (times of opposite signs near f64::MAX)
-                // is u64::MAX samples, refused below like any too-long gap.
-                let missing = ((step / median).round() as u64).saturating_sub(1).max(1);
-                missing_total = missing_total.saturating_add(missing);
-                if missing_total > max_missing {
-                    return Err(bad(
-                        k + 1,
-                        format!(
-                            "a gap of {step:e} s after time {} s is {missing} missing samples \
-                             of the median step {median:e} s; the gaps would leave more than \
-                             {MAX_MISSING_PER_SAMPLE} missing samples per timestamp (check \
-                             the time column and its unit)",
-                            w[0] - t_s[0]
-                        ),
-                    ));
-                }
-                gaps.push(Gap {
-                    index: k + 1,
-                    t_before_s: w[0] - t_s[0],
-                    step_s: step,
-                    missing,
-                });
-            } else {
-                let d = step - median;
-                sum += d;
-                sum2 += d * d;
-                n_reg += 1;
+        // The starting period: the mean of the steps within GAP_FACTOR of the median. It
+        // is the interval of a clean clock, stays at the nominal step under symmetric
+        // stamp jitter (the steps spread evenly around it) and is not the median's
+        // quantum for quantised stamps (steps of 2 and 3 ms at 400 Hz).
+        let (mut s0, mut n0) = (0.0, 0usize);
+        for &s in &sample {
+            if s <= GAP_FACTOR * median && s * GAP_FACTOR >= median {
+                s0 += s - median;
+                n0 += 1;
             }
         }
-        let mean_d = sum / n_reg as f64;
-        let var = (sum2 / n_reg as f64 - mean_d * mean_d).max(0.0);
+        drop(sample);
+        let start_period = median + s0 / n0.max(1) as f64;
+        let track = Track::run(t_s, start_period, &bad)?;
+        if let Some((k, here, most)) = track.rate_change() {
+            return Err(Error::RateChange {
+                source_name: source_name.to_string(),
+                at: name(k),
+                rate_here_hz: 1.0 / here,
+                rate_hz: 1.0 / most,
+            });
+        }
         Ok(TimeBase {
-            tau0_s: median + mean_d,
+            tau0_s: track.period_s,
             median_step_s: median,
-            jitter_s: (var * n_reg as f64 / (n_reg.max(2) - 1) as f64).sqrt(),
+            jitter_s: track.jitter_s(),
             n_samples: t_s.len(),
-            gaps,
+            gaps: track.gaps,
         })
     }
 
@@ -245,6 +401,18 @@ impl TimeBase {
                 crate::error::Param::Data,
                 values.len(),
                 "need one value per timestamp",
+            ));
+        }
+        // The readers name a bad value by line or message before this; the check here
+        // keeps the rule for a caller that built the values itself.
+        if let Some(k) = values
+            .iter()
+            .position(|&v| !crate::read::sample_allowed(v))
+        {
+            return Err(Error::invalid(
+                crate::error::Param::Data,
+                format!("[{k}] = {}", values[k]),
+                "NaN, infinity and magnitudes above 1e150 are not allowed as samples",
             ));
         }
         let total = self.n_samples + self.n_missing() as usize;

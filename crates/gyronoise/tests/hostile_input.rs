@@ -285,3 +285,154 @@ fn pipes_read_as_files_text_and_binary() {
         );
     }
 }
+
+fn line_name(k: usize) -> String {
+    format!("line {}", k + 2)
+}
+
+/// Stamps with heavy jitter (10 ms +- 4 ms, uniform) are jitter, not gaps: the clock is
+/// 10 ms with no gap (it was 1392 gaps and tau0 = 9.551 ms); real gaps in the same
+/// jitter are still found with their sizes.
+#[test]
+fn stamp_jitter_is_told_from_gaps() {
+    use gyronoise::timebase::TimeBase;
+    let u = noise(20_000, 3);
+    let t: Vec<f64> = (0..20_000).map(|k| k as f64 * 0.01 + 0.004 * u[k]).collect();
+    let tb = TimeBase::from_times(&t, "j.csv", &line_name).unwrap();
+    assert!(tb.gaps.is_empty(), "{} gaps", tb.gaps.len());
+    assert!((tb.tau0_s / 0.01 - 1.0).abs() < 1e-5, "{}", tb.tau0_s);
+    // The steps' spread: the difference of two uniform +-4 ms, sd 4 ms * sqrt(2/3).
+    assert!((tb.jitter_s / (0.004 * (2.0f64 / 3.0).sqrt()) - 1.0).abs() < 0.1);
+    // Drop 5 samples at 1000 and 1 at 15000: two gaps, 5 and 1 missing.
+    let mut g = t.clone();
+    g.remove(15_000);
+    g.drain(1000..1005);
+    let tb = TimeBase::from_times(&g, "j.csv", &line_name).unwrap();
+    let found: Vec<(usize, u64)> = tb.gaps.iter().map(|x| (x.index, x.missing)).collect();
+    assert_eq!(found, vec![(1000, 5), (14_995, 1)]);
+    assert!((tb.tau0_s / 0.01 - 1.0).abs() < 1e-5, "{}", tb.tau0_s);
+    // A clean clock with quantised stamps keeps its rate (399.97 Hz, 1 us stamps).
+    let q: Vec<f64> = (0..50_000)
+        .map(|k| (k as f64 / 399.97 * 1e6).round() * 1e-6)
+        .collect();
+    let tb = TimeBase::from_times(&q, "q.csv", &line_name).unwrap();
+    assert!(tb.gaps.is_empty());
+    assert!((tb.rate_hz() - 399.97).abs() < 1e-4, "{}", tb.rate_hz());
+}
+
+/// A rate that changes within a record is refused naming the first sample at the
+/// other rate, whichever rate comes first, never averaged (one tau0 of 7.5 ms).
+#[test]
+fn rate_changes_are_refused() {
+    use gyronoise::timebase::TimeBase;
+    let mut up: Vec<f64> = (0..3000).map(|k| k as f64 * 0.01).collect();
+    let end = *up.last().unwrap();
+    up.extend((1..=3000).map(|k| end + k as f64 * 0.005));
+    let mut down: Vec<f64> = (0..3000).map(|k| k as f64 * 0.005).collect();
+    let end = *down.last().unwrap();
+    down.extend((1..=3000).map(|k| end + k as f64 * 0.01));
+    // 100 Hz to 110 Hz: a 10 % change is still a change.
+    let mut small: Vec<f64> = (0..3000).map(|k| k as f64 * 0.01).collect();
+    let end = *small.last().unwrap();
+    small.extend((1..=3000).map(|k| end + k as f64 / 110.0));
+    for t in [&up, &down, &small] {
+        match TimeBase::from_times(t, "r.csv", &line_name) {
+            Err(Error::RateChange {
+                rate_here_hz,
+                rate_hz,
+                ..
+            }) => assert!((rate_here_hz / rate_hz - 1.0).abs() > 0.05),
+            other => panic!("{other:?}"),
+        }
+    }
+    // Jitter and occasional gaps are no rate change.
+    let u = noise(6000, 9);
+    let mut j: Vec<f64> = (0..6000).map(|k| k as f64 * 0.01 + 0.003 * u[k]).collect();
+    for k in (100..5900).rev().step_by(8) {
+        j.remove(k);
+    }
+    let tb = TimeBase::from_times(&j, "r.csv", &line_name).unwrap();
+    assert!(tb.gaps.len() > 600 && (tb.tau0_s / 0.01 - 1.0).abs() < 1e-4);
+}
+
+/// The sweep refuses intensities and currents outside what a detector and a discharge
+/// give, naming them in exponent notation, and never prints a NaN standard error.
+#[test]
+fn absurd_sweep_values_are_refused() {
+    use gyronoise::sweep::{fit_sweep, SweepOptions, SweepRun};
+    let run = |i: f64, p: f64| SweepRun {
+        campaign: "c".into(),
+        current_ma: i,
+        intensity: p,
+        a1: 14.0 + 3.8 / p.clamp(1e-3, 1e3),
+        a1_stderr: None,
+    };
+    for (bad, param) in [
+        (run(0.4, 1e-160), "intensity"),
+        (run(0.4, 1e-200), "intensity"),
+        (run(0.4, 1e40), "intensity"),
+        (run(1e300, 0.3), "current_ma"),
+        (run(-0.4, 0.3), "current_ma"),
+        (run(0.0, 0.3), "current_ma"),
+    ] {
+        let e = fit_sweep(&[bad, run(0.6, 0.5), run(0.8, 0.7)], SweepOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(param) && !e.contains("000000000"), "{e}");
+    }
+    let ok = fit_sweep(
+        &[run(0.4, 0.3), run(0.6, 0.5), run(0.8, 0.7)],
+        SweepOptions::default(),
+    )
+    .unwrap();
+    assert!(ok[0].b0_stderr.is_finite());
+}
+
+/// Confidence levels outside the usable range are refused; inside it the interval is
+/// a real one at both ends.
+#[test]
+fn confidence_levels_at_the_edges() {
+    use gyronoise::confidence::{check_confidence, chi2_bounds, CONFIDENCE_RANGE};
+    for c in [0.9999999999999999, 1.0 - 1e-10, 0.001, 0.49, 0.0, 1.0, f64::NAN] {
+        assert!(check_confidence(c).is_err(), "{c}");
+    }
+    let (lo, hi) = CONFIDENCE_RANGE;
+    for c in [lo, 0.683, 0.95, hi] {
+        let (a, b) = chi2_bounds(1.0, 20.0, c).unwrap();
+        assert!(a > 0.0 && a < 1.0 && b > 1.0 && b.is_finite(), "{c}: {a} {b}");
+    }
+}
+
+/// The one sample rule: a value every reader refuses is refused by the array reader
+/// (the Python package's) and by the time-stamped table, too.
+#[test]
+fn one_rule_for_sample_values_in_every_reader() {
+    use gyronoise::read::{check_samples, sample_allowed, series_from_samples};
+    let d = tempfile::tempdir().unwrap();
+    for v in [f64::NAN, f64::INFINITY, -1e151] {
+        assert!(!sample_allowed(v));
+        let text = format!("1\n2\n{v:e}\n4\n5\n");
+        let p = write(&d, "v.txt", text.as_bytes());
+        assert!(read_series(&p, &rate_opts()).is_err(), "{v}");
+        let mut b = Vec::new();
+        for x in [1.0, 2.0, v, 4.0] {
+            b.extend(f64::to_le_bytes(x));
+        }
+        let p = write(&d, "v.f64", &b);
+        assert!(
+            read_series(&p, &opts(InputKind::Rate(RateUnit::None), Format::F64)).is_err(),
+            "{v}"
+        );
+        assert!(series_from_samples(&[1.0, 2.0, v, 4.0], &rate_opts()).is_err());
+        let e = check_samples(&[1.0, v], "b.mcap", "angular_velocity.x", &|k| {
+            format!("message {}", k + 1)
+        })
+        .unwrap_err()
+        .to_string();
+        assert!(e.starts_with("b.mcap: message 2, angular_velocity.x: non-finite"), "{e}");
+        let tb = gyronoise::timebase::TimeBase::from_times(&[0.0, 1.0, 2.0, 3.0], "t", &line_name)
+            .unwrap();
+        assert!(tb.series(&[1.0, v, 1.0, 1.0], 1.0, SeriesUnit::None).is_err());
+    }
+    assert!(sample_allowed(1e150) && sample_allowed(-1e150) && sample_allowed(5e-324));
+}

@@ -223,18 +223,29 @@ pub fn edf(kind: EdfKind, alpha: i32, m: usize, n_samples: usize) -> Option<f64>
     (e.is_finite() && e > 0.0).then_some(e)
 }
 
+/// The confidence levels an interval is computed for, inclusive. Below 0.5 the central
+/// interval of a skewed chi-squared can lie wholly on one side of the estimate (at
+/// 0.001 both quantiles are near the median, below the edf, so the "interval" started
+/// at the estimate); above `1 - 1e-9` the upper tail probability (below 5e-10) is no
+/// longer resolved by the distribution function near 1 (at `0.9999999999999999` the
+/// upper tail rounded to 0 and ci_low printed 0).
+pub const CONFIDENCE_RANGE: (f64, f64) = (0.5, 1.0 - 1e-9);
+
 /// Checks a confidence level.
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] naming [`Param::Confidence`] unless `0 < confidence < 1`.
+/// [`Error::InvalidParameter`] naming [`Param::Confidence`] outside [`CONFIDENCE_RANGE`].
 pub fn check_confidence(confidence: f64) -> Result<()> {
-    if confidence.is_finite() && confidence > 0.0 && confidence < 1.0 {
+    let (lo, hi) = CONFIDENCE_RANGE;
+    if confidence >= lo && confidence <= hi {
         Ok(())
     } else {
         Err(Error::invalid(
             Param::Confidence,
             confidence,
-            "the confidence level must be strictly between 0 and 1 (e.g. 0.683, 0.95)",
+            "the confidence level must be from 0.5 to 0.999999999 (e.g. 0.683, 0.95): \
+             below 0.5 a chi-squared interval can lie wholly on one side of the estimate, \
+             and above 1 - 1e-9 its tail is not resolved",
         ))
     }
 }

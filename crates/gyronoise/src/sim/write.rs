@@ -169,6 +169,26 @@ pub fn write_samples_with_progress<W: Write>(
                     } else {
                         c as f64 * per_count
                     };
+                    // Never write what the readers refuse (values of ~1e199 once were).
+                    let f32_max = f64::from(f32::MAX);
+                    if !crate::read::sample_allowed(v) || (fmt == SampleFormat::F32 && v.abs() > f32_max)
+                    {
+                        return Err(Error::invalid(
+                            Param::Format,
+                            format.name(),
+                            &format!(
+                                "sample {} is {v:e} deg/h, beyond what the readers take ({}): \
+                                 lower the noise levels{}",
+                                block.first_index + j as u64 + 1,
+                                if fmt == SampleFormat::F32 {
+                                    "f32 holds at most 3.4e38"
+                                } else {
+                                    "magnitudes up to 1e150"
+                                },
+                                if fmt == SampleFormat::F32 { ", or write f64" } else { "" }
+                            ),
+                        ));
+                    }
                     match fmt {
                         SampleFormat::Text => {
                             // Shortest representation that reads back exactly (writing
