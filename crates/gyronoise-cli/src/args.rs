@@ -11,7 +11,7 @@ use std::path::PathBuf;
 /// Gyro noise analysis: Allan variance, IEEE noise-model fit, and the quantum /
 /// non-quantum split of a ring laser gyro's angle random walk.
 #[derive(Debug, Parser)]
-#[command(name = "gyronoise", version, about, long_about = None)]
+#[command(name = "gyronoise", version, after_help = EXIT_CODES)]
 pub struct Cli {
     /// Worker threads for the estimators (default: one per core; at most 1024).
     #[arg(long, global = true)]
@@ -20,6 +20,14 @@ pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
 }
+
+/// The exit codes, shown at the end of `--help` and in the man page.
+pub const EXIT_CODES: &str = "\
+Exit codes:
+  0  success; also when the reader of the output closes the pipe early (`| head`)
+  1  a failure that is not the input's fault (writing a file, SQLite, a numerical failure,
+     a figure that failed after the results were written), or `store check` found a problem
+  2  bad input or usage: the message names the file, line and column, or the flag and value";
 
 /// The commands.
 #[derive(Debug, Subcommand)]
@@ -46,6 +54,28 @@ pub enum Command {
     /// Every axis of an IMU log (ROS 1/ROS 2 bag, or CSV with a time column): Allan
     /// deviation and fit per axis, navigation-filter terms, Kalibr imu.yaml.
     Imu(crate::imu_cmd::ImuArgs),
+    /// Shell completions on stdout, e.g. `gyronoise completions bash > ~/.local/share/bash-completion/completions/gyronoise`.
+    Completions(CompletionsArgs),
+    /// The man page (roff) on stdout, e.g. `gyronoise man | man -l -`; `--dir` writes one
+    /// page per command.
+    Man(ManArgs),
+}
+
+/// `gyronoise completions`.
+#[derive(Debug, Args)]
+pub struct CompletionsArgs {
+    /// The shell.
+    #[arg(value_enum)]
+    pub shell: clap_complete::Shell,
+}
+
+/// `gyronoise man`.
+#[derive(Debug, Args)]
+pub struct ManArgs {
+    /// Write gyronoise.1 and a page for every command (gyronoise-allan.1, ...) into this
+    /// folder instead of printing gyronoise.1.
+    #[arg(long, value_name = "DIR")]
+    pub dir: Option<PathBuf>,
 }
 
 /// `gyronoise allan`.

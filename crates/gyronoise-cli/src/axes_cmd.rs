@@ -168,7 +168,7 @@ pub fn join(
             // One table: the single run's columns after an `axis` column.
             let mut out = String::new();
             for (k, (name, b)) in names.iter().zip(blocks).enumerate() {
-                let cell = csv_cell(&render::clean(name));
+                let cell = render::csv_field(name);
                 for (i, line) in b.lines().enumerate() {
                     if i == 0 {
                         if k == 0 {
@@ -203,15 +203,6 @@ pub fn join(
             s.push('\n');
             Ok(s)
         }
-    }
-}
-
-/// A CSV cell, quoted when it must be.
-fn csv_cell(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r', '#']) || s.starts_with(' ') || s.ends_with(' ') {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
     }
 }
 

@@ -16,7 +16,9 @@ use gyronoise_imu::ImuError;
 use gyronoise_plot::{render_allan, AllanFigure, CurveData, PlotPoint};
 use serde_json::json;
 
-use crate::args_shared::PlotTarget;
+use crate::args_shared::{OutputArgs, PlotTarget};
+use crate::output::emit;
+use crate::render::clean;
 use crate::choices::TimeUnitArg;
 
 /// `gyronoise imu LOG`.
@@ -267,7 +269,7 @@ fn read_bag(a: &ImuArgs) -> Result<Log> {
     if a.topic.is_none() {
         eprintln!(
             "gyronoise: note: reading {}, the bag's only sensor_msgs/Imu topic",
-            log.topic
+            clean(&log.topic)
         );
     }
     let name = |k: usize| format!("message {} on {}", k + 1, log.topic);
@@ -309,18 +311,27 @@ pub fn run(a: &ImuArgs) -> Result<()> {
     let units = output_units(&a.output_unit)?;
     if a.list_topics {
         let topics = gyronoise_imu::list_topics(&a.input)?;
-        if a.json {
-            println!("{}", serde_json::to_string_pretty(&topics)?);
+        let text = if a.json {
+            let mut s = serde_json::to_string_pretty(&json!({
+                "schema_version": crate::render::JSON_SCHEMA_VERSION,
+                "topics": topics,
+            }))?;
+            s.push('\n');
+            s
         } else {
+            // A bag's topic and type names are the bag writer's text: control
+            // characters are escaped so that a name cannot split a line or drive the terminal.
+            let mut s = String::new();
             for t in topics {
                 let n = t
                     .count
                     .map(|n| format!("{n}"))
                     .unwrap_or_else(|| "?".into());
-                println!("{}\t{}\t{n}", t.name, t.msg_type);
+                s += &format!("{}\t{}\t{n}\n", clean(&t.name), clean(&t.msg_type));
             }
-        }
-        return Ok(());
+            s
+        };
+        return emit(&OutputArgs::default(), &text);
     }
     let plot = a
         .plot
@@ -435,6 +446,7 @@ pub fn run(a: &ImuArgs) -> Result<()> {
             })
             .collect();
         let out = json!({
+            "schema_version": crate::render::JSON_SCHEMA_VERSION,
             "source": log.source,
             "topic": log.topic,
             "frame_id": log.frame_id,
@@ -446,21 +458,21 @@ pub fn run(a: &ImuArgs) -> Result<()> {
             "axes": axes_json,
             "kalibr": k,
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
-        return Ok(());
+        let mut s = serde_json::to_string_pretty(&out)?;
+        s.push('\n');
+        return emit(&OutputArgs::default(), &s);
     }
-    print!("{}", table(&log, &axes, &units));
-    Ok(())
+    emit(&OutputArgs::default(), &table(&log, &axes, &units))
 }
 
 fn table(log: &Log, axes: &[AxisAnalysis], u: &Units) -> String {
     let tb = &log.tb;
-    let mut s = format!("# gyronoise imu: {}", log.source);
+    let mut s = format!("# gyronoise imu: {}", clean(&log.source));
     if let Some(t) = &log.topic {
-        s += &format!(", topic {t}");
+        s += &format!(", topic {}", clean(t));
     }
     if let Some(fr) = log.frame_id.as_ref().filter(|f| !f.is_empty()) {
-        s += &format!(" (frame {fr})");
+        s += &format!(" (frame {})", clean(fr));
     }
     s += &format!(
         "\n# {} samples; clock {:.4} Hz (tau0 {:.6e} s, median step {:.6e} s, jitter {:.3e} s); {} gap(s), {} missing\n",

@@ -34,11 +34,24 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        // The reader of our output has gone (`gyronoise ... | head`): nothing is wrong
+        // and nobody is left to read a message, so the run ends quietly with 0, as
+        // ripgrep does (Rust ignores SIGPIPE, so the write fails with EPIPE instead of
+        // the process being killed by the signal as a C program would be).
+        Err(e) if closed_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("gyronoise: error: {}", clean_message(&message(&e)));
             ExitCode::from(exit_code(&e))
         }
     }
+}
+
+/// Whether the error is a write to a pipe whose reader has closed it.
+fn closed_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
 }
 
 /// The error and its causes, each said once: a cause whose text the message already
@@ -89,6 +102,11 @@ fn exit_code(e: &anyhow::Error) -> u8 {
     }
 }
 
+/// The command line's definition, for completions and the man page.
+fn cli_command() -> clap::Command {
+    <Cli as clap::CommandFactory>::command()
+}
+
 fn run(cli: Cli) -> Result<()> {
     if let Some(n) = hiargs::threads(cli.threads)? {
         rayon::ThreadPoolBuilder::new()
@@ -98,6 +116,24 @@ fn run(cli: Cli) -> Result<()> {
     }
     match cli.command {
         Command::Imu(a) => imu_cmd::run(&a),
+        Command::Completions(a) => {
+            let mut buf = Vec::new();
+            clap_complete::generate(a.shell, &mut cli_command(), "gyronoise", &mut buf);
+            emit(&args_shared::OutputArgs::default(), &String::from_utf8(buf)?)
+        }
+        Command::Man(a) => match &a.dir {
+            Some(dir) => {
+                std::fs::create_dir_all(dir)
+                    .with_context(|| format!("creating {}", dir.display()))?;
+                clap_mangen::generate_to(cli_command(), dir)
+                    .with_context(|| format!("writing the man pages into {}", dir.display()))
+            }
+            None => {
+                let mut buf = Vec::new();
+                clap_mangen::Man::new(cli_command()).render(&mut buf)?;
+                emit(&args_shared::OutputArgs::default(), &String::from_utf8(buf)?)
+            }
+        },
         Command::Allan(a) => {
             let o = hiargs::allan(&a)?;
             axes_cmd::warn_assumed_tau0(&a.read);

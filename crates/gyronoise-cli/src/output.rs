@@ -33,7 +33,7 @@ pub fn check_outputs(out: &OutputArgs, plot: Option<&PlotTarget>, inputs: &[&Pat
     if let Some(t) = plot {
         gyronoise::output::check_output(gyronoise::Param::Plot, &t.path, inputs)?;
         if let Some(o) = &out.output {
-            if same_file(o, &t.path) {
+            if gyronoise::output::same_file(o, &t.path) {
                 return Err(gyronoise::Error::invalid(
                     gyronoise::Param::Plot,
                     t.path.display(),
@@ -44,13 +44,6 @@ pub fn check_outputs(out: &OutputArgs, plot: Option<&PlotTarget>, inputs: &[&Pat
         }
     }
     Ok(())
-}
-
-/// True when two output paths name the same file (the same text or, when both exist,
-/// the same file through links).
-fn same_file(a: &Path, b: &Path) -> bool {
-    a == b
-        || matches!((std::fs::canonicalize(a), std::fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y)
 }
 
 pub fn style(o: &OutputArgs) -> Style {

@@ -172,21 +172,34 @@ pub fn table_of_cells(headers: &[&str], blocks: &[Cells]) -> String {
     out
 }
 
-/// A CSV table through the `csv` crate: cells quoted where RFC 4180 needs it, and those
-/// holding `#` too, so that a reader taking `#` lines as comments (the sweep table's)
-/// reads every row back.
-fn csv(headers: &[&str], rows: &[Vec<String>]) -> String {
+/// A CSV table through the `csv` crate: cells quoted where RFC 4180 needs it (a comma,
+/// a quote, a CR or LF), and those holding `#` too, so that a reader taking `#` lines as
+/// comments (the sweep table's) reads every row back; control characters in a cell are
+/// escaped ([`clean`]) so that a hostile name cannot drive a terminal that shows the file.
+/// Every CSV this tool writes goes through here.
+pub fn csv(headers: &[&str], rows: &[Vec<String>]) -> String {
+    csv_records(std::iter::once(headers.iter().map(|h| h.to_string()).collect()).chain(rows.iter().cloned()))
+}
+
+/// CSV records (each ends in `\n`) without a header line, written as [`csv`] writes them.
+pub fn csv_records(rows: impl IntoIterator<Item = Vec<String>>) -> String {
     let mut w = csv::WriterBuilder::new()
         .comment(Some(b'#'))
         .flexible(true)
         .from_writer(Vec::new());
     let io = "writing CSV to memory cannot fail";
-    w.write_record(headers).expect(io);
     for r in rows {
         w.write_record(r.iter().map(|c| clean(c).into_owned()))
             .expect(io);
     }
     String::from_utf8(w.into_inner().expect(io)).expect("CSV of strings is UTF-8")
+}
+
+/// One CSV field, quoted and escaped as [`csv`] writes it (no line end).
+pub fn csv_field(s: &str) -> String {
+    let mut line = csv_records([vec![s.to_string()]]);
+    line.pop();
+    line
 }
 
 fn json_string(v: &Value) -> String {

@@ -54,7 +54,7 @@ pub fn run(a: StoreArgs) -> Result<()> {
             let store = open(&path, OpenMode::Existing)?;
             let rows = store.list(x.gyro.as_deref())?;
             let text = match style(&x.out) {
-                crate::render::Style::Json => json_text(&rows)?,
+                crate::render::Style::Json => json_text("campaigns", &rows)?,
                 crate::render::Style::Csv => {
                     let mut s = String::from(
                         "gyro,campaign,date,b0,b0_stderr,b1,b1_stderr,n_runs,n_analyses,analysis_id,source_kind,note\n",
@@ -86,7 +86,7 @@ pub fn run(a: StoreArgs) -> Result<()> {
             let store = open(&path, OpenMode::Existing)?;
             let d = store.show(&x.campaign, x.gyro.as_deref())?;
             let text = if x.json {
-                json_text(&d)?
+                json_text("campaign", &d)?
             } else {
                 render_store::show_text(&d)
             };
@@ -110,7 +110,7 @@ pub fn run(a: StoreArgs) -> Result<()> {
                 crate::output::write_atomic(&target.path, &bytes)?;
             }
             let text = match style(&x.out) {
-                crate::render::Style::Json => json_text(&t)?,
+                crate::render::Style::Json => json_text("trend", &t)?,
                 crate::render::Style::Csv => render_store::trend_csv(&t),
                 crate::render::Style::Table => render_store::trend_table(&t),
             };
@@ -121,8 +121,8 @@ pub fn run(a: StoreArgs) -> Result<()> {
             let store = open(&path, OpenMode::Existing)?;
             let all = store.export()?;
             let text = if x.json {
-                json_text(&serde_json::json!({
-                    "schema_version": store.schema_version()?,
+                json_text("export", &serde_json::json!({
+                    "store_schema_version": store.schema_version()?,
                     "tool_version": gyronoise_store::record::TOOL_VERSION,
                     "campaigns": all,
                 }))?
@@ -142,7 +142,7 @@ pub fn run(a: StoreArgs) -> Result<()> {
             let store = open(&path, OpenMode::Existing)?;
             let r = store.check()?;
             let text = if x.json {
-                json_text(&r)?
+                json_text("check", &r)?
             } else {
                 render_store::check_text(&r, &path)
             };
@@ -175,8 +175,24 @@ fn check_verdict(r: &CheckReport) -> Result<()> {
     Ok(())
 }
 
-fn json_text<T: serde::Serialize>(v: &T) -> Result<String> {
-    let mut s = serde_json::to_string_pretty(v)?;
+/// A JSON document of the store commands: an object with the output's `schema_version`
+/// ([`crate::render::JSON_SCHEMA_VERSION`], as every JSON output carries) beside the
+/// value's own members; a value that is not an object (a list) goes under `key`.
+fn json_text<T: serde::Serialize>(key: &str, v: &T) -> Result<String> {
+    let doc = match serde_json::to_value(v)? {
+        serde_json::Value::Object(mut m) => {
+            m.insert(
+                "schema_version".into(),
+                crate::render::JSON_SCHEMA_VERSION.into(),
+            );
+            serde_json::Value::Object(m)
+        }
+        other => serde_json::json!({
+            "schema_version": crate::render::JSON_SCHEMA_VERSION,
+            key: other,
+        }),
+    };
+    let mut s = serde_json::to_string_pretty(&doc)?;
     s.push('\n');
     Ok(s)
 }
@@ -202,7 +218,7 @@ fn add(path: &Path, x: &AddArgs, o: crate::hiargs::StoreAdd) -> Result<()> {
     let mut store = open(path, OpenMode::Create)?;
     let outcome = store.add(&import)?;
     let text = if x.json {
-        json_text(&serde_json::json!({
+        json_text("add", &serde_json::json!({
             "store": store.path(),
             "added": outcome.added.iter().map(|(g, c, id)| serde_json::json!({"gyro": g, "campaign": c, "analysis_id": id})).collect::<Vec<_>>(),
             "unchanged": outcome.unchanged.iter().map(|(g, c, id)| serde_json::json!({"gyro": g, "campaign": c, "analysis_id": id})).collect::<Vec<_>>(),
@@ -238,24 +254,19 @@ mod render_store {
         x.map_or_else(|| "-".into(), |v| format!("{v:.digits$}"))
     }
 
-    /// One CSV line; cells with a comma, quote or newline are quoted.
+    /// One CSV line, through the one CSV writer ([`crate::render::csv`]).
     pub fn csv_row(cells: &[String]) -> String {
-        let mut s = cells
-            .iter()
-            .map(|c| {
-                if c.contains([',', '"', '\n']) {
-                    format!("\"{}\"", c.replace('"', "\"\""))
-                } else {
-                    c.clone()
-                }
-            })
-            .collect::<Vec<_>>()
-            .join(",");
-        s.push('\n');
-        s
+        crate::render::csv_records([cells.to_vec()])
     }
 
+    /// A text table; the cells' control characters escaped ([`crate::render::clean`]):
+    /// names and notes are the user's text, shown on a terminal.
     fn table(head: &[&str], rows: &[Vec<String>]) -> String {
+        let rows: Vec<Vec<String>> = rows
+            .iter()
+            .map(|r| r.iter().map(|c| crate::render::clean(c).into_owned()).collect())
+            .collect();
+        let rows = &rows[..];
         let mut w: Vec<usize> = head.iter().map(|h| h.chars().count()).collect();
         for r in rows {
             for (j, c) in r.iter().enumerate() {
@@ -386,7 +397,7 @@ mod render_store {
     pub fn show_text(d: &CampaignDetail) -> String {
         let mut s = format!("gyro {}, campaign {}, {}\n", d.gyro, d.campaign, d.date);
         if let Some(n) = &d.note {
-            let _ = writeln!(s, "note: {n}");
+            let _ = writeln!(s, "note: {}", crate::render::clean(n));
         }
         for a in &d.analyses {
             let f = |k: &str| a.sweep.get(k).and_then(serde_json::Value::as_f64);

@@ -988,3 +988,64 @@ fn help_lists_the_choices() {
         .assert()
         .success();
 }
+
+/// `gyronoise allan FILE --taus all --csv | head -2`: the reader closes the pipe after two
+/// lines; the run ends quietly with 0 (ripgrep's choice), not with "Broken pipe" and 1.
+/// The same for `imu --list-topics`-style `println!` paths is covered by every command
+/// writing through one `emit`.
+#[test]
+fn a_closed_pipe_ends_quietly_with_zero() {
+    use std::io::{BufRead, BufReader};
+    use std::process::Stdio;
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("gyronoise"))
+        .arg("allan")
+        .arg(examples().join("sweep/exp1_0p6.txt"))
+        .args(["--tau0", "1", "--taus", "all", "--csv"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
+    assert!(lines.next().unwrap().unwrap().starts_with("tau"));
+    lines.next().unwrap().unwrap();
+    drop(lines);
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(!err.contains("Broken pipe") && !err.contains("error"), "{err}");
+}
+
+/// `--help` opens with what the tool does and ends with the exit codes; completions and
+/// the man page are generated for every shell and command.
+#[test]
+fn help_completions_and_man_page() {
+    let out = gyronoise().arg("--help").output().unwrap();
+    let help = String::from_utf8(out.stdout).unwrap();
+    assert!(help.starts_with("Gyro noise analysis: Allan variance"), "{help}");
+    assert!(help.contains("Exit codes:") && help.contains("  2  bad input"), "{help}");
+    for shell in ["bash", "zsh", "fish", "elvish", "powershell"] {
+        let out = gyronoise().args(["completions", shell]).output().unwrap();
+        assert!(out.status.success(), "{shell}");
+        let text = String::from_utf8(out.stdout).unwrap();
+        assert!(text.contains("gyronoise") && text.contains("allan"), "{shell}: {text}");
+    }
+    gyronoise()
+        .args(["completions", "tcsh"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("tcsh"));
+    let out = gyronoise().arg("man").output().unwrap();
+    assert!(out.status.success());
+    let page = String::from_utf8(out.stdout).unwrap();
+    assert!(page.starts_with(".ie \\n(.g .ds Aq") || page.contains(".TH gyronoise 1"), "{page}");
+    assert!(page.contains("Exit codes") && page.contains("allan"), "{page}");
+    let d = tempfile::tempdir().unwrap();
+    gyronoise()
+        .args(["man", "--dir"])
+        .arg(d.path())
+        .assert()
+        .success();
+    for page in ["gyronoise.1", "gyronoise-allan.1", "gyronoise-store-add.1", "gyronoise-imu.1"] {
+        assert!(d.path().join(page).exists(), "{page}");
+    }
+}

@@ -81,6 +81,7 @@ fn imu_on_a_ros1_bag_and_an_mcap_bag_writes_kalibr_and_figures() {
             .stdout
             .clone();
         let j: serde_json::Value = serde_json::from_slice(&out).unwrap();
+        assert_eq!(j["schema_version"], 3);
         assert_eq!(j["axes"].as_array().unwrap().len(), 6);
         assert!((j["clock"]["rate_hz"].as_f64().unwrap() - RATE).abs() < 1e-6);
         let text = std::fs::read_to_string(&y).unwrap();
@@ -118,6 +119,53 @@ fn imu_on_a_ros1_bag_and_an_mcap_bag_writes_kalibr_and_figures() {
         .assert()
         .success()
         .stdout(contains("/imu/data\tsensor_msgs/msg/Imu\t16384"));
+}
+
+/// A bag whose topic is a YAML injection (`"/imu\nrostopic: /evil # x"`) gives an
+/// imu.yaml whose one `rostopic` is that topic, verbatim, as a YAML parser reads it;
+/// `--list-topics` prints the name escaped, on one line, and JSON carries it verbatim.
+#[test]
+fn a_hostile_topic_name_stays_one_yaml_value() {
+    let d = tempfile::tempdir().unwrap();
+    let s = samples(1 << 12);
+    let topic = "/imu\nrostopic: /evil # x";
+    let bag = d.path().join("run.bag");
+    gyronoise_imu::ros1::write_bag(
+        &bag,
+        topic,
+        "imu",
+        s.iter().copied(),
+        gyronoise_imu::ros1::Compression::None,
+        1 << 18,
+    )
+    .unwrap();
+    let mcap = d.path().join("run.mcap");
+    gyronoise_imu::mcap_io::write_mcap(&mcap, topic, "imu", s.iter().copied(), None).unwrap();
+    for p in [&bag, &mcap] {
+        let y = d.path().join("imu.yaml");
+        bin().arg("imu").arg(p).arg("--kalibr").arg(&y).assert().success();
+        let text = std::fs::read_to_string(&y).unwrap();
+        let map: serde_norway::Mapping = serde_norway::from_str(&text).unwrap();
+        assert_eq!(map["rostopic"].as_str(), Some(topic), "{text}");
+        assert_eq!(
+            text.lines().filter(|l| l.starts_with("rostopic")).count(),
+            1,
+            "{text}"
+        );
+        let out = bin().arg("imu").arg(p).arg("--list-topics").output().unwrap();
+        let listed = String::from_utf8(out.stdout).unwrap();
+        assert_eq!(listed.lines().count(), 1, "{listed}");
+        assert!(listed.starts_with("/imu\\u{a}rostopic: /evil # x\t"), "{listed}");
+        let out = bin()
+            .arg("imu")
+            .arg(p)
+            .args(["--list-topics", "--json"])
+            .output()
+            .unwrap();
+        let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(j["schema_version"], 3);
+        assert_eq!(j["topics"][0]["name"], topic);
+    }
 }
 
 fn write_csv(path: &std::path::Path, s: &[ImuSample], backwards_at: Option<usize>) {

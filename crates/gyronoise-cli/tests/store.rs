@@ -177,9 +177,15 @@ fn table_import_needs_gyro_and_date_and_is_idempotent() {
     let shown = stdout_json(store(&db).args(["show", "2009-02", "--json"]));
     assert_eq!(shown["analyses"][0]["runs"].as_array().unwrap().len(), 4);
     let list = stdout_json(store(&db).args(["list", "--json"]));
-    assert_eq!(list.as_array().unwrap().len(), 3);
+    assert_eq!(list["schema_version"], 3);
+    assert_eq!(list["campaigns"].as_array().unwrap().len(), 3);
+    assert_eq!(shown["schema_version"], 3);
     let export = stdout_json(store(&db).args(["export", "--json"]));
-    assert_eq!(export["schema_version"], 2);
+    assert_eq!(export["schema_version"], 3);
+    assert_eq!(export["store_schema_version"], 2);
+    let check = stdout_json(store(&db).args(["check", "--json"]));
+    assert_eq!(check["schema_version"], 3);
+    assert_eq!(check["store_schema_version"], 2);
     let csv = store(&db).args(["export", "--csv"]).output().unwrap();
     assert_eq!(
         String::from_utf8(csv.stdout).unwrap().lines().count(),
@@ -394,7 +400,7 @@ fn add_cmd(db: &Path, table: &Path) -> std::process::Command {
 fn campaigns_by_prefix(db: &Path) -> std::collections::BTreeMap<String, usize> {
     let list = stdout_json(store(db).args(["list", "--json"]));
     let mut m = std::collections::BTreeMap::new();
-    for c in list.as_array().unwrap() {
+    for c in list["campaigns"].as_array().unwrap() {
         let name = c["campaign"].as_str().unwrap();
         let prefix = name.rsplit_once('-').unwrap().0.to_string();
         *m.entry(prefix).or_insert(0) += 1;
@@ -517,4 +523,52 @@ fn importers_running_at_once_both_succeed() {
         assert!(by_prefix.values().all(|&n| n == 400), "{by_prefix:?}");
         assert_consistent(&db);
     }
+}
+
+/// A hostile free-text note (a lone CR, a leading `#`, a comma and quote, an escape
+/// sequence, a NUL) comes out of every CSV as one cell of one row that a CSV reader
+/// taking `#` lines as comments reads back (control characters escaped, as every CSV of
+/// the tool writes them), and verbatim in JSON.
+#[test]
+fn hostile_notes_stay_in_their_csv_cell() {
+    let d = tempfile::tempdir().unwrap();
+    let db = d.path().join("s.sqlite");
+    let table = examples().join("gyro1-table1.csv");
+    let note = "#first\rsecond, \"quoted\"\n\u{1b}[31mred\u{0}";
+    store(&db)
+        .arg("add")
+        .arg(&table)
+        .args(["--gyro", "G1", "--date", "2008-04=2008-04-15"])
+        .args(["--date", "2009-02=2009-02-15", "--date", "2010-02=2010-02-10"])
+        .args(["--note", note])
+        .assert()
+        .success();
+    let escaped = "#first\\u{d}second, \"quoted\"\\u{a}\\u{1b}[31mred\\u{0}";
+    {
+        let out = store(&db).args(["list", "--csv"]).output().unwrap();
+        assert!(out.status.success());
+        let text = String::from_utf8(out.stdout).unwrap();
+        assert!(!text.contains('\r') && !text.contains('\u{1b}'), "{text:?}");
+        let mut r = csv::ReaderBuilder::new()
+            .comment(Some(b'#'))
+            .from_reader(text.as_bytes());
+        let col = r
+            .headers()
+            .unwrap()
+            .iter()
+            .position(|h| h == "note")
+            .unwrap_or_else(|| panic!("no note column: {text}"));
+        let rows: Vec<csv::StringRecord> = r.records().map(Result::unwrap).collect();
+        assert_eq!(text.lines().count(), 1 + rows.len(), "{text}");
+        assert!(!rows.is_empty());
+        for row in rows {
+            assert_eq!(&row[col], escaped, "{text}");
+        }
+    }
+    let list = stdout_json(store(&db).args(["list", "--json"]));
+    assert_eq!(list["campaigns"][0]["note"], note);
+    let out = store(&db).args(["show", "2008-04"]).output().unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains(escaped), "{text:?}");
+    assert!(!text.contains('\r') && !text.contains('\u{1b}'), "{text:?}");
 }

@@ -119,15 +119,15 @@ fn entry(out: &mut String, key: &str, unit: &str, what: &str, v: &Option<KalibrV
                 .map(|s| format!(" +- {}", sci(s)))
                 .unwrap_or_default();
             let how = if v.upper_bound {
-                format!("95 % upper bound of axis {} (unresolved)", v.axis)
+                format!("95 % upper bound of axis {} (unresolved)", comment_text(&v.axis))
             } else {
-                format!("largest axis: {}{se}", v.axis)
+                format!("largest axis: {}{se}", comment_text(&v.axis))
             };
             out.push_str(&format!("{key}: {}   # {unit}, {how}\n", sci(v.value)));
             for (name, x, se, resolved) in &v.per_axis {
                 let se = se.map(|s| format!(" +- {}", sci(s))).unwrap_or_default();
                 let r = if *resolved { "" } else { " (unresolved)" };
-                out.push_str(&format!("#   {name}: {}{se}{r}\n", sci(*x)));
+                out.push_str(&format!("#   {}: {}{se}{r}\n", comment_text(name), sci(*x)));
             }
             out.push_str(&format!("#   mean over axes: {}\n", sci(v.mean)));
         }
@@ -142,7 +142,8 @@ pub fn yaml(k: &Kalibr, source: &str) -> String {
          # Values: the largest axis (standard error = that axis's, from the fit of the\n\
          # Allan variance); per-axis values below each. Use them as they are: the\n\
          # intervals say how well they are known, no 10x inflation is needed.\n\n",
-        env!("CARGO_PKG_VERSION")
+        env!("CARGO_PKG_VERSION"),
+        source = comment_text(source),
     );
     out.push_str("#Accelerometers\n");
     entry(
@@ -176,7 +177,162 @@ pub fn yaml(k: &Kalibr, source: &str) -> String {
     );
     out.push_str(&format!(
         "\nrostopic: {}   # the IMU topic\nupdate_rate: {:.3}   # Hz (for discretization of the values above)\n",
-        k.rostopic, k.update_rate
+        yaml_scalar(&k.rostopic),
+        k.update_rate
     ));
     out
+}
+
+/// Whether YAML takes `c` for a line break (YAML 1.1, which PyYAML and so Kalibr read,
+/// counts NEL, LS and PS as breaks too) or cannot hold it unescaped (YAML 1.2 §5.1:
+/// C0 and C1 controls but TAB, DEL, the BOM, U+FFFE and U+FFFF).
+fn yaml_unsafe(c: char) -> bool {
+    c.is_control() || matches!(c, '\u{2028}' | '\u{2029}' | '\u{feff}' | '\u{fffe}' | '\u{ffff}')
+}
+
+/// `s` as a YAML scalar that a YAML parser reads back as `s`, verbatim: plain when it is
+/// an ordinary ROS graph name (a `/`, then ASCII letters, digits, `_` and `/`: never a
+/// number, boolean, null or YAML syntax), otherwise double-quoted with `\` and `"` and
+/// every [`yaml_unsafe`] character escaped (YAML 1.2 §7.3.1 escapes), so that a bag's
+/// topic such as `"/imu\nrostopic: /evil"` stays one value of one key.
+fn yaml_scalar(s: &str) -> String {
+    let plain = s.len() > 1
+        && s.starts_with('/')
+        && s.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'/');
+    if plain {
+        return s.to_string();
+    }
+    let mut out = String::with_capacity(s.len() + 2);
+    out.push('"');
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            '\t' => out.push_str("\\t"),
+            '\r' => out.push_str("\\r"),
+            c if yaml_unsafe(c) => out.push_str(&format!("\\u{:04x}", u32::from(c))),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+/// `s` for a YAML comment, which ends at the first line break: every [`yaml_unsafe`]
+/// character written as `\u{..}`, so a file name or a column name cannot start a line
+/// of its own (a second key) in the file.
+fn comment_text(s: &str) -> std::borrow::Cow<'_, str> {
+    if !s.chars().any(yaml_unsafe) {
+        return std::borrow::Cow::Borrowed(s);
+    }
+    std::borrow::Cow::Owned(
+        s.chars()
+            .map(|c| {
+                if yaml_unsafe(c) {
+                    format!("\\u{{{:x}}}", u32::from(c))
+                } else {
+                    c.to_string()
+                }
+            })
+            .collect(),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn value(axis: &str) -> KalibrValue {
+        KalibrValue {
+            value: 1.5e-4,
+            stderr: Some(2e-7),
+            axis: axis.into(),
+            upper_bound: false,
+            per_axis: vec![(axis.into(), 1.5e-4, Some(2e-7), true)],
+            mean: 1.5e-4,
+        }
+    }
+
+    fn file(topic: &str, source: &str, axis: &str) -> String {
+        let k = Kalibr {
+            gyroscope_noise_density: Some(value(axis)),
+            gyroscope_random_walk: None,
+            accelerometer_noise_density: None,
+            accelerometer_random_walk: Some(value(axis)),
+            rostopic: topic.into(),
+            update_rate: 200.0,
+        };
+        yaml(&k, source)
+    }
+
+    /// The file as a YAML parser reads it (serde_norway is libyaml's YAML 1.1, as
+    /// Kalibr's PyYAML): a duplicate key or a broken line fails here.
+    fn parse(text: &str) -> serde_norway::Mapping {
+        serde_norway::from_str(text).unwrap_or_else(|e| panic!("{e}\n{text}"))
+    }
+
+    #[test]
+    fn hostile_topic_is_one_value_read_back_verbatim() {
+        let hostile = [
+            "/imu\nrostopic: /evil # x",
+            "/imu\r\nupdate_rate: 1",
+            "/imu # not a comment",
+            "\"/imu\"",
+            "/imu\\n",
+            "'single'",
+            "true",
+            "123",
+            "~",
+            "",
+            "- /imu",
+            "/imu: x",
+            "/imu\u{85}rostopic: /nel",
+            "/imu\u{2028}rostopic: /ls",
+            "/imu\u{1b}[31m\u{0}\u{7f}",
+            "/imu\t\u{feff}",
+            "{a: 1}",
+            "/ïmu/数据",
+        ];
+        for topic in hostile {
+            let text = file(topic, "run.bag", "gx");
+            let map = parse(&text);
+            assert_eq!(
+                map.get("rostopic").and_then(|v| v.as_str()),
+                Some(topic),
+                "{text}"
+            );
+            assert_eq!(
+                map.get("update_rate").and_then(|v| v.as_f64()),
+                Some(200.0),
+                "{text}"
+            );
+            assert_eq!(map.len(), 4, "{text}");
+        }
+    }
+
+    #[test]
+    fn ordinary_topics_stay_plain() {
+        for topic in ["/imu0", "/imu/data", "/a_b/C9"] {
+            let text = file(topic, "run.bag", "gx");
+            assert!(text.contains(&format!("\nrostopic: {topic}   #")), "{text}");
+        }
+    }
+
+    #[test]
+    fn hostile_source_and_axis_stay_in_their_comments() {
+        let text = file(
+            "/imu0",
+            "run\nrostopic: /evil\r\u{85}gyroscope_random_walk: 1.bag",
+            "gx\nrostopic: /evil2",
+        );
+        let map = parse(&text);
+        assert_eq!(map.get("rostopic").and_then(|v| v.as_str()), Some("/imu0"));
+        assert!(map.get("gyroscope_random_walk").is_none(), "{text}");
+        assert_eq!(map.len(), 4, "{text}");
+        for line in text.lines() {
+            let data = line.split('#').next().unwrap_or_default();
+            assert!(!data.contains("evil"), "{line}");
+        }
+    }
 }

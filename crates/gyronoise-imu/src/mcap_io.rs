@@ -40,9 +40,10 @@ fn stream(
     // before it allocates.
     let limit = usize::try_from(len).unwrap_or(usize::MAX);
     // Chunks are emitted whole and opened by `chunk_records`: the mcap reader (0.24)
-    // spins forever on an LZ4 chunk whose frame ends before its claimed uncompressed size
-    // (its decompress loop makes no progress), and trusts an in-chunk record length that
-    // exceeds the chunk.
+    // spun forever on an LZ4 chunk whose frame ends before its claimed uncompressed size
+    // (its decompress loop made no progress) and trusted an in-chunk record length that
+    // exceeds the chunk; and the crate is built without its decompressors here (one LZ4
+    // decoder, lz4_flex), so chunks are ours to open.
     let mut reader = LinearReader::new_with_options(
         mcap::sans_io::linear_reader::LinearReaderOptions::default()
             .with_record_length_limit(limit)
@@ -134,7 +135,8 @@ fn chunk_records(
     let body = &body[..compressed as usize];
     let src: Box<dyn Read + '_> = match compression.as_str() {
         "" => Box::new(body),
-        "lz4" => Box::new(lz4::Decoder::new(body).map_err(|e| bad(format!("lz4: {e}")))?),
+        // MCAP's LZ4 chunks are LZ4 frames (spec, "Chunk": "lz4" is the frame format).
+        "lz4" => Box::new(lz4_flex::frame::FrameDecoder::new(body)),
         "zstd" => Box::new(
             zstd::stream::read::Decoder::with_buffer(body)
                 .map_err(|e| bad(format!("zstd: {e}")))?,
@@ -201,15 +203,13 @@ pub fn topics(path: &Path) -> Result<Vec<TopicInfo>> {
         path: path.to_path_buf(),
         source,
     };
-    let f = File::open(path).map_err(io)?;
-    // SAFETY: the map is only read, for the summary at the end of the file; a file
-    // truncated meanwhile makes the read fail, as with read(2).
-    let map = unsafe { memmap2::Mmap::map(&f) }.map_err(io)?;
-    if let Some(mut out) = summary_topics(&map) {
+    if let Some(mut out) = summary_section(path)
+        .map_err(io)?
+        .and_then(|summary| summary_topics(&summary))
+    {
         out.sort_by(|a, b| a.name.cmp(&b.name));
         return Ok(out);
     }
-    drop(map);
     let mut schemas: HashMap<u16, String> = HashMap::new();
     let mut chans: Vec<(u16, String, u16)> = Vec::new();
     stream(path, &mut |_, _| {}, &mut |opcode, data| {
@@ -239,8 +239,10 @@ pub fn topics(path: &Path) -> Result<Vec<TopicInfo>> {
 
 /// Walks the length-prefixed fields of a Schema or Channel record body (MCAP format
 /// spec, "Schema (op=0x03)" and "Channel (op=0x04)") and refuses one whose claimed length
-/// exceeds what is left of the record. The `mcap` crate (0.24) reserves a string's claimed
-/// length (up to 4 GiB) before it reads it; a damaged file must be refused before that.
+/// exceeds what is left of the record. The `mcap` crate reserves a string's claimed
+/// length (up to 4 GiB) before it reads it (still in 0.26: its `McapString` reads with
+/// binrw 0.15's `count`, which calls `reserve_exact(len)` on the claimed length before
+/// `take(len).read_to_end`); a damaged file must be refused before that.
 fn check_lengths(opcode: u8, data: &[u8]) -> std::result::Result<(), String> {
     // (fixed bytes before the first prefixed field, prefixed fields that follow)
     let (fixed, fields) = match opcode {
@@ -271,30 +273,60 @@ fn parse_checked(opcode: u8, data: &[u8]) -> std::result::Result<Record<'_>, Str
     mcap::parse_record(opcode, data).map_err(|e| e.to_string())
 }
 
-/// The topics listed in the summary section (footer -> summary start -> Schema, Channel
-/// and Statistics records), or `None` when the file has no usable summary (then the
-/// caller makes a pass over the data). The crate's `Summary::read` is not used: it parses
-/// every summary record with the unchecked lengths `check_lengths` guards against.
-fn summary_topics(map: &[u8]) -> Option<Vec<TopicInfo>> {
+/// The summary section of an MCAP file, read with `read(2)` from the end of the file
+/// (Footer record -> summary_start, up to the footer); `None` when the file
+/// has no summary (no footer, summary_start 0, or one that points outside the file).
+/// Read, not memory-mapped: a file truncated or damaged meanwhile gives a short read (an
+/// error or `None`), where a map would raise SIGBUS on the missing pages.
+fn summary_section(path: &Path) -> std::io::Result<Option<Vec<u8>>> {
+    use std::io::{Seek, SeekFrom};
     // File end: Footer record (opcode 1 + length 8 + body 20) then the 8-byte magic.
     const MAGIC: &[u8] = b"\x89MCAP0\r\n";
-    let n = map.len();
-    if n < 8 + 29 + 8 || &map[n - 8..] != MAGIC {
-        return None;
+    const TAIL: u64 = 29 + 8;
+    let mut f = File::open(path)?;
+    let n = f.metadata()?.len();
+    if n < 8 + TAIL {
+        return Ok(None);
     }
-    let footer = &map[n - 8 - 29..n - 8];
-    if footer[0] != op::FOOTER {
-        return None;
+    let mut tail = [0u8; TAIL as usize];
+    f.seek(SeekFrom::Start(n - TAIL))?;
+    f.read_exact(&mut tail)?;
+    if &tail[29..] != MAGIC || tail[0] != op::FOOTER {
+        return Ok(None);
     }
-    let start = usize::try_from(le_u64(footer, 9)?).ok()?;
-    let end = n - 8 - 29;
+    let start = le_u64(&tail, 9).expect("a 29-byte footer");
+    let end = n - TAIL;
     if start == 0 || start > end {
-        return None;
+        return Ok(None);
     }
+    let Ok(len) = usize::try_from(end - start) else {
+        return Ok(None);
+    };
+    f.seek(SeekFrom::Start(start))?;
+    // Grows as the bytes arrive (the length is bounded by the file's size above, and a
+    // file that shrank meanwhile just ends early).
+    let mut summary = Vec::new();
+    let got = (&mut f).take(len as u64).read_to_end(&mut summary)?;
+    if got < len {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::UnexpectedEof,
+            format!("the file ended inside its summary section ({got} of {len} bytes)"),
+        ));
+    }
+    Ok(Some(summary))
+}
+
+/// The topics listed in a summary section (its Schema, Channel and Statistics
+/// records, [`summary_section`]), or `None` when it is not usable
+/// (then the caller makes a pass over the data). The crate's `Summary::read` is not used:
+/// it parses every summary record with the unchecked lengths `check_lengths` guards
+/// against.
+fn summary_topics(map: &[u8]) -> Option<Vec<TopicInfo>> {
+    let end = map.len();
     let mut schemas: HashMap<u16, String> = HashMap::new();
     let mut chans: Vec<(u16, String, u16)> = Vec::new();
     let mut counts: Option<HashMap<u16, u64>> = None;
-    let mut at = start;
+    let mut at = 0;
     while at < end {
         let opcode = map[at];
         let len = usize::try_from(le_u64(map, at + 1)?).ok()?;

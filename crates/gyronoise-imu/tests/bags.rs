@@ -172,3 +172,51 @@ fn fitted_noise_densities_come_back_within_their_intervals() {
         assert!(text.contains(key), "{key} missing in\n{text}");
     }
 }
+
+/// The MCAP summary is read with read(2), not through a memory map: a file truncated
+/// while it is being listed gives an error or the topics, never SIGBUS (which a map's
+/// missing pages raise, killing this test binary). One thread cuts the file to a
+/// fraction of its size and restores it, in place, while the other lists its topics.
+#[test]
+fn an_mcap_truncated_while_listed_is_an_error_not_a_crash() {
+    use std::io::{Seek, SeekFrom, Write};
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path().join("live.mcap");
+    let samples = (0..20_000).map(|k| gyronoise_imu::ImuSample {
+        stamp_ns: 1_000_000_000 + k * 5_000_000,
+        gyro: [0.01; 3],
+        accel: [0.0, 0.0, 9.81],
+    });
+    gyronoise_imu::mcap_io::write_mcap(&p, "/imu/data", "imu", samples, None).unwrap();
+    let whole = std::fs::read(&p).unwrap();
+    let stop = AtomicBool::new(false);
+    let (mut ok, mut refused) = (0, 0);
+    std::thread::scope(|s| {
+        s.spawn(|| {
+            let mut f = std::fs::OpenOptions::new().write(true).open(&p).unwrap();
+            let mut k = 0u64;
+            while !stop.load(Ordering::Relaxed) {
+                let keep = whole.len() as u64 * (1 + k % 7) / 8;
+                f.set_len(keep).unwrap();
+                std::thread::yield_now();
+                f.seek(SeekFrom::Start(keep)).unwrap();
+                f.write_all(&whole[keep as usize..]).unwrap();
+                k += 1;
+            }
+        });
+        for _ in 0..300 {
+            match gyronoise_imu::mcap_io::topics(&p) {
+                Ok(t) => {
+                    assert!(t.iter().all(|t| t.name == "/imu/data"), "{t:?}");
+                    ok += 1;
+                }
+                Err(_) => refused += 1,
+            }
+        }
+        stop.store(true, Ordering::Relaxed);
+    });
+    assert_eq!(ok + refused, 300);
+    // The file is whole again: its summary is read.
+    assert_eq!(gyronoise_imu::mcap_io::topics(&p).unwrap()[0].count, Some(20_000));
+}

@@ -271,7 +271,9 @@ pub struct FileCheck {
 /// What [`Store::check`] found.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct CheckReport {
-    /// The schema version.
+    /// The store's schema version (`PRAGMA user_version`); in JSON `store_schema_version`,
+    /// apart from the output's own `schema_version`.
+    #[serde(rename = "store_schema_version")]
     pub schema_version: i64,
     /// `PRAGMA integrity_check`'s lines (`["ok"]` when sound).
     pub integrity: Vec<String>,

@@ -51,6 +51,7 @@ pub mod prec;
 pub mod read;
 pub mod series;
 pub mod sim;
+pub(crate) mod sum;
 pub mod stream;
 pub mod sweep;
 pub mod tau;

@@ -129,6 +129,21 @@ fn identity(p: &Path) -> Option<PathBuf> {
     std::fs::canonicalize(p).ok()
 }
 
+/// Whether two paths name the same file: the same device and inode when both exist
+/// (also through links and hard links), else the same path once symbolic links are
+/// followed (two outputs not yet created). The one same-file test of the library and
+/// the command line.
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    if a == b {
+        return true;
+    }
+    match (identity(a), identity(b)) {
+        (Some(x), Some(y)) => x == y,
+        (None, None) => matches!((resolve_links(a), resolve_links(b)), (Ok(x), Ok(y)) if x == y),
+        _ => false,
+    }
+}
+
 /// Checks, before any work is done, that `path` can be written as an output named by
 /// `flag`: the folder exists and is writable, the path is not a folder, and it is not
 /// one of `inputs` (`-` and missing inputs are skipped).
@@ -166,12 +181,9 @@ pub fn check_output(flag: Param, path: &Path, inputs: &[&Path]) -> Result<()> {
             &format!("the folder {} is not writable", dir.display()),
         ));
     }
-    if let Some(out_id) = identity(real) {
+    if identity(real).is_some() {
         for input in inputs {
-            if input.as_os_str() == "-" {
-                continue;
-            }
-            if identity(input).as_ref() == Some(&out_id) {
+            if input.as_os_str() != "-" && same_file(real, input) {
                 return Err(Error::OutputIsInput {
                     output: path.to_path_buf(),
                     input: input.to_path_buf(),
@@ -354,9 +366,30 @@ impl SafeFile {
                 file.as_file().sync_all().map_err(io)?;
                 let r = file.persist(&target).map(|_| ()).map_err(|e| io(e.error));
                 drop(slot);
-                r
+                r?;
+                sync_folder(&folder_of(&target)).map_err(io)
             }
         }
+    }
+}
+
+/// Flushes a folder's entries to disk (fsync(2) of the folder), so that a rename into
+/// it survives a power cut, not only the process (the file's own data was synced before
+/// the rename). POSIX only; elsewhere the rename is as durable as the OS makes it. A file
+/// system that cannot sync a folder (EINVAL, as some network and FUSE ones answer) is not
+/// an error: the file is in place, as durable as that file system allows.
+fn sync_folder(dir: &Path) -> std::io::Result<()> {
+    #[cfg(unix)]
+    {
+        match File::open(dir)?.sync_all() {
+            Err(e) if e.raw_os_error() == Some(libc::EINVAL) => Ok(()),
+            r => r,
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = dir;
+        Ok(())
     }
 }
 
@@ -468,36 +501,44 @@ pub fn live_temporaries() -> usize {
         .count()
 }
 
+/// Unlinks every registered temporary file. Async-signal-safe: atomic loads and
+/// unlink(2) of leaked, NUL-terminated paths, no allocation, no lock.
 #[cfg(unix)]
-extern "C" fn on_signal(sig: libc::c_int) {
+fn remove_live_temporaries() {
     for slot in &LIVE {
         let p = slot.load(Ordering::Acquire);
         if !p.is_null() {
-            // SAFETY: `p` is a leaked, NUL-terminated CString; unlink(2), signal(2) and
-            // raise(3) are async-signal-safe.
+            // SAFETY: `p` is a leaked, NUL-terminated CString (never freed, see
+            // `unregister`); unlink(2) is async-signal-safe.
             unsafe {
                 libc::unlink(p);
             }
         }
     }
-    // SAFETY: as above; re-raising with the default action makes the process end with
-    // the signal's usual status (130 for SIGINT in a shell).
-    unsafe {
-        libc::signal(sig, libc::SIG_DFL);
-        libc::raise(sig);
-    }
 }
 
 /// Removes the registered temporary files when SIGINT, SIGTERM or SIGHUP arrives, then
-/// ends the process with that signal's default action. For a program's `main`; call
-/// once.
+/// ends the process with that signal's default action (130 for SIGINT in a shell). For a
+/// program's `main`; call once.
+///
+/// The handlers are added through signal-hook, which chains them: a handler installed
+/// before (by an embedding program or another library) still runs first, and nothing
+/// installed through signal-hook later is overwritten.
 pub fn install_signal_cleanup() {
     #[cfg(unix)]
     for sig in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
-        // SAFETY: `on_signal` only calls async-signal-safe functions.
-        unsafe {
-            libc::signal(sig, on_signal as *const () as libc::sighandler_t);
-        }
+        // SAFETY: the action only calls async-signal-safe code: the unlinks above and
+        // signal-hook's `emulate_default_handler` (documented async-signal-safe: it
+        // restores the default action and re-raises the signal).
+        let registered = unsafe {
+            signal_hook::low_level::register(sig, move || {
+                remove_live_temporaries();
+                let _ = signal_hook::low_level::emulate_default_handler(sig);
+            })
+        };
+        // Registration fails only for a forbidden signal (SIGKILL, SIGSTOP...), which
+        // these are not; without it the temporary files are left, as before.
+        let _ = registered;
     }
 }
 

@@ -7,6 +7,7 @@
 
 use crate::error::{Error, Param, Result};
 use crate::units::SeriesUnit;
+use crate::sum::Neumaier;
 
 /// One run of one gyro axis, ready for the estimators.
 #[derive(Debug, Clone, PartialEq)]
@@ -42,8 +43,7 @@ pub fn check_tau0(tau0_s: f64) -> Result<()> {
 #[derive(Debug, Clone)]
 pub struct PhaseBuilder {
     phase: Vec<f64>,
-    sum: f64,
-    comp: f64,
+    acc: Neumaier,
     tau0_s: f64,
     missing: Option<Vec<u32>>,
     n_missing: u32,
@@ -80,20 +80,6 @@ fn advise_huge_pages(v: &Vec<f64>) {
     let _ = v;
 }
 
-/// One step of Neumaier's compensated summation: adds `dx` to the running `sum` and
-/// its compensation `comp`, and returns the compensated total `sum + comp`.
-#[inline(always)]
-fn neumaier_add(sum: &mut f64, comp: &mut f64, dx: f64) -> f64 {
-    let t = *sum + dx;
-    *comp += if sum.abs() >= dx.abs() {
-        (*sum - t) + dx
-    } else {
-        (dx - t) + *sum
-    };
-    *sum = t;
-    *sum + *comp
-}
-
 impl PhaseBuilder {
     /// A builder for samples at `tau0_s`, with room for `capacity` samples.
     pub fn new(tau0_s: f64, capacity: usize) -> Self {
@@ -102,8 +88,7 @@ impl PhaseBuilder {
         phase.push(0.0);
         PhaseBuilder {
             phase,
-            sum: 0.0,
-            comp: 0.0,
+            acc: Neumaier::default(),
             tau0_s,
             missing: None,
             n_missing: 0,
@@ -135,8 +120,7 @@ impl PhaseBuilder {
     /// no summation, so no rounding but the final conversion.
     #[inline]
     pub(crate) fn push_point(&mut self, x: f64) {
-        self.sum = x;
-        self.comp = 0.0;
+        self.acc = Neumaier { sum: x, comp: 0.0 };
         self.phase.push(x);
         if let Some(m) = self.missing.as_mut() {
             m.push(self.n_missing);
@@ -174,7 +158,8 @@ impl PhaseBuilder {
     /// Appends one angle increment (`y_k * tau0`).
     #[inline]
     pub fn push_increment(&mut self, dx: f64) {
-        let x = neumaier_add(&mut self.sum, &mut self.comp, dx);
+        self.acc.add(dx);
+        let x = self.acc.value();
         self.phase.push(x);
         if let Some(m) = self.missing.as_mut() {
             m.push(self.n_missing);
@@ -186,14 +171,14 @@ impl PhaseBuilder {
     /// keep in registers (the bulk path of binary reads).
     /// The reference ([`set_reference`](Self::set_reference)) is subtracted first.
     pub fn push_scaled_increments(&mut self, values: &[f64], scale: f64) {
-        let (mut sum, mut comp) = (self.sum, self.comp);
+        // A local copy the compiler can keep in registers.
+        let mut acc = self.acc;
         let r = self.reference.unwrap_or(0.0);
-        self.phase.extend(
-            values
-                .iter()
-                .map(|&v| neumaier_add(&mut sum, &mut comp, (v - r) * scale)),
-        );
-        (self.sum, self.comp) = (sum, comp);
+        self.phase.extend(values.iter().map(|&v| {
+            acc.add((v - r) * scale);
+            acc.value()
+        }));
+        self.acc = acc;
         if let Some(m) = self.missing.as_mut() {
             m.resize(m.len() + values.len(), self.n_missing);
         }
@@ -256,7 +241,7 @@ impl PhaseBuilder {
             self.missing.is_none(),
             "bulk reads are for series without gaps"
         );
-        let (mut sum, mut comp) = (self.sum, self.comp);
+        let mut acc = self.acc;
         let mut done = 0;
         while done < n {
             let k = chunk.min(n - done);
@@ -280,12 +265,13 @@ impl PhaseBuilder {
             }
             let r = self.reference.unwrap_or(0.0);
             for v in self.phase[start..].iter_mut() {
-                *v = neumaier_add(&mut sum, &mut comp, (*v - r) * scale);
+                acc.add((*v - r) * scale);
+                *v = acc.value();
             }
             done += k;
             progress(done);
         }
-        (self.sum, self.comp) = (sum, comp);
+        self.acc = acc;
         Ok(None)
     }
 }

@@ -58,26 +58,6 @@ fn check_combination(output: OutputKind, format: SampleFormat) -> Result<()> {
     Ok(())
 }
 
-/// Appends `v` in decimal to `buf` (faster than `write!` for the text writer).
-fn push_i64(buf: &mut Vec<u8>, v: i64) {
-    let mut tmp = [0u8; 20];
-    let mut i = tmp.len();
-    let neg = v < 0;
-    let mut u = v.unsigned_abs();
-    loop {
-        i -= 1;
-        tmp[i] = b'0' + (u % 10) as u8;
-        u /= 10;
-        if u == 0 {
-            break;
-        }
-    }
-    if neg {
-        buf.push(b'-');
-    }
-    buf.extend_from_slice(&tmp[i..]);
-}
-
 /// Streams the rest of `sim` to `out` as `output` in `format`; `name` labels errors
 /// (the file, or `-` for standard output). Returns (samples, bytes, sum of counts).
 ///
@@ -133,7 +113,7 @@ pub fn write_samples_with_progress<W: Write>(
         match (output, format) {
             (OutputKind::Counts, SampleFormat::Text) => {
                 for &c in block.counts {
-                    push_i64(&mut buf, c);
+                    buf.extend_from_slice(itoa::Buffer::new().format(c).as_bytes());
                     buf.push(b'\n');
                 }
             }

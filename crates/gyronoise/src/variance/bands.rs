@@ -41,6 +41,7 @@
 
 use super::kernels::fastsum::{dot, fft_size, plans, prefix_squares, Correlator, FFT_ERR_PER_LOG2};
 use super::seq::Seq;
+use crate::sum::Neumaier;
 use rayon::prelude::*;
 use realfft::num_complex::Complex;
 use realfft::RealFftPlanner;
@@ -175,13 +176,9 @@ impl<S: Seq> Engine<S> {
             for &v in &buf[..n] {
                 let t = v * v;
                 sq += t;
-                let u = s + t;
-                comp += if s.abs() >= t {
-                    (s - u) + t
-                } else {
-                    (t - u) + s
-                };
-                s = u;
+                let mut acc = Neumaier { sum: s, comp };
+                acc.add(t);
+                (s, comp) = (acc.sum, acc.comp);
             }
             bnorm.push(sq.sqrt());
         }
@@ -527,14 +524,9 @@ impl<S: Seq> Engine<S> {
                 out.push(if j == 0 { 0.0 } else { s + comp });
             }
             if j < hi && j < self.len {
-                let t = buf[j - start] * buf[j - start];
-                let u = s + t;
-                comp += if s.abs() >= t {
-                    (s - u) + t
-                } else {
-                    (t - u) + s
-                };
-                s = u;
+                let mut acc = Neumaier { sum: s, comp };
+                acc.add(buf[j - start] * buf[j - start]);
+                (s, comp) = (acc.sum, acc.comp);
             }
         }
         out

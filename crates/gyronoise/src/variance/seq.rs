@@ -7,6 +7,8 @@
 //! piece it is generated in: a piece starting at `k` gives `w_k` bit for bit (tested
 //! against the array forms).
 
+use crate::sum::Neumaier;
+
 /// A sequence `w_0 .. w_{len-1}` that can be generated in pieces.
 pub(crate) trait Seq: Sync {
     /// Number of values.
@@ -187,14 +189,9 @@ fn run_sums<S: Seq + ?Sized>(
             let cur = if k == 0 { 0.0 } else { s + comp };
             f(k, cur, (s, comp));
             if j < take {
-                let v = buf[j];
-                let u = s + v;
-                comp += if s.abs() >= v.abs() {
-                    (s - u) + v
-                } else {
-                    (v - u) + s
-                };
-                s = u;
+                let mut acc = Neumaier { sum: s, comp };
+                acc.add(buf[j]);
+                (s, comp) = (acc.sum, acc.comp);
             }
             k += 1;
         }
@@ -297,15 +294,9 @@ impl<S: Seq + ?Sized> Iterator for RunIter<'_, S> {
                 self.buf_start = self.k;
                 self.z.fill(self.k, &mut self.buf);
             }
-            let v = self.buf[self.k - self.buf_start];
-            let u = s + v;
-            let comp = comp
-                + if s.abs() >= v.abs() {
-                    (s - u) + v
-                } else {
-                    (v - u) + s
-                };
-            self.state = (u, comp);
+            let mut acc = Neumaier { sum: s, comp };
+            acc.add(self.buf[self.k - self.buf_start]);
+            self.state = (acc.sum, acc.comp);
         }
         self.k += 1;
         Some(cur)
@@ -392,17 +383,11 @@ mod tests {
         // `window_second_diff_sums` builds it.
         let z = reference_remove_poly(&x, 1);
         let mut cs = Vec::with_capacity(z.len() + 1);
-        let (mut s, mut comp) = (0.0f64, 0.0f64);
+        let mut acc = Neumaier::default();
         cs.push(0.0);
         for &v in &z {
-            let u = s + v;
-            comp += if s.abs() >= v.abs() {
-                (s - u) + v
-            } else {
-                (v - u) + s
-            };
-            s = u;
-            cs.push(s + comp);
+            acc.add(v);
+            cs.push(acc.value());
         }
         let want = reference_remove_poly(&cs, 2);
         let zd = Detrended::new(&x, 1);

@@ -257,28 +257,8 @@ pub(crate) fn norm2(x: &[f64]) -> f64 {
     x.iter().map(|v| v * v).sum::<f64>().sqrt()
 }
 
-/// Compensated (Neumaier) summation.
-#[derive(Debug, Default, Clone, Copy)]
-pub(crate) struct Neumaier {
-    sum: f64,
-    comp: f64,
-}
-
-impl Neumaier {
-    pub(crate) fn add(&mut self, v: f64) {
-        let t = self.sum + v;
-        if self.sum.abs() >= v.abs() {
-            self.comp += (self.sum - t) + v;
-        } else {
-            self.comp += (v - t) + self.sum;
-        }
-        self.sum = t;
-    }
-
-    pub(crate) fn value(&self) -> f64 {
-        self.sum + self.comp
-    }
-}
+/// Compensated (Neumaier) summation: the crate's one implementation.
+pub(crate) use crate::sum::Neumaier;
 
 /// A double-double number `hi + lo` (`|lo| <= ulp(hi) / 2`).
 pub(crate) type Dd = (f64, f64);
@@ -457,17 +437,10 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
 pub(crate) fn prefix_squares(w: &[f64]) -> Vec<f64> {
     let mut q = Vec::with_capacity(w.len() + 1);
     q.push(0.0);
-    let (mut s, mut c) = (0.0f64, 0.0f64);
+    let mut acc = Neumaier::default();
     for &v in w {
-        let t = v * v;
-        let u = s + t;
-        c += if s.abs() >= t {
-            (s - u) + t
-        } else {
-            (t - u) + s
-        };
-        s = u;
-        q.push(s + c);
+        acc.add(v * v);
+        q.push(acc.value());
     }
     q
 }
