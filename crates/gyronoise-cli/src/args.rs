@@ -30,7 +30,7 @@ pub enum Command {
     Fit(FitArgs),
     /// Fit a1 = b0 + b1/P per campaign from a sweep table (CSV) or manifest (TOML).
     Sweep(SweepArgs),
-    /// Theory calculators: quantum-limited and lock-in ARW.
+    /// Theory calculators: quantum-limited and lock-in ARW, the cavity loss from b1.
     #[command(subcommand)]
     Theory(TheoryCommand),
     /// Simulate gyro runs and sweeps (counts from a phase accumulator).
@@ -125,6 +125,9 @@ pub enum TheoryCommand {
     Quantum(QuantumArgs),
     /// Lock-in ARW of a dithered gyro (eq. 3 or 3').
     LockIn(LockInArgs),
+    /// Round-trip loss Gamma from the sweep's b1 (eq. 9 turned around), or the loss or
+    /// intensity that reaches a target ARW.
+    Loss(crate::loss_cmd::LossArgs),
 }
 
 /// `gyronoise theory quantum`.

@@ -8,6 +8,7 @@ mod choices;
 mod flags;
 mod hiargs;
 mod imu_cmd;
+mod loss_cmd;
 mod output;
 mod plot_cmd;
 mod progress;
@@ -230,6 +231,7 @@ fn run(cli: Cli) -> Result<()> {
                 "power_w": q.power, "frequency_hz": cavity.frequency_hz});
             emit(&q.out, &render::theory(what, &arw, inputs, style(&q.out)))
         }
+        Command::Theory(TheoryCommand::Loss(l)) => loss_cmd::run(&l),
         Command::Theory(TheoryCommand::LockIn(l)) => {
             let (dither, what) = hiargs::lock_in(&l);
             let arw = lock_in_arw(l.lock_in_threshold, l.scale_factor, dither)?;

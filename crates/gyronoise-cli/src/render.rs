@@ -175,7 +175,7 @@ pub fn table_of_cells(headers: &[&str], blocks: &[Cells]) -> String {
 /// A CSV table through the `csv` crate: cells quoted where RFC 4180 needs it, and those
 /// holding `#` too, so that a reader taking `#` lines as comments (the sweep table's)
 /// reads every row back.
-fn csv(headers: &[&str], rows: &[Vec<String>]) -> String {
+pub(crate) fn csv(headers: &[&str], rows: &[Vec<String>]) -> String {
     let mut w = csv::WriterBuilder::new()
         .comment(Some(b'#'))
         .flexible(true)
@@ -189,7 +189,7 @@ fn csv(headers: &[&str], rows: &[Vec<String>]) -> String {
     String::from_utf8(w.into_inner().expect(io)).expect("CSV of strings is UTF-8")
 }
 
-fn json_string(v: &Value) -> String {
+pub(crate) fn json_string(v: &Value) -> String {
     let mut s = serde_json::to_string_pretty(v).expect("JSON values serialise");
     s.push('\n');
     s

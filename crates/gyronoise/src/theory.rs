@@ -5,9 +5,11 @@
 //! factor 10800/pi (eq. 9) and to a1 in the paper's unit 1e-8 deg^2/h.
 
 use crate::error::{Error, Param, Result};
-use crate::units::{A1_PAPER_UNIT_DEG2_PER_H, DEG_PER_RAD, PLANCK_J_S, SPEED_OF_LIGHT_M_PER_S};
+use crate::units::{A1_PAPER_UNIT_DEG2_PER_H, DEG_PER_RAD, SPEED_OF_LIGHT_M_PER_S};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+
+pub mod loss;
 
 /// deg/sqrt(h) per rad/sqrt(s): (180/pi) * sqrt(3600) = 10800/pi (eq. 9).
 pub const DEG_SQRT_H_PER_RAD_SQRT_S: f64 = 10800.0 / PI;
@@ -102,42 +104,24 @@ pub fn quantum_arw(c: &Cavity) -> Result<Arw> {
     positive(Param::PathLength, c.path_length_m, "the path length")?;
     positive(Param::Power, c.power_w, "the power per mode")?;
     positive(Param::Frequency, c.frequency_hz, "the laser frequency")?;
-    let (nu, l, k, p0) = (
-        c.frequency_hz,
-        c.path_length_m,
-        c.scale_factor_per_rad,
-        c.power_w,
-    );
-    let cc = SPEED_OF_LIGHT_M_PER_S;
     let gamma = match c.losses {
         Losses::Loss(g) => {
-            if !(g.is_finite() && g > 0.0 && g < 1.0) {
-                return Err(Error::invalid(
-                    Param::Loss,
-                    g,
-                    "the round-trip loss is a fraction between 0 and 1",
-                ));
-            }
+            loss::check_loss(g)?;
             g
         }
         Losses::QFactor(q) => {
             positive(Param::QFactor, q, "the quality factor")?;
-            2.0 * PI * nu * l / (q * cc)
+            2.0 * PI * c.frequency_hz * c.path_length_m / (q * SPEED_OF_LIGHT_M_PER_S)
         }
     };
-    let q_factor = 2.0 * PI * nu * l / (gamma * cc);
-    let v = match c.modes {
-        2 => (2.0 * PI * nu * PLANCK_J_S * nu * cc / (q_factor * p0 * l)).sqrt() / (2.0 * PI * k),
-        4 => 2f64.sqrt() * cc / (2.0 * PI * k * l) * (PLANCK_J_S * nu * gamma / p0).sqrt(),
-        m => {
-            return Err(Error::invalid(
-                Param::Modes,
-                m,
-                "the formulas are for two-mode (2) and four-mode (4) gyros",
-            ))
-        }
+    // One formula for both mode counts and for the loss read back from b1.
+    let cavity = loss::LossCavity {
+        modes: c.modes,
+        scale_factor_per_rad: c.scale_factor_per_rad,
+        path_length_m: c.path_length_m,
+        frequency_hz: c.frequency_hz,
     };
-    Ok(Arw::from_rad_per_sqrt_s(v))
+    loss::quantum_arw_of_loss(&cavity, gamma, c.power_w)
 }
 
 /// How the dither is described for the lock-in ARW.
@@ -217,6 +201,7 @@ pub fn lock_in_arw(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::units::PLANCK_J_S;
 
     fn paper() -> Cavity {
         Cavity {
@@ -235,6 +220,21 @@ mod tests {
         // docs/conventions.md §7: 2.56e-4 deg/sqrt(h), a1q = 6.56e-8 deg^2/h (to the printed digits).
         assert_eq!(format!("{:.2e}", a.arw_deg_per_sqrt_h), "2.56e-4");
         assert_eq!(format!("{:.2}", a.a1_1e8_deg2_per_h), "6.56");
+    }
+
+    /// Eqs. 6 and 8 written out as printed, against the one formula.
+    #[test]
+    fn equations_as_printed() {
+        let c = paper();
+        let (nu, l, k, p0, g) = (4.74e14, 0.26, 1.38e5, 0.2, 0.001);
+        let cc = SPEED_OF_LIGHT_M_PER_S;
+        let q = 2.0 * PI * nu * l / (g * cc);
+        let eq6 = (2.0 * PI * nu * PLANCK_J_S * nu * cc / (q * p0 * l)).sqrt() / (2.0 * PI * k);
+        let eq8 = 2f64.sqrt() * cc / (2.0 * PI * k * l) * (PLANCK_J_S * nu * g / p0).sqrt();
+        let four = quantum_arw(&c).unwrap().arw_rad_per_sqrt_s;
+        let two = quantum_arw(&Cavity { modes: 2, ..c }).unwrap().arw_rad_per_sqrt_s;
+        assert!((four / eq8 - 1.0).abs() < 1e-12);
+        assert!((two / eq6 - 1.0).abs() < 1e-12);
     }
 
     #[test]

@@ -500,6 +500,11 @@ pub struct ModelFit {
     /// The sinusoidal term, when one was fitted ([`extra`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sinusoid: Option<SinusoidFit>,
+    /// Whether the record is stationary and where its warm-up ends
+    /// ([`crate::davar::stationarity`]); set by the front end that holds the series
+    /// (`fit --json`'s `stationarity`), `None` from the fit alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stationarity: Option<crate::davar::Stationarity>,
     /// Warnings (unresolved terms, poor fit, bootstrap skipped); `Display` gives the text.
     pub warnings: Vec<FitWarning>,
 }

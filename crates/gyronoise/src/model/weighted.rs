@@ -413,6 +413,7 @@ pub(crate) fn fit_at(
         adequacy,
         markov: extras.markov,
         sinusoid: extras.sinusoid,
+        stationarity: None,
         warnings,
     })
     .map(|mut f| {

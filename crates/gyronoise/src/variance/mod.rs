@@ -50,7 +50,7 @@
 //! grid, so a grid evaluated in pieces ([`crate::stream`]) gives the points of the
 //! grid evaluated at once.
 
-mod allan;
+pub(crate) mod allan;
 mod allm;
 mod bands;
 mod bias;
