@@ -202,7 +202,7 @@ pub fn csv_field(s: &str) -> String {
     line
 }
 
-fn json_string(v: &Value) -> String {
+pub(crate) fn json_string(v: &Value) -> String {
     let mut s = serde_json::to_string_pretty(v).expect("JSON values serialise");
     s.push('\n');
     s
