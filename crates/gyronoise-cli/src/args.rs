@@ -46,6 +46,8 @@ pub enum Command {
     /// Every axis of an IMU log (ROS 1/ROS 2 bag, or CSV with a time column): Allan
     /// deviation and fit per axis, navigation-filter terms, Kalibr imu.yaml.
     Imu(crate::imu_cmd::ImuArgs),
+    /// One-sided Welch spectrum of the rate: bands, white level as a noise density, lines.
+    Psd(crate::psd_cmd::PsdArgs),
 }
 
 /// `gyronoise allan`.

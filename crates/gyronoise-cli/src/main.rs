@@ -11,6 +11,7 @@ mod imu_cmd;
 mod output;
 mod plot_cmd;
 mod progress;
+mod psd_cmd;
 mod render;
 mod simulate;
 mod store_cmd;
@@ -98,6 +99,7 @@ fn run(cli: Cli) -> Result<()> {
     }
     match cli.command {
         Command::Imu(a) => imu_cmd::run(&a),
+        Command::Psd(a) => psd_cmd::run(&a),
         Command::Allan(a) => {
             let o = hiargs::allan(&a)?;
             axes_cmd::warn_assumed_tau0(&a.read);

@@ -1,6 +1,7 @@
 //! Renderers: each result as a readable table, CSV or JSON. Every renderer returns the
 //! bytes to write; nothing here prints.
 
+use gyronoise::model::readings::{Reading, Readings};
 use gyronoise::model::{FitWarning, ModelFit, NoiseTerm, Term};
 use gyronoise::outliers::{OutlierPolicy, OutlierReport};
 use gyronoise::sweep::CampaignFit;
@@ -175,7 +176,7 @@ pub fn table_of_cells(headers: &[&str], blocks: &[Cells]) -> String {
 /// A CSV table through the `csv` crate: cells quoted where RFC 4180 needs it, and those
 /// holding `#` too, so that a reader taking `#` lines as comments (the sweep table's)
 /// reads every row back.
-fn csv(headers: &[&str], rows: &[Vec<String>]) -> String {
+pub(crate) fn csv(headers: &[&str], rows: &[Vec<String>]) -> String {
     let mut w = csv::WriterBuilder::new()
         .comment(Some(b'#'))
         .flexible(true)
@@ -634,7 +635,14 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                     (r.resolution == Resolution::Yes).to_string(),
                 ]);
             }
-            csv(&["name", "value", "stderr", "unit", "resolved"], &rows)
+            rows.extend(readings_csv_rows(f));
+            csv(
+                &[
+                    "name", "value", "stderr", "unit", "resolved", "low", "high", "tau_s",
+                    "verdict",
+                ],
+                &rows,
+            )
         }
         Style::Table => {
             let mut s = String::new();
@@ -719,6 +727,7 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                 &["noise term", "value", "stderr", "unit", "resolved"],
                 &rows,
             ));
+            readings_table(f, &mut s);
             let (a1, a1se) = f.a1_paper_units();
             let _ = writeln!(s, "\na1 = {} ± {} x 1e-8 deg^2/h", num(a1, 6), num(a1se, 3));
             for w in &f.warnings {
@@ -812,7 +821,96 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
     if let Some(o) = outliers_json(screened) {
         v["outliers"] = o;
     }
+    if let Some(r) = &f.readings {
+        v["readings"] = readings_json(r);
+    }
     v
+}
+
+/// The readings with their IEEE terms, in the tables' order.
+fn reading_list(r: &Readings) -> [(Term, &'static str, &Reading); 3] {
+    [
+        (Term::AngleRandomWalk, "arw", &r.arw),
+        (Term::BiasInstability, "bias_instability", &r.bias_instability),
+        (Term::RateRandomWalk, "rate_random_walk", &r.rate_random_walk),
+    ]
+}
+
+/// The datasheet readings as JSON (`readings.arw` ...), in the IEEE units of `terms`.
+fn readings_json(r: &Readings) -> Value {
+    let mut m = serde_json::Map::new();
+    for (term, key, x) in reading_list(r) {
+        m.insert(
+            key.into(),
+            json!({"value": x.value, "low": x.low, "high": x.high, "tau_s": x.tau_s,
+                   "resolved": x.resolved, "verdict": x.verdict.name(),
+                   "region_s": x.region_s.map(|(a, b)| [a, b]),
+                   "unit": term.ieee_unit()}),
+        );
+    }
+    m.insert(
+        "confidence".into(),
+        json!(gyronoise::model::readings::READING_CONFIDENCE),
+    );
+    m.insert(
+        "method".into(),
+        json!("IEEE Std 952-1997 Annex C slope method: N on the -1/2 line at tau = 1 s, K on the +1/2 line at tau = 3 s, B = min sigma / 0.664"),
+    );
+    Value::Object(m)
+}
+
+/// The readings as CSV rows (`reading_arw` ...), with their intervals, tau and verdict.
+fn readings_csv_rows(f: &ModelFit) -> Vec<Vec<String>> {
+    let Some(r) = &f.readings else {
+        return Vec::new();
+    };
+    reading_list(r)
+        .iter()
+        .map(|(term, key, x)| {
+            vec![
+                format!("reading_{key}"),
+                opt(x.value, 8),
+                String::new(),
+                term.ieee_unit().to_string(),
+                x.resolved.to_string(),
+                format!("{}", x.low),
+                format!("{}", x.high),
+                format!("{}", x.tau_s),
+                x.verdict.name().to_string(),
+            ]
+        })
+        .collect()
+}
+
+/// The readings' table under the noise terms: value with its 95 % interval, or the
+/// bound ("B < 3.1 deg/h (95 %)").
+fn readings_table(f: &ModelFit, s: &mut String) {
+    let Some(r) = &f.readings else { return };
+    let rows: Vec<Vec<String>> = reading_list(r)
+        .iter()
+        .map(|(term, _, x)| {
+            let value = match x.value {
+                Some(v) => format!("{} ({} .. {})", num(v, 4), num(x.low, 4), num(x.high, 4)),
+                None => format!("{} < {} (95 %)", term.symbol(), num(x.high, 3)),
+            };
+            let at = match x.region_s {
+                Some((a, b)) => format!("{} s (line over {} .. {} s)", num(x.tau_s, 3), num(a, 3), num(b, 3)),
+                None => format!("{} s", num(x.tau_s, 3)),
+            };
+            vec![
+                format!("{} ({})", term.symbol(), term.name()),
+                value,
+                term.ieee_unit().to_string(),
+                at,
+                x.verdict.name().to_string(),
+            ]
+        })
+        .collect();
+    s.push_str("\n# datasheet readings (IEEE Std 952 Annex C slope method, model-free; 95 %)\n");
+    s.push_str(&table(
+        &["reading", "value (95 % interval)", "unit", "read at", "verdict"],
+        &rows,
+    ));
 }
 
 /// Per-run details of a manifest sweep, shown beside the campaign fits.

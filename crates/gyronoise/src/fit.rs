@@ -6,6 +6,7 @@ use crate::error::{Error, Param, Result};
 use crate::model::{
     apply_verdict, fit_least_squares, fit_unjudged, force_unresolved_a1, judge, noise_terms,
     FitOptions, FitWarning, ModelFit, Term, UncertaintyMethod, Unresolved, Verdict, MIN_REPLICATES,
+    RESOLVED_Z,
 };
 use crate::outliers::{OutlierPolicy, OutlierReport};
 use crate::tau::TauGrid;
@@ -110,7 +111,42 @@ pub fn fit(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
         UncertaintyMethod::Independent => {}
     }
     apply_verdict(&mut f);
+    attach_readings(curve, &mut f);
     Ok(f)
+}
+
+/// The datasheet readings of the whole curve beside the fit, with a warning for each
+/// term where both are resolved and their 95 % intervals do not overlap.
+pub fn attach_readings(curve: &Curve, f: &mut ModelFit) {
+    let r = crate::model::readings::read(curve);
+    f.warnings
+        .retain(|w| !matches!(w, FitWarning::ReadingDisagrees { .. }));
+    for term in [
+        Term::AngleRandomWalk,
+        Term::BiasInstability,
+        Term::RateRandomWalk,
+    ] {
+        let Some(reading) = r.get(term) else { continue };
+        let t = f.terms.get(term);
+        let (Some(v), Some(fitted), Some(se)) = (reading.value, t.value, t.stderr) else {
+            continue;
+        };
+        if !reading.resolved || !f.term_resolved(term) {
+            continue;
+        }
+        let (lo, hi) = (fitted - RESOLVED_Z * se, fitted + RESOLVED_Z * se);
+        if hi < reading.low || lo > reading.high {
+            f.warnings.push(FitWarning::ReadingDisagrees {
+                term,
+                reading: v,
+                reading_low: reading.low,
+                reading_high: reading.high,
+                fitted,
+                fitted_stderr: se,
+            });
+        }
+    }
+    f.readings = Some(r);
 }
 
 /// The analytic errors, or the least-squares ones with a warning saying why not.

@@ -48,6 +48,7 @@ pub mod model;
 pub mod outliers;
 pub mod output;
 pub mod prec;
+pub mod psd;
 pub mod read;
 pub mod series;
 pub mod sim;

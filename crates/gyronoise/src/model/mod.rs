@@ -84,6 +84,7 @@ mod gls;
 mod lsq;
 mod method;
 pub mod range;
+pub mod readings;
 pub mod terms;
 pub mod warnings;
 mod weighted;
@@ -502,6 +503,10 @@ pub struct ModelFit {
     pub sinusoid: Option<SinusoidFit>,
     /// Warnings (unresolved terms, poor fit, bootstrap skipped); `Display` gives the text.
     pub warnings: Vec<FitWarning>,
+    /// The model-free datasheet readings of the whole curve (IEEE Std 952-1997 Annex C
+    /// slope method, [`readings`]), filled by [`crate::fit::fit`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub readings: Option<readings::Readings>,
 }
 
 impl ModelFit {

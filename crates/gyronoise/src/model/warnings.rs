@@ -197,6 +197,23 @@ pub enum FitWarning {
         /// Its time or frequency is at the end of its search range.
         at_search_limit: bool,
     },
+    /// A datasheet reading (IEEE Std 952-1997 Annex C slope method,
+    /// [`super::readings`]) and the fitted term disagree beyond both errors: the
+    /// reading's 95 % interval and the fit's do not overlap.
+    ReadingDisagrees {
+        /// The IEEE term.
+        term: Term,
+        /// The reading, in the term's IEEE unit.
+        reading: f64,
+        /// Its 95 % interval.
+        reading_low: f64,
+        /// Its 95 % interval.
+        reading_high: f64,
+        /// The fitted term.
+        fitted: f64,
+        /// Its standard error.
+        fitted_stderr: f64,
+    },
 }
 
 impl FitWarning {
@@ -446,6 +463,25 @@ impl fmt::Display for InUnit<'_> {
                     )
                 }
             }
+            FitWarning::ReadingDisagrees {
+                term,
+                reading,
+                reading_low,
+                reading_high,
+                fitted,
+                fitted_stderr,
+            } => write!(
+                f,
+                "the datasheet reading of {} ({}) is {} ({} .. {}, 95 %) {} and the fit's {} ± {}: they disagree beyond both errors (the reading is model-free: a bump, a filter or a periodic term near its tau shifts it)",
+                term.symbol(),
+                term.name(),
+                sig3(*reading),
+                sig3(*reading_low),
+                sig3(*reading_high),
+                term.ieee_unit(),
+                sig3(*fitted),
+                sig3(RESOLVED_Z * fitted_stderr),
+            ),
             FitWarning::ExtraUnresolved {
                 term,
                 at_bound,

@@ -414,6 +414,7 @@ pub(crate) fn fit_at(
         markov: extras.markov,
         sinusoid: extras.sinusoid,
         warnings,
+        readings: None,
     })
     .map(|mut f| {
         super::extra::judge_extras(&mut f);
