@@ -12,6 +12,7 @@ mod loss_cmd;
 mod output;
 mod plot_cmd;
 mod progress;
+mod psd_cmd;
 mod render;
 mod simulate;
 mod store_cmd;
@@ -117,6 +118,7 @@ fn run(cli: Cli) -> Result<()> {
     }
     match cli.command {
         Command::Imu(a) => imu_cmd::run(&a),
+        Command::Psd(a) => psd_cmd::run(&a),
         Command::Completions(a) => {
             let mut buf = Vec::new();
             clap_complete::generate(a.shell, &mut cli_command(), "gyronoise", &mut buf);

@@ -50,6 +50,7 @@ pub mod outliers;
 pub mod output;
 pub mod plan;
 pub mod prec;
+pub mod psd;
 pub mod read;
 pub mod series;
 pub mod sim;

@@ -415,6 +415,7 @@ pub(crate) fn fit_at(
         sinusoid: extras.sinusoid,
         stationarity: None,
         warnings,
+        readings: None,
     })
     .map(|mut f| {
         super::extra::judge_extras(&mut f);
