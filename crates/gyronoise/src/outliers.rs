@@ -583,7 +583,8 @@ pub fn screen(series: Series, policy: OutlierPolicy) -> Result<(Series, OutlierR
     if policy == OutlierPolicy::Keep {
         // The user says the excursions are real: nothing to screen for, and the
         // analysis is the bare kernel's.
-        return Ok((series, OutlierReport::not_screened(series.n_samples())));
+        let n = series.n_samples();
+        return Ok((series, OutlierReport::not_screened(n)));
     }
     let report = detect(&series);
     if policy == OutlierPolicy::Remove && report.any() {
