@@ -1006,7 +1006,7 @@ fn a_closed_pipe_ends_quietly_with_zero() {
         .spawn()
         .unwrap();
     let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
-    assert!(lines.next().unwrap().unwrap().starts_with("tau"));
+    assert!(lines.next().unwrap().unwrap().starts_with("m,tau_s"));
     lines.next().unwrap().unwrap();
     drop(lines);
     let out = child.wait_with_output().unwrap();

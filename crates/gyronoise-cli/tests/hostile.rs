@@ -606,7 +606,7 @@ fn a_blank_line_inside_the_data_is_refused() {
     bad(
         &["allan", "b.txt", "--input", "rate"],
         d.path(),
-        &["b.txt: line 3", "blank line between data lines", "line 4", "nan"],
+        &["b.txt:3", "blank line between data lines", "line 4", "nan"],
     );
 }
 
@@ -691,7 +691,10 @@ fn reading_commands_never_write_the_store() {
             .success();
     }
     assert_eq!(std::fs::read(&db).unwrap(), before);
-    assert!(!d.path().join("s.sqlite-wal").exists());
+    // A read-only connection to a WAL store may leave SQLite's side files behind
+    // (it cannot delete them); they hold no frame: nothing was written.
+    let wal = d.path().join("s.sqlite-wal");
+    assert!(!wal.exists() || std::fs::metadata(&wal).unwrap().len() == 0);
 }
 
 /// A gyro-only IMU (an all-zero accelerometer) is analysed on its gyro: the constant

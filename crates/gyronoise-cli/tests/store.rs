@@ -534,7 +534,7 @@ fn hostile_notes_stay_in_their_csv_cell() {
     let d = tempfile::tempdir().unwrap();
     let db = d.path().join("s.sqlite");
     let table = examples().join("gyro1-table1.csv");
-    let note = "#first\rsecond, \"quoted\"\n\u{1b}[31mred\u{0}";
+    let note = "#first\rsecond, \"quoted\"\n\u{1b}[31mred\u{7f}";
     store(&db)
         .arg("add")
         .arg(&table)
@@ -543,7 +543,7 @@ fn hostile_notes_stay_in_their_csv_cell() {
         .args(["--note", note])
         .assert()
         .success();
-    let escaped = "#first\\u{d}second, \"quoted\"\\u{a}\\u{1b}[31mred\\u{0}";
+    let escaped = "#first\\u{d}second, \"quoted\"\\u{a}\\u{1b}[31mred\\u{7f}";
     {
         let out = store(&db).args(["list", "--csv"]).output().unwrap();
         assert!(out.status.success());

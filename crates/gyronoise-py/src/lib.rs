@@ -16,7 +16,7 @@ use gyronoise::read::{Column, Format, InputKind, ReadOptions};
 use gyronoise::sim::{GyroParams, OutputKind, Simulator, WhiteRate, K4_PULSES_PER_RAD};
 use gyronoise::sweep::{fit_sweep, read_sweep_csv, SweepOptions, SweepRun};
 use gyronoise::uncertainty::{
-    BootstrapOptions, Counting, DEFAULT_MAX_WORK, DEFAULT_REPLICATES, DEFAULT_SEED,
+    BootstrapOptions, DEFAULT_MAX_WORK, DEFAULT_REPLICATES, DEFAULT_SEED,
 };
 use gyronoise::{Curve, Error, Estimator, Series, TauGrid};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};

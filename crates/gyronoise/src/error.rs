@@ -398,7 +398,7 @@ pub enum Error {
         file: PathBuf,
     },
     /// A NaN or infinite value in a binary file.
-    #[error("{}: sample {index} (byte offset {offset}): non-finite value {value} (NaN, infinity and magnitudes above 1e150 in the input's unit are not allowed here)", file.display())]
+    #[error("{}: sample {index} (byte offset {offset}): non-finite value {value:e} (NaN, infinity and magnitudes above 1e150 in the input's unit are not allowed here)", file.display())]
     NonFiniteBinary {
         /// The file.
         file: PathBuf,
@@ -495,7 +495,7 @@ pub enum Error {
     /// A sample value that is not allowed (NaN, infinity, or a magnitude above
     /// [`crate::read::MAX_SAMPLE_MAGNITUDE`]), in a source named by sample (a bag's
     /// message) rather than by line and column.
-    #[error("{source_name}: {at}: non-finite value {value} (NaN, infinity and, as samples, magnitudes above 1e150 in the input's unit are not allowed here)")]
+    #[error("{source_name}: {at}: non-finite value {value:e} (NaN, infinity and, as samples, magnitudes above 1e150 in the input's unit are not allowed here)")]
     NonFiniteSample {
         /// The file or bag.
         source_name: String,

@@ -1441,7 +1441,7 @@ mod table_tests {
     fn several_named_columns_in_one_pass_with_their_lines() {
         let d = tempfile::tempdir().unwrap();
         let p = d.path().join("imu.csv");
-        std::fs::write(&p, "t,gx,gy\n# note\n0.0,1,2\n0.01,3,4\n\n0.02,5,6\n").unwrap();
+        std::fs::write(&p, "t,gx,gy\n# note\n0.0,1,2\n0.01,3,4\n# a comment line between rows\n0.02,5,6\n").unwrap();
         let cols: Vec<Column> = ["t", "gy", "2"]
             .iter()
             .map(|c| c.parse().unwrap())
@@ -1493,7 +1493,7 @@ mod tests {
             ("plain", b"1\n2\n3\n", Column::Index(1)),
             ("crlf", b"# c\r\n1\r\n2\r\n3\r\n", Column::Index(1)),
             ("csv", b"a,b\n9,1\n9,2\n9,3 # x\n", Column::Name("b".into())),
-            ("tab", b"9\t1\n9\t2\n\n9\t3\n", Column::Index(2)),
+            ("tab", b"9\t1\n9\t2\n9\t3\n\n", Column::Index(2)),
             ("ws", b"  9   1\n 9 2\n9 3  \n", Column::Index(2)),
             ("semi", b"x;y\n1;0\n2;0\n3;0\n", Column::Index(1)),
         ];
