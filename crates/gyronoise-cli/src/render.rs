@@ -244,13 +244,9 @@ pub fn allan_outlier_note(screened: Screened) -> Option<String> {
 }
 
 /// The JSON member `outliers` (present only when some were found): the report and the
-/// policy. Under `--outliers keep` the record is not screened, which the member says
-/// (`"screened": false`), so that a script sees the policy it asked for.
+/// policy. Under `--outliers keep` the record is not screened, so the member is absent.
 fn outliers_json(screened: Screened) -> Option<Value> {
     let (r, policy) = screened?;
-    if policy == OutlierPolicy::Keep {
-        return Some(json!({"policy": policy.name(), "screened": false}));
-    }
     r.any().then(|| {
         let mut v = json!(r);
         v["policy"] = json!(policy.name());

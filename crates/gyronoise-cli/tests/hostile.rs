@@ -407,12 +407,14 @@ fn non_finite_samples_are_refused_in_every_reader() {
         }
         std::fs::remove_dir_all(d.path().join("rosbag2")).unwrap();
     }
-    // The same value in a text log and a CSV with a time column: refused too.
-    std::fs::write(d.path().join("r.txt"), "1\n2\nnan\n3\n").unwrap();
+    // The same value in a text log and a CSV with a time column: refused too (in a
+    // one-column text record `nan` is the written mark of a missing sample, a gap:
+    // docs/conventions.md).
+    std::fs::write(d.path().join("r.txt"), "1\n2\ninf\n3\n").unwrap();
     bad(
         &["allan", "r.txt", "--input", "rate"],
         d.path(),
-        &["r.txt: line 3", "non-finite"],
+        &["r.txt:3", "non-finite"],
     );
     let mut csv = String::from("t,gx\n");
     for k in 0..200 {
@@ -423,7 +425,7 @@ fn non_finite_samples_are_refused_in_every_reader() {
     bad(
         &["imu", "t.csv", "--time-column", "t", "--gyro", "gx"],
         d.path(),
-        &["t.csv: line 52", "non-finite"],
+        &["t.csv:52", "non-finite"],
     );
 }
 

@@ -476,8 +476,8 @@ pub enum Error {
     /// A sampling clock whose rate changes within the record: one sample interval
     /// cannot describe it, and an average of the two would be neither.
     #[error(
-        "{source_name}: {at}: the sampling rate changes here: {} Hz against {} Hz over \
-         most of the record; one record has one sample interval: cut the record where \
+        "{source_name}: {at}: the sampling rate changes here: {} Hz against {} Hz where \
+         the record starts; one record has one sample interval: cut the record where \
          the rate changes and analyse each part",
         crate::fmt::short(*rate_here_hz, 6),
         crate::fmt::short(*rate_hz, 6)
@@ -489,7 +489,7 @@ pub enum Error {
         at: String,
         /// The rate there, Hz.
         rate_here_hz: f64,
-        /// The rate of most of the record, Hz.
+        /// The rate where the record starts (or of most of it), Hz.
         rate_hz: f64,
     },
     /// A sample value that is not allowed (NaN, infinity, or a magnitude above

@@ -5,12 +5,18 @@
 //! sample instead of a nominal interval. The Allan estimators need one interval tau0 and
 //! a regular grid, so this module turns the times into that grid:
 //!
-//! - the stamps are placed on a grid of slots: each stamp is compared with a tracked
-//!   grid time (a second-order tracking loop started at the mean of the steps within
-//!   [`GAP_FACTOR`] of the median), and a stamp two or more slots ahead ends a gap of
-//!   the slots skipped. On a clean clock that is the step rule (a step over
-//!   `GAP_FACTOR` periods is a gap); under heavy stamp jitter (10 ms +- 4 ms) the grid
-//!   averages the jitter out, so jitter is never read as gaps;
+//! - the stamps are placed on a grid of slots by their phase, not by their steps: the
+//!   grid's phase is the circular mean of the stamps' phases `t / p` over blocks of
+//!   [`PHASE_BLOCK`] stamps (unwrapped from block to block and interpolated between
+//!   the blocks' mean times), and a stamp's slot is its time less the grid's phase,
+//!   in periods, rounded. A missing sample moves no other stamp's phase, so a gap is
+//!   seen as a skipped slot however much the stamps jitter; jitter averages out of
+//!   the block means (10 ms +- 4 ms stamps: the grid's phase is known to about
+//!   0.15 ms), so jitter is never read as gaps. On a clean clock this is the step rule
+//!   (a step over [`GAP_FACTOR`] periods is a gap). The period the phases are taken
+//!   with is refined first from the drift of the phases of short blocks
+//!   ([`COARSE_BLOCK`] stamps), since a period off by 0.3 % (the median step's
+//!   error under such jitter) turns the phase of a long block round;
 //! - tau0 is the least-squares slope of the times on their slots (a clock that runs at
 //!   399.97 Hz stays at 399.97 Hz when its stamps are quantised);
 //! - the jitter is the standard deviation of the one-slot steps;
@@ -70,11 +76,15 @@ pub struct TimeBase {
     pub gaps: Vec<Gap>,
 }
 
-/// The phase gain of the grid tracking in [`TimeBase::from_times`]: each stamp moves
-/// the tracked grid by this fraction of its residual, so one stamp's jitter moves it by
-/// a sixteenth; the period gain is `TRACK_GAIN^2 / 4` (a critically damped second-order
-/// loop), so a period off its starting estimate is followed within about 50 samples.
-const TRACK_GAIN: f64 = 1.0 / 16.0;
+/// Stamps per block of the grid's phase: the circular mean of 256 stamps' phases has
+/// a standard error of about `jitter / 16` (for uniform jitter of +-0.4 periods, the
+/// worst the tests hold, its resultant length is 0.23 and the phase is known to 1.5 %
+/// of a period), while the clock may drift by a small part of a period within it.
+pub const PHASE_BLOCK: usize = 256;
+
+/// Stamps per block of the period's refinement: short enough that a period off by
+/// 1 % turns a block's phase by a third of a period at most.
+pub const COARSE_BLOCK: usize = 32;
 
 /// Steps per block of the rate check: each block's period (time over grid slots) is
 /// compared with the median block's.
@@ -102,26 +112,34 @@ struct Track {
     blocks: Vec<(usize, f64)>,
     /// The first run of [`RATE_RUN`] equal gaps: its first sample and slots per step.
     run: Option<(usize, u64)>,
+    /// The resultant length of each [`PHASE_BLOCK`] of stamps on the grid.
+    coherence: Vec<f64>,
 }
 
 impl Track {
     /// Places every stamp of `t_s` (checked: finite, increasing) on a grid of slots.
     ///
-    /// Each stamp is compared with a tracked grid time, not with the previous stamp:
-    /// the slots it advances are `max(1, round((t - grid) / period))`, and a stamp two
-    /// or more slots ahead ends a gap. Jitter on the stamps (10 ms +- 4 ms) thus never
-    /// reads as gaps, since the grid averages it out, while a clean clock's gaps are
-    /// those of the step rule (a step over [`GAP_FACTOR`] periods). The period is
-    /// tracked too (a second-order loop) and finally fitted by least squares over all
-    /// stamps and their slots.
+    /// Each stamp's slot is its time less the grid's phase at that time, in periods,
+    /// rounded ([`GridPhase`]); a slot two or more ahead of the previous stamp's ends a
+    /// gap. A stamp jittered late by over half a period, followed by one that rounds to
+    /// the same slot, is put back one slot (the pair is two one-slot steps), and no
+    /// stamp shares a slot with the one before it. The period is finally fitted by least
+    /// squares over all stamps and their slots.
     fn run(
         t_s: &[f64],
         start_period: f64,
         bad: &dyn Fn(usize, String) -> Error,
     ) -> Result<Track> {
         let t0 = t_s[0];
-        let (mut grid, mut period) = (0.0f64, start_period);
-        let (lo, hi) = (start_period / GAP_FACTOR, start_period * GAP_FACTOR);
+        let phase = GridPhase::of(t_s, start_period);
+        let period = phase.period_s;
+        let mut at = phase.cursor();
+        let raw0 = at.raw(t_s[0] - t0);
+        let mut raw_next = if t_s.len() > 1 {
+            at.raw(t_s[1] - t0) - raw0
+        } else {
+            0
+        };
         let mut slot: u64 = 0;
         // Welford's running means and co-moments of (slot, time) for the slope.
         let (mut mean_n, mut mean_t, mut c_nt, mut m2_n) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
@@ -136,10 +154,17 @@ impl Track {
         for k in 1..t_s.len() {
             let t = t_s[k] - t0;
             let step = t_s[k] - t_s[k - 1];
-            let ahead = ((t - grid) / period).round().max(1.0);
-            // `as` saturates: an infinite lead (times near f64::MAX) is u64::MAX slots,
-            // refused below like any too-long gap.
-            let slots = ahead as u64;
+            let raw = raw_next;
+            raw_next = if k + 1 < t_s.len() {
+                at.raw(t_s[k + 1] - t0) - raw0
+            } else {
+                i64::MAX
+            };
+            let mut here = u64::try_from(raw).unwrap_or(0).max(slot.saturating_add(1));
+            if here >= slot.saturating_add(2) && u64::try_from(raw_next).is_ok_and(|r| r <= here) {
+                here -= 1;
+            }
+            let slots = here - slot;
             if slots >= 2 {
                 let missing = slots - 1;
                 missing_total = missing_total.saturating_add(missing);
@@ -148,7 +173,7 @@ impl Track {
                         k,
                         format!(
                             "a gap of {step:e} s after time {} s is {missing} missing samples \
-                             of the sample interval {start_period:e} s; the gaps would leave \
+                             of the sample interval {period:e} s; the gaps would leave \
                              more than {MAX_MISSING_PER_SAMPLE} missing samples per timestamp \
                              (check the time column and its unit)",
                             t_s[k - 1] - t0
@@ -171,16 +196,12 @@ impl Track {
                     missing,
                 });
             } else {
-                let d = step - start_period;
+                let d = step - period;
                 reg.0 += d;
                 reg.1 += d * d;
                 reg.2 += 1;
             }
-            slot = slot.saturating_add(slots);
-            let predicted = grid + ahead * period;
-            let r = t - predicted;
-            grid = predicted + TRACK_GAIN * r;
-            period = (period + TRACK_GAIN * TRACK_GAIN / 4.0 * r / ahead).clamp(lo, hi);
+            slot = here;
             count += 1.0;
             let n = slot as f64;
             let dn = n - mean_n;
@@ -199,6 +220,7 @@ impl Track {
             reg,
             blocks,
             run,
+            coherence: phase.coherence,
         })
     }
 
@@ -214,10 +236,25 @@ impl Track {
     }
 
     /// The first place where the sampling rate differs from the record's: `(sample,
-    /// period there, period of most of the record)`, s.
-    fn rate_change(&self) -> Option<(usize, f64, f64)> {
+    /// period there, period where the record starts)`, s. Three signs, in this order: a
+    /// run of [`RATE_RUN`] equal gaps (a lower rate on the grid); two blocks in a row
+    /// whose stamps' phases do not hold together on the grid ([`Track::incoherent`]: a
+    /// stamp rate that is not the grid's, higher or lower, which gaps cannot mimic,
+    /// since a missing stamp moves no other stamp's phase); a block whose period on the
+    /// grid is off the median block's.
+    fn rate_change(&self, t_s: &[f64]) -> Option<(usize, f64, f64)> {
         if let Some((k, slots)) = self.run {
             return Some((k, slots as f64 * self.period_s, self.period_s));
+        }
+        if let Some(b) = self.incoherent() {
+            // Where the stamps' own step moves off the step the record starts with.
+            let start = block_step(t_s, 0);
+            let se = 1.25 * self.jitter_s() / (PHASE_BLOCK as f64).sqrt();
+            let tol = RATE_TOLERANCE + 6.0 * se / start;
+            let n_blocks = self.coherence.len();
+            let moved = (1..n_blocks).find(|&j| !((block_step(t_s, j) / start - 1.0).abs() <= tol));
+            let j = moved.unwrap_or(b);
+            return Some((j * PHASE_BLOCK, block_step(t_s, j), start));
         }
         if self.blocks.len() < 2 {
             return None;
@@ -231,6 +268,146 @@ impl Track {
             .find(|b| !((b.1 / most - 1.0).abs() <= tol))
             .map(|b| (b.0, b.1, most))
     }
+
+    /// The first of two blocks in a row whose resultant length is under a quarter of
+    /// what the stamps' jitter leaves (`exp(-2 pi^2 sigma^2 / T^2)` for a stamp jitter
+    /// `sigma`, the regular steps' spread over sqrt(2); Fisher 1993, eq. 3.37, wrapped
+    /// normal). Under a jitter that leaves less than 0.2 of it the test is not made: a
+    /// block's own scatter (about `1 / sqrt(2 x 256)`) would make false alarms.
+    fn incoherent(&self) -> Option<usize> {
+        let sigma = self.jitter_s() / std::f64::consts::SQRT_2 / self.period_s;
+        let expected = (-2.0 * std::f64::consts::PI.powi(2) * sigma * sigma).exp();
+        if !(expected >= 0.2) || self.coherence.len() < 2 {
+            return None;
+        }
+        let low = |r: f64| r < expected / 4.0;
+        self.coherence
+            .windows(2)
+            .position(|w| low(w[0]) && low(w[1]))
+    }
+}
+
+/// The phase of a record's sampling grid along the record: the circular mean of the
+/// stamps' phases over blocks of [`PHASE_BLOCK`] stamps (Fisher, *Statistical Analysis
+/// of Circular Data*, 1993, §2.2), unwrapped from block to block, at the blocks' mean
+/// times, with the period they are taken at.
+struct GridPhase {
+    /// The grid's period, s.
+    period_s: f64,
+    /// Each block's mean time (from the first stamp) and the grid's phase there (a time
+    /// offset, s, continuous from block to block).
+    knots: Vec<(f64, f64)>,
+    /// Each block's resultant length (1 when every stamp has the block's phase, 0 for
+    /// phases spread round the circle).
+    coherence: Vec<f64>,
+}
+
+impl GridPhase {
+    /// The grid of `t_s` at about the period `p0`: the period refined from the drift of
+    /// the phases of blocks of [`COARSE_BLOCK`] stamps (its least-squares slope in time
+    /// is the period's relative error), then the phases of [`PHASE_BLOCK`] blocks at it.
+    fn of(t_s: &[f64], p0: f64) -> GridPhase {
+        let (coarse, _) = Self::knots(t_s, p0, COARSE_BLOCK);
+        let period_s = match slope(&coarse) {
+            Some(r) if r.is_finite() && r.abs() < 0.25 => p0 * (1.0 + r),
+            _ => p0,
+        };
+        let (knots, coherence) = Self::knots(t_s, period_s, PHASE_BLOCK);
+        GridPhase {
+            period_s,
+            knots,
+            coherence,
+        }
+    }
+
+    /// The unwrapped phases of blocks of `len` stamps at the period `p` (the last block
+    /// takes the remainder), and the blocks' resultant lengths.
+    fn knots(t_s: &[f64], p: f64, len: usize) -> (Vec<(f64, f64)>, Vec<f64>) {
+        let t0 = t_s[0];
+        let n_blocks = (t_s.len() / len).max(1);
+        let mut knots: Vec<(f64, f64)> = Vec::with_capacity(n_blocks);
+        let mut coherence = Vec::with_capacity(n_blocks);
+        for b in 0..n_blocks {
+            let hi = if b + 1 == n_blocks { t_s.len() } else { (b + 1) * len };
+            let block = &t_s[b * len..hi];
+            let (mut c, mut s, mut mean) = (0.0f64, 0.0f64, 0.0f64);
+            for &t in block {
+                let q = (t - t0) / p;
+                let (sin, cos) = (std::f64::consts::TAU * (q - q.floor())).sin_cos();
+                c += cos;
+                s += sin;
+                mean += t - t0;
+            }
+            mean /= block.len() as f64;
+            coherence.push(c.hypot(s) / block.len() as f64);
+            let mut phase = s.atan2(c) / std::f64::consts::TAU * p;
+            if let Some(&(_, last)) = knots.last() {
+                let d = phase - last;
+                phase = last + d - p * (d / p).round();
+            }
+            knots.push((mean, phase));
+        }
+        (knots, coherence)
+    }
+
+    /// A reader of the grid for times in increasing order.
+    fn cursor(&self) -> GridCursor<'_> {
+        GridCursor { grid: self, at: 0 }
+    }
+}
+
+/// The least-squares slope of `y` on `x` over `xy`, when there are two points or more.
+fn slope(xy: &[(f64, f64)]) -> Option<f64> {
+    if xy.len() < 2 {
+        return None;
+    }
+    let n = xy.len() as f64;
+    let mx = xy.iter().map(|p| p.0).sum::<f64>() / n;
+    let my = xy.iter().map(|p| p.1).sum::<f64>() / n;
+    let (sxy, sxx) = xy.iter().fold((0.0, 0.0), |(a, b), p| {
+        (a + (p.0 - mx) * (p.1 - my), b + (p.0 - mx) * (p.0 - mx))
+    });
+    (sxx > 0.0).then(|| sxy / sxx)
+}
+
+/// [`GridPhase`] read along the record: the phase interpolated linearly between the
+/// knots (held at the ends).
+struct GridCursor<'a> {
+    grid: &'a GridPhase,
+    /// The knot at or before the last time asked for.
+    at: usize,
+}
+
+impl GridCursor<'_> {
+    /// The slot of the time `t` (from the first stamp), unrounded to the grid's origin:
+    /// `round((t - phase(t)) / period)`.
+    fn raw(&mut self, t: f64) -> i64 {
+        let k = &self.grid.knots;
+        while self.at + 1 < k.len() && k[self.at + 1].0 <= t {
+            self.at += 1;
+        }
+        let phase = match (k.get(self.at), k.get(self.at + 1)) {
+            (Some(&(ta, pa)), Some(&(tb, pb))) if t > ta => pa + (pb - pa) * ((t - ta) / (tb - ta)),
+            (Some(&(_, pa)), _) => pa,
+            _ => 0.0,
+        };
+        // `as` saturates: a time near f64::MAX is refused as a too-long gap.
+        ((t - phase) / self.grid.period_s).round() as i64
+    }
+}
+
+/// The median step of the `b`-th block of [`PHASE_BLOCK`] stamps of `t_s` (the last
+/// block takes the remainder), s.
+fn block_step(t_s: &[f64], b: usize) -> f64 {
+    let n_blocks = (t_s.len() / PHASE_BLOCK).max(1);
+    let lo = (b * PHASE_BLOCK).min(t_s.len() - 1);
+    let hi = if b + 1 >= n_blocks { t_s.len() } else { (b + 1) * PHASE_BLOCK };
+    let mut steps: Vec<f64> = t_s[lo..hi].windows(2).map(|w| w[1] - w[0]).collect();
+    if steps.is_empty() {
+        return f64::NAN;
+    }
+    let mid = steps.len() / 2;
+    *steps.select_nth_unstable_by(mid, f64::total_cmp).1
 }
 
 impl TimeBase {
@@ -308,21 +485,32 @@ impl TimeBase {
             .collect();
         let mid = sample.len() / 2;
         let median = *sample.select_nth_unstable_by(mid, |a, b| a.total_cmp(b)).1;
-        // The starting period: the mean of the steps within GAP_FACTOR of the median. It
-        // is the interval of a clean clock, stays at the nominal step under symmetric
-        // stamp jitter (the steps spread evenly around it) and is not the median's
-        // quantum for quantised stamps (steps of 2 and 3 ms at 400 Hz).
-        let (mut s0, mut n0) = (0.0, 0usize);
-        for &s in &sample {
-            if s <= GAP_FACTOR * median && s * GAP_FACTOR >= median {
-                s0 += s - median;
-                n0 += 1;
+        // The starting period: the mean of the steps within half a step of a centre that
+        // starts at the median and moves to that mean (a mean shift, to the mode of the
+        // steps). It is the interval of a clean clock, stays at the nominal step under
+        // symmetric stamp jitter (the steps spread evenly around it, while the median of
+        // a sample of them is off by a few tenths of a percent) and is not the median's
+        // quantum for quantised stamps (steps of 2 and 3 ms at 400 Hz). The grid's
+        // phase refines it ([`GridPhase`]).
+        let mut start_period = median;
+        for _ in 0..8 {
+            let (mut s0, mut n0) = (0.0, 0usize);
+            for &s in &sample {
+                if (s - start_period).abs() <= 0.5 * start_period {
+                    s0 += s;
+                    n0 += 1;
+                }
+            }
+            let next = if n0 > 0 { s0 / n0 as f64 } else { start_period };
+            let moved = (next - start_period).abs();
+            start_period = next;
+            if moved <= 1e-12 * start_period {
+                break;
             }
         }
         drop(sample);
-        let start_period = median + s0 / n0.max(1) as f64;
         let track = Track::run(t_s, start_period, &bad)?;
-        if let Some((k, here, most)) = track.rate_change() {
+        if let Some((k, here, most)) = track.rate_change(t_s) {
             return Err(Error::RateChange {
                 source_name: source_name.to_string(),
                 at: name(k),
