@@ -122,7 +122,10 @@ fn run(cli: Cli) -> Result<()> {
         Command::Completions(a) => {
             let mut buf = Vec::new();
             clap_complete::generate(a.shell, &mut cli_command(), "gyronoise", &mut buf);
-            emit(&args_shared::OutputArgs::default(), &String::from_utf8(buf)?)
+            emit(
+                &args_shared::OutputArgs::default(),
+                &String::from_utf8(buf)?,
+            )
         }
         Command::Man(a) => match &a.dir {
             Some(dir) => {
@@ -134,7 +137,10 @@ fn run(cli: Cli) -> Result<()> {
             None => {
                 let mut buf = Vec::new();
                 clap_mangen::Man::new(cli_command()).render(&mut buf)?;
-                emit(&args_shared::OutputArgs::default(), &String::from_utf8(buf)?)
+                emit(
+                    &args_shared::OutputArgs::default(),
+                    &String::from_utf8(buf)?,
+                )
             }
         },
         Command::Allan(a) => {

@@ -80,7 +80,7 @@ pub fn read(path: &Path, topic: &str, log: &mut ImuLog, progress: Progress<'_>) 
         }
         log.push(&s);
         n += 1;
-        if n % 65536 == 0 {
+        if n.is_multiple_of(65536) {
             progress(n, total as u64);
         }
     }

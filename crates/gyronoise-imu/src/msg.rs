@@ -204,7 +204,7 @@ pub fn encode_cdr(s: &ImuSample, frame_id: &str, out: &mut Vec<u8>) {
     out.extend_from_slice(&(frame_id.len() as u32 + 1).to_le_bytes());
     out.extend_from_slice(frame_id.as_bytes());
     out.push(0);
-    while (out.len() - 4) % 8 != 0 {
+    while !(out.len() - 4).is_multiple_of(8) {
         out.push(0);
     }
     for x in fields(s) {

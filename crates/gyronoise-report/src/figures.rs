@@ -202,7 +202,8 @@ pub fn sweep_figure(fits: &[CampaignFit], title: Option<String>) -> Prepared<Swe
 /// figure's time axis; `None` for a malformed date.
 pub fn fractional_year(date: &str) -> Option<f64> {
     let d: gyronoise::manifest::CalendarDate = date.parse().ok()?;
-    let leap = (d.year % 4 == 0 && d.year % 100 != 0) || d.year % 400 == 0;
+    let leap =
+        (d.year.is_multiple_of(4) && !d.year.is_multiple_of(100)) || d.year.is_multiple_of(400);
     let lens = [
         31,
         if leap { 29 } else { 28 },

@@ -229,7 +229,8 @@ impl std::str::FromStr for CalendarDate {
         if !(1..=12).contains(&month) {
             return Err(format!("month {month} does not exist"));
         }
-        let leap = (year % 4 == 0 && year % 100 != 0) || year % 400 == 0;
+        let leap =
+            (year.is_multiple_of(4) && !year.is_multiple_of(100)) || year.is_multiple_of(400);
         let len = match month {
             2 if leap => 29,
             2 => 28,
@@ -565,7 +566,9 @@ pub fn analyze_run(run: &ManifestRun, opts: &AnalysisOptions) -> Result<RunAnaly
         run: run.clone(),
         n_samples: a.n_samples,
         curve: a.curve,
-        fit: a.fit.ok_or_else(|| Error::Numerical("a manifest run without its fit".into()))?,
+        fit: a
+            .fit
+            .ok_or_else(|| Error::Numerical("a manifest run without its fit".into()))?,
     })
 }
 

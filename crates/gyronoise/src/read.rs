@@ -1038,8 +1038,7 @@ impl<'a> TextParser<'a> {
         }
         match content(raw) {
             None => {
-                if self.blank.is_none() && self.n_cells.is_some() && raw.trim_ascii().is_empty()
-                {
+                if self.blank.is_none() && self.n_cells.is_some() && raw.trim_ascii().is_empty() {
                     self.blank = Some(self.line_no);
                 }
                 Ok(None)
@@ -1441,7 +1440,11 @@ mod table_tests {
     fn several_named_columns_in_one_pass_with_their_lines() {
         let d = tempfile::tempdir().unwrap();
         let p = d.path().join("imu.csv");
-        std::fs::write(&p, "t,gx,gy\n# note\n0.0,1,2\n0.01,3,4\n# a comment line between rows\n0.02,5,6\n").unwrap();
+        std::fs::write(
+            &p,
+            "t,gx,gy\n# note\n0.0,1,2\n0.01,3,4\n# a comment line between rows\n0.02,5,6\n",
+        )
+        .unwrap();
         let cols: Vec<Column> = ["t", "gy", "2"]
             .iter()
             .map(|c| c.parse().unwrap())

@@ -125,11 +125,7 @@ impl Track {
     /// the same slot, is put back one slot (the pair is two one-slot steps), and no
     /// stamp shares a slot with the one before it. The period is finally fitted by least
     /// squares over all stamps and their slots.
-    fn run(
-        t_s: &[f64],
-        start_period: f64,
-        bad: &dyn Fn(usize, String) -> Error,
-    ) -> Result<Track> {
+    fn run(t_s: &[f64], start_period: f64, bad: &dyn Fn(usize, String) -> Error) -> Result<Track> {
         let t0 = t_s[0];
         let phase = GridPhase::of(t_s, start_period);
         let period = phase.period_s;
@@ -252,7 +248,11 @@ impl Track {
             let se = 1.25 * self.jitter_s() / (PHASE_BLOCK as f64).sqrt();
             let tol = RATE_TOLERANCE + 6.0 * se / start;
             let n_blocks = self.coherence.len();
-            let moved = (1..n_blocks).find(|&j| !((block_step(t_s, j) / start - 1.0).abs() <= tol));
+            let off = |j: usize| {
+                let off = (block_step(t_s, j) / start - 1.0).abs();
+                off.is_nan() || off > tol
+            };
+            let moved = (1..n_blocks).find(|&j| off(j));
             let j = moved.unwrap_or(b);
             return Some((j * PHASE_BLOCK, block_step(t_s, j), start));
         }
@@ -265,7 +265,10 @@ impl Track {
         let tol = RATE_TOLERANCE + 6.0 * self.jitter_s() / (most * (RATE_BLOCK as f64).sqrt());
         self.blocks
             .iter()
-            .find(|b| !((b.1 / most - 1.0).abs() <= tol))
+            .find(|b| {
+                let off = (b.1 / most - 1.0).abs();
+                off.is_nan() || off > tol
+            })
             .map(|b| (b.0, b.1, most))
     }
 
@@ -277,7 +280,7 @@ impl Track {
     fn incoherent(&self) -> Option<usize> {
         let sigma = self.jitter_s() / std::f64::consts::SQRT_2 / self.period_s;
         let expected = (-2.0 * std::f64::consts::PI.powi(2) * sigma * sigma).exp();
-        if !(expected >= 0.2) || self.coherence.len() < 2 {
+        if expected.is_nan() || expected < 0.2 || self.coherence.len() < 2 {
             return None;
         }
         let low = |r: f64| r < expected / 4.0;
@@ -328,7 +331,11 @@ impl GridPhase {
         let mut knots: Vec<(f64, f64)> = Vec::with_capacity(n_blocks);
         let mut coherence = Vec::with_capacity(n_blocks);
         for b in 0..n_blocks {
-            let hi = if b + 1 == n_blocks { t_s.len() } else { (b + 1) * len };
+            let hi = if b + 1 == n_blocks {
+                t_s.len()
+            } else {
+                (b + 1) * len
+            };
             let block = &t_s[b * len..hi];
             let (mut c, mut s, mut mean) = (0.0f64, 0.0f64, 0.0f64);
             for &t in block {
@@ -401,7 +408,11 @@ impl GridCursor<'_> {
 fn block_step(t_s: &[f64], b: usize) -> f64 {
     let n_blocks = (t_s.len() / PHASE_BLOCK).max(1);
     let lo = (b * PHASE_BLOCK).min(t_s.len() - 1);
-    let hi = if b + 1 >= n_blocks { t_s.len() } else { (b + 1) * PHASE_BLOCK };
+    let hi = if b + 1 >= n_blocks {
+        t_s.len()
+    } else {
+        (b + 1) * PHASE_BLOCK
+    };
     let mut steps: Vec<f64> = t_s[lo..hi].windows(2).map(|w| w[1] - w[0]).collect();
     if steps.is_empty() {
         return f64::NAN;
@@ -593,10 +604,7 @@ impl TimeBase {
         }
         // The readers name a bad value by line or message before this; the check here
         // keeps the rule for a caller that built the values itself.
-        if let Some(k) = values
-            .iter()
-            .position(|&v| !crate::read::sample_allowed(v))
-        {
+        if let Some(k) = values.iter().position(|&v| !crate::read::sample_allowed(v)) {
             return Err(Error::invalid(
                 crate::error::Param::Data,
                 format!("[{k}] = {}", values[k]),

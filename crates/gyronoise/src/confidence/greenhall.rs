@@ -438,7 +438,7 @@ mod tests {
     fn difference_filter(d: u32, m: usize, on_frequency: bool) -> Vec<f64> {
         let mut h = vec![0.0; d as usize * m + 1];
         for k in 0..=d {
-            let sign = if (d - k) % 2 == 0 { 1.0 } else { -1.0 };
+            let sign = if (d - k).is_multiple_of(2) { 1.0 } else { -1.0 };
             h[k as usize * m] += sign * binom(d, k);
         }
         if on_frequency {

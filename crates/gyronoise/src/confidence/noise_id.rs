@@ -104,7 +104,7 @@ fn lag1_acf_diff<F: Fn(usize) -> f64>(len: usize, d: u32, get: &F) -> f64 {
     let mut coef = [0.0f64; 8];
     let mut c = 1.0;
     for (k, slot) in coef.iter_mut().enumerate().take(d + 1) {
-        *slot = if (d - k) % 2 == 0 { c } else { -c };
+        *slot = if (d - k).is_multiple_of(2) { c } else { -c };
         c = c * (d - k) as f64 / (k + 1) as f64;
     }
     // The d-th difference at i (d <= 3 here; unrolled, the general sum otherwise).

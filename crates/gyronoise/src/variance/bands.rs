@@ -599,7 +599,11 @@ fn mac_pair(acc: &mut [Complex<f64>], a: &[Complex<f64>], b: &[Complex<f64>], c:
     }
     if let Some(s) = rest.first_mut() {
         let f = n - 1;
-        let d = if f % 2 == 0 { b[f] + c[f] } else { b[f] - c[f] };
+        let d = if f.is_multiple_of(2) {
+            b[f] + c[f]
+        } else {
+            b[f] - c[f]
+        };
         *s += a[f].conj() * d;
     }
 }

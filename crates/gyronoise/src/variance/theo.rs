@@ -12,7 +12,7 @@ use crate::prec::THEO_LAGSUM_MAX_REL as LAGSUM_MAX_REL;
 /// Whether `m` is a valid Thêo1 averaging factor on `n_phase` phase points: even, and
 /// `2 <= m <= n_phase - 1` (SP 1065 §5.2.15; Stable32 starts its grids at m = 10).
 pub fn theo1_valid_m(m: usize, n_phase: usize) -> bool {
-    m >= 2 && m % 2 == 0 && m < n_phase
+    m >= 2 && m.is_multiple_of(2) && m < n_phase
 }
 
 /// Thêo1 variance at averaging factor `m` (NIST SP 1065 §5.2.15 eq. 32):

@@ -153,7 +153,7 @@ fn reflected_window_sum_direct(v: &[f64], m: usize) -> Option<(f64, usize)> {
         let mut q = 2.0
             * (sq_terms(&pre, m, 0, (w - 1) / 2 + 1)
                 + sq_terms(&pre, m, w + 1, (3 * w - 1) / 2 + 1));
-        if m % 2 == 0 {
+        if m.is_multiple_of(2) {
             q += sq_terms(&pre, m, w / 2, w / 2 + 1) + sq_terms(&pre, m, 3 * w / 2, 3 * w / 2 + 1);
         }
         total += q / (6 * m) as f64;

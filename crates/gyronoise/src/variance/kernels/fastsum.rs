@@ -116,7 +116,7 @@ pub(crate) fn convolve(a: &[f64], b: &[f64]) -> Vec<f64> {
     // The DC and Nyquist bins of a real signal's product spectrum are real.
     sa[0].im = 0.0;
     if let Some(last) = sa.last_mut() {
-        if size % 2 == 0 {
+        if size.is_multiple_of(2) {
             last.im = 0.0;
         }
     }
@@ -391,7 +391,7 @@ impl Correlator {
         }
         // The DC and Nyquist bins of a real signal's spectrum are real.
         self.spec_a[0].im = 0.0;
-        if size % 2 == 0 {
+        if size.is_multiple_of(2) {
             self.spec_a[half - 1].im = 0.0;
         }
         inv.process_with_scratch(&mut self.spec_a, &mut self.buf_a, &mut self.scratch)
