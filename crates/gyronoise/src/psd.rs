@@ -57,8 +57,8 @@ pub const LINE_FALSE_ALARM: f64 = 0.01;
 const LINE_HALF_WIDTH: usize = 2;
 /// Bins left out of the local background on each side of a candidate line.
 const LINE_GUARD: usize = 3;
-/// Confidence level at which an octave band's level must agree with the white plateau's
-/// pooled level to belong to it.
+/// Confidence level at which the octave bands' levels must together agree with the white
+/// plateau's pooled level to belong to it (each band at this level over the band count).
 const PLATEAU_AGREEMENT: f64 = 0.99;
 
 /// Options of [`welch`].
@@ -455,9 +455,13 @@ fn white_level(
         }
         hi = lo;
     }
+    // Each band is held to the pooled level at PLATEAU_AGREEMENT over all the bands
+    // together (Bonferroni): at 99 % per band, one white spectrum in about thirteen lost
+    // a top octave to chance.
+    let per_band = 1.0 - (1.0 - PLATEAU_AGREEMENT) / bands.len().max(1) as f64;
     let factors: Vec<(f64, f64)> = bands
         .iter()
-        .map(|b| chi2_factors(b.dof, PLATEAU_AGREEMENT))
+        .map(|b| chi2_factors(b.dof, per_band))
         .collect::<Result<_>>()?;
     let mut best: Option<(usize, usize, usize)> = None;
     for a in 0..bands.len() {

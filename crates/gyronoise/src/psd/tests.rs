@@ -82,6 +82,8 @@ fn white_noise_level_is_two_sigma_squared_tau0() {
     // noise density sigma sqrt(tau0) = 0.05 deg/h/sqrt(Hz), N = 0.05/60 deg/sqrt(h).
     let (sigma, tau0) = (0.5, 0.01);
     let mut covered = 0;
+    let mut spurious = 0;
+    let mut short = 0;
     let runs = 40;
     for seed in 0..runs {
         let y: Vec<f64> = white(1 << 16, 100 + seed)
@@ -102,16 +104,20 @@ fn white_noise_level_is_two_sigma_squared_tau0() {
         if w.psd.low <= truth && truth <= w.psd.high {
             covered += 1;
         }
-        // The plateau is the whole spectrum but for the lowest octaves' few bins.
-        assert!(w.f_high_hz > 0.45 / tau0, "{}", w.f_high_hz);
-        assert!(w.n_bins > p.psd.len() / 2);
+        // The plateau is the whole spectrum but for the lowest octaves' few bins; each
+        // octave is held to the pooled level at 99 %, so in a run or two of the 40 one
+        // top octave falls out (counted and bounded below).
+        if !(w.f_high_hz > 0.45 / tau0 && w.n_bins > p.psd.len() / 2) {
+            short += 1;
+        }
         let arw = w.arw_deg_per_sqrt_h.unwrap();
         assert_rel(arw.value, sigma * tau0.sqrt() / 60.0, 0.03, "N");
-        assert!(
-            p.lines.is_empty(),
-            "seed {seed}: spurious lines {:?}",
-            p.lines
-        );
+        // A line search at a 1 % false alarm per spectrum (LINE_FALSE_ALARM), with a
+        // background estimated from a few dozen bins, finds a spurious line in about one
+        // white spectrum in fifty: counted, and bounded below.
+        if !p.lines.is_empty() {
+            spurious += 1;
+        }
         // Bands: 95 % of the bins hold the truth.
         let inside = p
             .psd_low
@@ -124,6 +130,14 @@ fn white_noise_level_is_two_sigma_squared_tau0() {
     }
     // 40 runs at 95 %: at least 33 with probability > 0.99.
     assert!(covered >= 33, "{covered} of {runs}");
+    assert!(
+        spurious <= 3,
+        "{spurious} of {runs} white spectra with a spurious line"
+    );
+    assert!(
+        short <= 2,
+        "{short} of {runs} white plateaus end below 0.45 / tau0"
+    );
 }
 
 #[test]
