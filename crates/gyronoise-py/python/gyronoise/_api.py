@@ -594,7 +594,7 @@ def sweep(
                 int(bootstrap_max_work),
             )
         )
-    cols = dict(source or {})
+    cols: dict[str, Any] = dict(source or {})
     for k, v in (
         ("campaign", campaign),
         ("current_ma", current_ma),

@@ -104,6 +104,7 @@ def _factors(taus: Taus, rate: float, n_points: int, maximum_m: float, even: boo
     if isinstance(taus, str):
         if n_points < 1:
             return np.zeros(0)
+        m: np.ndarray
         if taus == "all":
             m = np.arange(1, n_points + 1, dtype=np.float64)
         elif taus == "octave":
