@@ -114,7 +114,7 @@ choice! {
 choice! {
     /// `--outliers`.
     OutliersArg => OutlierPolicy {
-        /// Report them, and a fit resolves no coefficient.
+        /// Report them; a fit also fits the record without them and resolves no term they move beyond its error.
         Flag => OutlierPolicy::Flag,
         /// Replace them by the line between their neighbours, then analyse.
         Remove => OutlierPolicy::Remove,

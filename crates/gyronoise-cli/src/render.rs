@@ -179,7 +179,10 @@ pub fn table_of_cells(headers: &[&str], blocks: &[Cells]) -> String {
 /// escaped ([`clean`]) so that a hostile name cannot drive a terminal that shows the file.
 /// Every CSV this tool writes goes through here.
 pub fn csv(headers: &[&str], rows: &[Vec<String>]) -> String {
-    csv_records(std::iter::once(headers.iter().map(|h| h.to_string()).collect()).chain(rows.iter().cloned()))
+    csv_records(
+        std::iter::once(headers.iter().map(|h| h.to_string()).collect())
+            .chain(rows.iter().cloned()),
+    )
 }
 
 /// CSV records (each ends in `\n`) without a header line, written as [`csv`] writes them.
@@ -635,6 +638,11 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                     opt(c.stderr, 8),
                     term.coefficient_unit().to_string(),
                     c.resolved.to_string(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    f.verdict(term).name().to_string(),
+                    String::new(),
                 ]);
             }
             for (term, t) in term_list(f) {
@@ -643,7 +651,12 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                     opt(t.value, 8),
                     opt(t.stderr, 8),
                     term.ieee_unit().to_string(),
-                    f.term_resolved(term).to_string(),
+                    f.verdict(term).is_resolved().to_string(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    f.verdict(term).name().to_string(),
+                    opt(f.upper_95(term), 8),
                 ]);
             }
             for r in extra_rows(f) {
@@ -653,13 +666,18 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                     r.stderr,
                     r.unit.to_string(),
                     (r.resolution == Resolution::Yes).to_string(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
                 ]);
             }
             rows.extend(readings_csv_rows(f));
             csv(
                 &[
                     "name", "value", "stderr", "unit", "resolved", "low", "high", "tau_s",
-                    "verdict",
+                    "verdict", "upper_95",
                 ],
                 &rows,
             )
@@ -735,16 +753,32 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                             "-".into()
                         } else if f.coefficients[term.index()].fixed {
                             "fixed".into()
-                        } else if f.term_resolved(*term) {
+                        } else if f.verdict(*term).is_resolved() {
                             "yes".into()
                         } else {
-                            "NO".into()
+                            format!("NO ({})", f.verdict(*term).name())
                         },
+                        // "B < 3.1 deg/h (95 %)" for an unresolved term.
+                        f.upper_95(*term).map_or(String::new(), |u| {
+                            format!(
+                                "{} < {} {} (95 %)",
+                                term.symbol(),
+                                num(u, 2),
+                                term.ieee_unit()
+                            )
+                        }),
                     ]
                 })
                 .collect();
             s.push_str(&table(
-                &["noise term", "value", "stderr", "unit", "resolved"],
+                &[
+                    "noise term",
+                    "value",
+                    "stderr",
+                    "unit",
+                    "resolved",
+                    "upper bound",
+                ],
                 &rows,
             ));
             readings_table(f, &mut s);
@@ -766,6 +800,7 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
         coefficients.insert(
             term.coefficient_name().into(),
             json!({"value": c.value, "stderr": c.stderr, "resolved": c.resolved,
+                   "verdict": f.verdict(term).name(),
                    "at_bound": c.at_bound, "fixed": c.fixed,
                    "fitted": c.value.is_some()}),
         );
@@ -774,7 +809,22 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
     for (term, t) in term_list(f) {
         terms.insert(
             term.ieee_key().into(),
-            json!({"value": t.value, "stderr": t.stderr, "resolved": f.term_resolved(term)}),
+            // One verdict per physical term: `resolved` and `verdict` are the
+            // coefficient's (`ModelFit::verdict`); `upper_95` only when unresolved.
+            {
+                let mut e = json!({"value": t.value, "stderr": t.stderr,
+                                   "resolved": f.verdict(term).is_resolved(),
+                                   "verdict": f.verdict(term).name()});
+                if let Some(u) = f.upper_95(term) {
+                    e["upper_95"] = json!(u);
+                }
+                if let Some(x) = f.outlier_effect.iter().find(|x| x.term == term) {
+                    e["outlier_effect"] = json!({"value_recorded": x.value_recorded,
+                        "value_cleaned": x.value_cleaned, "shift": x.shift,
+                        "tolerance": x.tolerance, "moved": x.moved});
+                }
+                e
+            },
         );
     }
     let (a1, a1se) = f.a1_paper_units();
@@ -835,7 +885,7 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
     v["units"]["sinusoid"] = json!({"amplitude_deg_per_h": "deg/h", "f_hz": "Hz"});
     // The typed outlier report, found by its variant (never by the warning's text).
     let screened = f.warnings.iter().find_map(|w| match w {
-        FitWarning::Outliers { report, policy } => Some((report, *policy)),
+        FitWarning::Outliers { report, policy, .. } => Some((report, *policy)),
         _ => None,
     });
     if let Some(o) = outliers_json(screened) {
@@ -851,8 +901,16 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
 fn reading_list(r: &Readings) -> [(Term, &'static str, &Reading); 3] {
     [
         (Term::AngleRandomWalk, "arw", &r.arw),
-        (Term::BiasInstability, "bias_instability", &r.bias_instability),
-        (Term::RateRandomWalk, "rate_random_walk", &r.rate_random_walk),
+        (
+            Term::BiasInstability,
+            "bias_instability",
+            &r.bias_instability,
+        ),
+        (
+            Term::RateRandomWalk,
+            "rate_random_walk",
+            &r.rate_random_walk,
+        ),
     ]
 }
 
@@ -897,6 +955,7 @@ fn readings_csv_rows(f: &ModelFit) -> Vec<Vec<String>> {
                 format!("{}", x.high),
                 format!("{}", x.tau_s),
                 x.verdict.name().to_string(),
+                String::new(),
             ]
         })
         .collect()
@@ -914,7 +973,12 @@ fn readings_table(f: &ModelFit, s: &mut String) {
                 None => format!("{} < {} (95 %)", term.symbol(), num(x.high, 3)),
             };
             let at = match x.region_s {
-                Some((a, b)) => format!("{} s (line over {} .. {} s)", num(x.tau_s, 3), num(a, 3), num(b, 3)),
+                Some((a, b)) => format!(
+                    "{} s (line over {} .. {} s)",
+                    num(x.tau_s, 3),
+                    num(a, 3),
+                    num(b, 3)
+                ),
                 None => format!("{} s", num(x.tau_s, 3)),
             };
             vec![
@@ -928,7 +992,13 @@ fn readings_table(f: &ModelFit, s: &mut String) {
         .collect();
     s.push_str("\n# datasheet readings (IEEE Std 952 Annex C slope method, model-free; 95 %)\n");
     s.push_str(&table(
-        &["reading", "value (95 % interval)", "unit", "read at", "verdict"],
+        &[
+            "reading",
+            "value (95 % interval)",
+            "unit",
+            "read at",
+            "verdict",
+        ],
         &rows,
     ));
 }

@@ -12,7 +12,8 @@
 //! users answer with a 10x inflation), while one that is higher only widens its
 //! covariance. Each axis's value and standard error are written as comments, with the
 //! mean. A term the data do not resolve (its 95 % interval reaches zero) contributes its
-//! 95 % upper bound, value + 1.96 standard errors, and the file says so.
+//! 95 % upper bound, value + 1.96 standard errors ([`gyronoise::model::upper_95`], the
+//! bound `fit --json` reports as `upper_95`), and the file says so.
 
 use gyronoise::units::Sensor;
 use serde::Serialize;
@@ -53,9 +54,6 @@ pub struct Kalibr {
     pub update_rate: f64,
 }
 
-/// z of the two-sided 95 % normal interval.
-const Z95: f64 = 1.959_963_984_540_054;
-
 fn pick(axes: &[AxisAnalysis], sensor: Sensor, density: bool) -> Option<KalibrValue> {
     let mut per_axis = Vec::new();
     for a in axes.iter().filter(|a| a.sensor == sensor) {
@@ -75,7 +73,8 @@ fn pick(axes: &[AxisAnalysis], sensor: Sensor, density: bool) -> Option<KalibrVa
         if resolved {
             v
         } else {
-            v + Z95 * se.unwrap_or(0.0)
+            // The fit's own bound (the one function of the JSON's `upper_95`).
+            gyronoise::model::upper_95(v, se).unwrap_or(v)
         }
     };
     let best = per_axis
@@ -119,7 +118,10 @@ fn entry(out: &mut String, key: &str, unit: &str, what: &str, v: &Option<KalibrV
                 .map(|s| format!(" +- {}", sci(s)))
                 .unwrap_or_default();
             let how = if v.upper_bound {
-                format!("95 % upper bound of axis {} (unresolved)", comment_text(&v.axis))
+                format!(
+                    "95 % upper bound of axis {} (unresolved)",
+                    comment_text(&v.axis)
+                )
             } else {
                 format!("largest axis: {}{se}", comment_text(&v.axis))
             };
@@ -187,7 +189,11 @@ pub fn yaml(k: &Kalibr, source: &str) -> String {
 /// counts NEL, LS and PS as breaks too) or cannot hold it unescaped (YAML 1.2 §5.1:
 /// C0 and C1 controls but TAB, DEL, the BOM, U+FFFE and U+FFFF).
 fn yaml_unsafe(c: char) -> bool {
-    c.is_control() || matches!(c, '\u{2028}' | '\u{2029}' | '\u{feff}' | '\u{fffe}' | '\u{ffff}')
+    c.is_control()
+        || matches!(
+            c,
+            '\u{2028}' | '\u{2029}' | '\u{feff}' | '\u{fffe}' | '\u{ffff}'
+        )
 }
 
 /// `s` as a YAML scalar that a YAML parser reads back as `s`, verbatim: plain when it is
@@ -198,7 +204,8 @@ fn yaml_unsafe(c: char) -> bool {
 fn yaml_scalar(s: &str) -> String {
     let plain = s.len() > 1
         && s.starts_with('/')
-        && s.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'/');
+        && s.bytes()
+            .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'/');
     if plain {
         return s.to_string();
     }

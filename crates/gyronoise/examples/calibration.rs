@@ -718,7 +718,12 @@ fn analyse_sensor(r: &SensorRegime, seed: u64, cfg: &Config) -> SensorResult {
     let mut f = fit(&c, &o).expect("fit");
     // As `gyronoise fit` does by default: screen for outliers, resolve nothing if found.
     let screened = gyronoise::outliers::detect(&s);
-    gyronoise::fit::apply_outliers(&mut f, &screened, gyronoise::outliers::OutlierPolicy::Flag);
+    gyronoise::fit::apply_outliers(
+        &mut f,
+        &screened,
+        gyronoise::outliers::OutlierPolicy::Flag,
+        None,
+    );
     let coef = |j: usize| {
         let k = f.coefficients[j];
         (

@@ -17,8 +17,9 @@
 //! 5. the bias correction of the total/Theo1 estimators when asked;
 //! 6. with a fit: the counting readout of a counts input ([`crate::uncertainty::Counting`]),
 //!    the noise-model fit ([`crate::fit::fit`]) and the outlier verdict
-//!    ([`crate::fit::apply_outliers`]: under `flag` a record with outliers resolves
-//!    nothing).
+//!    ([`crate::fit::apply_outliers`]: under `flag`, when outliers were found, the
+//!    record with them replaced is curved and fitted too, and a term they move beyond
+//!    its error is not resolved).
 //!
 //! A manifest ([`analyze_manifest`], [`crate::manifest::analyze`]) runs every run through
 //! the same [`run`] with [`AnalysisRequest::manifest`], then fits each campaign's
@@ -83,7 +84,7 @@ impl AnalysisRequest {
     }
 
     /// The request of a manifest's runs: `opts` fitted, outliers flagged (a manifest has
-    /// no outlier key: a run with outliers resolves nothing).
+    /// no outlier key: a run's outliers are judged by their effect).
     pub fn manifest(opts: &AnalysisOptions) -> Self {
         AnalysisRequest::fitted(
             opts.estimator,
@@ -203,19 +204,12 @@ pub(crate) fn run_staged(
     }
     let (series, outliers) =
         crate::outliers::screen(series, req.outliers).map_err(Failure::Curve)?;
-    let mut curve = crate::compute(&series, req.estimator, &req.grid).map_err(Failure::Curve)?;
+    let curve = curve_of(&series, req).map_err(Failure::Curve)?;
     let mut warnings = Vec::new();
     if series.n_missing() > 0 {
         warnings.push(AnalysisWarning::Gaps {
             n_missing: series.n_missing(),
         });
-    } else if let Some(kind) = curve.estimator.edf_kind() {
-        // Each point's edf (Greenhall & Riley) and interval; a fit's weights use the edf.
-        crate::confidence::annotate(&mut curve, &series, kind, req.confidence)
-            .map_err(Failure::Curve)?;
-    }
-    if req.bias_correction {
-        crate::variance::apply_bias_correction(&mut curve);
     }
     if outliers.any() {
         warnings.push(AnalysisWarning::Outliers {
@@ -233,7 +227,17 @@ pub(crate) fn run_staged(
                 opts.counting = crate::uncertainty::Counting::of_input(input, &series);
             }
             let mut f = crate::fit::fit(&curve, &opts).map_err(Failure::Fit)?;
-            crate::fit::apply_outliers(&mut f, &outliers, req.outliers);
+            // Outliers judged by their effect (flag): the same chain on the record with
+            // them replaced, run only when some were found. A failure there leaves the
+            // effect unknown, and apply_outliers then resolves nothing.
+            let cleaned = (req.outliers == OutlierPolicy::Flag && outliers.any())
+                .then(|| {
+                    let clean = crate::outliers::remove(&series, &outliers).ok()?;
+                    let c = curve_of(&clean, req).ok()?;
+                    crate::fit::fit(&c, &opts).ok()
+                })
+                .flatten();
+            crate::fit::apply_outliers(&mut f, &outliers, req.outliers, cleaned.as_ref());
             Some(f)
         }
     };
@@ -245,6 +249,22 @@ pub(crate) fn run_staged(
         fit,
         warnings,
     })
+}
+
+/// Steps 3-5 of the chain: the curve of `series`, with each point's edf and interval
+/// (Greenhall & Riley; a fit's weights use the edf) unless the record has gaps, and the
+/// bias correction when asked.
+fn curve_of(series: &Series, req: &AnalysisRequest) -> Result<Curve> {
+    let mut curve = crate::compute(series, req.estimator, &req.grid)?;
+    if series.n_missing() == 0 {
+        if let Some(kind) = curve.estimator.edf_kind() {
+            crate::confidence::annotate(&mut curve, series, kind, req.confidence)?;
+        }
+    }
+    if req.bias_correction {
+        crate::variance::apply_bias_correction(&mut curve);
+    }
+    Ok(curve)
 }
 
 /// A manifest's analysis: its runs, each analysed, and each campaign's sweep fit.
@@ -286,4 +306,84 @@ pub fn analyze_manifest(
 pub fn analyze_file(path: &Path, read: &ReadOptions, req: &AnalysisRequest) -> Result<Analysis> {
     let series = crate::read::read_series(path, read)?;
     run(series, read.input, req)
+}
+
+#[cfg(test)]
+mod outlier_effect_tests {
+    use super::*;
+    use crate::model::{FitWarning, Term, TermVerdict};
+    use crate::outliers::OutlierPolicy;
+    use crate::{RateUnit, SeriesUnit};
+
+    /// 1e6 samples of white rate noise (1 deg/h per sample at 100 Hz) with spikes of
+    /// `size` deg/h at every `every`-th sample from 1000 on (`n_spikes` of them), fitted by
+    /// the default chain (outliers flagged, i.e. judged by their effect).
+    fn spiked(n_spikes: usize, every: usize, size: f64) -> Analysis {
+        let mut y = crate::testutil::white(1_000_000, 31);
+        for k in 0..n_spikes {
+            y[1000 + k * every] += size;
+        }
+        let s = Series::from_rate(&y, 0.01, SeriesUnit::DegPerHour).unwrap();
+        let mut fit = FitOptions::new();
+        fit.uncertainty = crate::model::UncertaintyMethod::Analytic;
+        let req = AnalysisRequest::fitted(
+            Estimator::Oavar,
+            TauGrid::Octave,
+            fit,
+            OutlierPolicy::default(),
+        );
+        run(s, InputKind::Rate(RateUnit::DegPerHour), &req).unwrap()
+    }
+
+    /// Three isolated spikes in 1e6 samples: found, reported with their effect on each
+    /// term, and N, which they move by far less than its error (3 x 30^2 / 1e6 = 0.3 %
+    /// of the white variance, 0.14 % of N, against a standard error of about 0.2 %), is
+    /// resolved under the default policy.
+    #[test]
+    fn three_isolated_spikes_leave_n_resolved_under_the_default() {
+        let a = spiked(3, 300_000, 30.0);
+        assert_eq!(a.outliers.outliers.len(), 3);
+        let f = a.fit.unwrap();
+        assert_eq!(f.verdict(Term::AngleRandomWalk), TermVerdict::Resolved);
+        assert!(f.coefficients[1].resolved);
+        let e = f
+            .outlier_effect
+            .iter()
+            .find(|e| e.term == Term::AngleRandomWalk)
+            .expect("N's effect");
+        assert!(!e.moved, "{e:?}");
+        assert!(e.shift.unwrap().abs() <= e.tolerance.unwrap(), "{e:?}");
+        // The typed warning carries the same effect, and says where the spikes are.
+        assert!(f.warnings.iter().any(|w| matches!(
+            w,
+            FitWarning::Outliers { report, policy: OutlierPolicy::Flag, effect }
+                if report.outliers.len() == 3 && effect == &f.outlier_effect
+        )));
+    }
+
+    /// 2000 spikes of 30 deg/h (0.2 % of the samples) add 2000 x 900 / 1e6 = 1.8 times
+    /// the white variance: N moves from 1 to about 1.67 (in its unit), hundreds of
+    /// standard errors; N is not resolved, with verdict `outliers`, and the cleaned value
+    /// (near the true N) is given beside it, not in its place.
+    #[test]
+    fn many_large_spikes_that_move_n_leave_it_unresolved_with_verdict_outliers() {
+        let a = spiked(2000, 499, 30.0);
+        assert_eq!(a.outliers.outliers.len(), 2000);
+        let f = a.fit.unwrap();
+        assert_eq!(f.verdict(Term::AngleRandomWalk), TermVerdict::Outliers);
+        assert!(!f.coefficients[1].resolved);
+        let e = f
+            .outlier_effect
+            .iter()
+            .find(|e| e.term == Term::AngleRandomWalk)
+            .expect("N's effect");
+        assert!(e.moved, "{e:?}");
+        let (rec, clean) = (e.value_recorded, e.value_cleaned.unwrap());
+        assert!((rec / clean - 2.8f64.sqrt()).abs() < 0.1, "{e:?}");
+        // The reported N is the recorded one (withheld as unresolved), not the cleaned.
+        assert_eq!(f.terms.arw_deg_per_sqrt_h.value, Some(rec));
+        // N's true value: 1 deg/h per sample at 0.01 s, sqrt(tau0_h) deg/sqrt(h).
+        let n_true = (0.01f64 / 3600.0).sqrt();
+        assert!((clean / n_true - 1.0).abs() < 0.02, "{clean} vs {n_true}");
+    }
 }

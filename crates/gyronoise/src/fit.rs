@@ -5,8 +5,8 @@
 use crate::error::{Error, Param, Result};
 use crate::model::{
     apply_verdict, fit_least_squares, fit_unjudged, force_unresolved_a1, judge, noise_terms,
-    FitOptions, FitWarning, ModelFit, Term, UncertaintyMethod, Unresolved, Verdict, MIN_REPLICATES,
-    RESOLVED_Z,
+    FitOptions, FitWarning, ModelFit, OutlierEffect, Term, UncertaintyMethod, Unresolved, Verdict,
+    MIN_REPLICATES, RESOLVED_Z,
 };
 use crate::outliers::{OutlierPolicy, OutlierReport};
 use crate::tau::TauGrid;
@@ -338,35 +338,66 @@ fn apply_bootstrap(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
 }
 
 /// Applies `policy` to a fit of a record screened into `report`: with outliers, adds
-/// [`FitWarning::Outliers`]; under [`OutlierPolicy::Flag`] also marks every fitted
-/// coefficient not resolved ([`Unresolved::Outliers`]), since outliers make the white
-/// level and the scatter the error model assumes.
-pub fn apply_outliers(fit: &mut ModelFit, report: &OutlierReport, policy: OutlierPolicy) {
+/// [`FitWarning::Outliers`]. Under [`OutlierPolicy::Flag`] (the default) the outliers are
+/// judged by their effect (issue 22, item 2): `cleaned` is the fit of the same record with
+/// them replaced ([`crate::outliers::remove`]), and each fitted IEEE term that they move
+/// beyond its error ([`OutlierEffect`]: `|recorded - cleaned| > sqrt(se_recorded^2 +
+/// se_cleaned^2)`) is marked not resolved ([`Unresolved::Outliers`], verdict
+/// `outliers`): a number the outliers made is never resolved, and the cleaned one is not
+/// put in its place (the user asks for it with `--outliers remove`). A term they do not
+/// move keeps its verdict. The Markov and sinusoidal terms lose theirs when any term is
+/// moved. Without `cleaned` (its fit failed) every coefficient is marked not resolved,
+/// since the outliers could not be judged. `keep` and `remove` only add the warning.
+pub fn apply_outliers(
+    fit: &mut ModelFit,
+    report: &OutlierReport,
+    policy: OutlierPolicy,
+    cleaned: Option<&ModelFit>,
+) {
     if !report.any() {
         return;
     }
     if policy == OutlierPolicy::Flag {
-        for t in Term::ALL {
-            let c = &mut fit.coefficients[t.index()];
-            if c.value.is_some() && !c.fixed && c.resolved {
-                c.resolved = false;
-                fit.warnings.push(FitWarning::Unresolved {
-                    term: t,
-                    why: Unresolved::Outliers,
-                });
+        fit.outlier_effect = match cleaned {
+            Some(c) => Term::ALL
+                .iter()
+                .filter_map(|&t| OutlierEffect::of(t, fit, c))
+                .collect(),
+            None => Vec::new(),
+        };
+        let moved = |t: Term| match cleaned {
+            Some(_) => fit.outlier_effect.iter().any(|e| e.term == t && e.moved),
+            None => true,
+        };
+        let marked: Vec<Term> = Term::ALL
+            .into_iter()
+            .filter(|&t| {
+                let c = fit.coefficients[t.index()];
+                c.value.is_some() && !c.fixed && moved(t)
+            })
+            .collect();
+        for &t in &marked {
+            fit.coefficients[t.index()].resolved = false;
+            fit.warnings.push(FitWarning::Unresolved {
+                term: t,
+                why: Unresolved::Outliers,
+            });
+        }
+        if !marked.is_empty() {
+            if let Some(k) = fit.markov.as_mut() {
+                k.resolved = false;
             }
-        }
-        if let Some(k) = fit.markov.as_mut() {
-            k.resolved = false;
-        }
-        if let Some(s) = fit.sinusoid.as_mut() {
-            s.resolved = false;
+            if let Some(s) = fit.sinusoid.as_mut() {
+                s.resolved = false;
+            }
         }
     }
     fit.warnings.push(FitWarning::Outliers {
         report: report.clone(),
         policy,
+        effect: fit.outlier_effect.clone(),
     });
+    crate::model::settle_verdicts(fit);
 }
 
 #[cfg(test)]
@@ -395,14 +426,14 @@ mod outlier_tests {
         assert!(f.coefficients[1].resolved);
         let none = detect(&s);
         let mut g = f.clone();
-        apply_outliers(&mut g, &none, OutlierPolicy::Flag);
+        apply_outliers(&mut g, &none, OutlierPolicy::Flag, None);
         assert_eq!(g, f);
         let mut z = y.clone();
         z[77] += 100.0;
         let r = detect_rates(&z, 1.0);
         assert!(r.any());
         let mut g = f.clone();
-        apply_outliers(&mut g, &r, OutlierPolicy::Flag);
+        apply_outliers(&mut g, &r, OutlierPolicy::Flag, None);
         assert!(g.coefficients.iter().all(|c| !c.resolved));
         assert!(g.warnings.iter().any(|w| matches!(
             w,
@@ -419,7 +450,7 @@ mod outlier_tests {
             })
         ));
         let mut k = f.clone();
-        apply_outliers(&mut k, &r, OutlierPolicy::Keep);
+        apply_outliers(&mut k, &r, OutlierPolicy::Keep, None);
         assert_eq!(k.coefficients, f.coefficients);
         assert_eq!(k.warnings.len(), f.warnings.len() + 1);
     }

@@ -544,6 +544,18 @@ pub(crate) fn profile(
     Ok(f)
 }
 
+/// Whether the fit's Markov term has its `T_c` at the end of its search range. Such a
+/// term is not a correlated process the points determine: at the short end it is white
+/// rate noise over every fitted tau (its Allan variance is `(q_c T_c)^2 / tau` there),
+/// at the long end a rate random walk, so it is a copy of a1 (a3) that splits that
+/// term's level between two columns and leaves both unresolved (issue 22: an added
+/// Markov term with `T_c` = 0.027 s, `q_c` = 1.9e5 ± 1.1e7, had taken a1 to 4.5 ± 154
+/// deg^2/h on 5 of 18 real axes). The automatic choice never keeps one: the fit without
+/// it is the answer.
+fn markov_at_search_limit(f: &ModelFit) -> bool {
+    f.markov.is_some_and(|k| k.at_search_limit)
+}
+
 /// The candidates of the automatic choice, in order: Markov, sinusoid, both.
 const CANDIDATES: [(bool, bool); 3] = [(true, false), (false, true), (true, true)];
 
@@ -552,7 +564,8 @@ const CANDIDATES: [(bool, bool); 3] = [(true, false), (false, true), (true, true
 /// test, the fit is repeated with a Markov term, then a sinusoid, then both, and the
 /// first candidate is kept that
 ///
-/// 1. the adequacy test does not reject, with every added term off the bound, and
+/// 1. the adequacy test does not reject, with every added term off the bound and an
+///    added Markov term's `T_c` inside its search range (`markov_at_search_limit`), and
 /// 2. improves the information criterion: on the same fitted points, Akaike's
 ///    `AIC = T + 2 p` with `T` the GLS chi-squared of the adequacy test and `p` the
 ///    parameters fitted (amplitudes and `T_c` / `f_0` counted); when the automatic
@@ -595,7 +608,7 @@ pub(crate) fn choose(
         };
         let off_bound =
             f.markov.is_none_or(|k| !k.at_bound) && f.sinusoid.is_none_or(|s| !s.at_bound);
-        if t.verdict != Verdict::Adequate || !off_bound {
+        if t.verdict != Verdict::Adequate || !off_bound || markov_at_search_limit(&f) {
             continue;
         }
         let same_points = f.n_points == base.n_points && f.tau_range_s == base.tau_range_s;
@@ -640,7 +653,8 @@ pub(crate) fn choose(
 /// cut range is biased low. The Markov term describes the deficit at every tau, so the
 /// fit with it is tried with its own automatic range; it is kept when it is adequate,
 /// its amplitude is off the bound, its `T_c` is filter-like
-/// ([`FILTER_T_C_OVER_TAU_MIN`]), and its range starts earlier (the widest adequate
+/// ([`FILTER_T_C_OVER_TAU_MIN`]) and inside its search range (`markov_at_search_limit`),
+/// and its range starts earlier (the widest adequate
 /// range, as for eq. 1 alone). N is then the white level at `tau >> T_c`.
 ///
 /// Not for a counts readout: there the short-tau shape is the counting error, which the
@@ -669,7 +683,7 @@ fn widened_by_filter(
     };
     let adequate = f.adequacy.is_some_and(|a| a.verdict == Verdict::Adequate);
     let filter = f.markov.is_some_and(|k| !k.at_bound && k.filter);
-    if !adequate || !filter || f.tau_range_s.0 >= base.tau_range_s.0 {
+    if !adequate || !filter || markov_at_search_limit(&f) || f.tau_range_s.0 >= base.tau_range_s.0 {
         return base;
     }
     if let Some(k) = f.markov.as_mut() {

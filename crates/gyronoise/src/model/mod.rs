@@ -86,6 +86,7 @@ mod method;
 pub mod range;
 pub mod readings;
 pub mod terms;
+pub mod verdict;
 pub mod warnings;
 mod weighted;
 
@@ -101,6 +102,8 @@ pub use method::{
 };
 pub use range::RangeChoice;
 pub use terms::{noise_terms, Markov, NoiseModel, Sinusoid, Term};
+pub(crate) use verdict::settle_verdicts;
+pub use verdict::{upper_95, OutlierEffect, TermVerdict};
 pub use warnings::{FitWarning, ResidualRegion, Unresolved};
 
 use crate::error::{Error, Result};
@@ -512,6 +515,12 @@ pub struct ModelFit {
     /// slope method, [`readings`]), filled by [`crate::fit::fit`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub readings: Option<readings::Readings>,
+    /// How far the record's outliers move each fitted IEEE term (the fit of the record
+    /// as recorded against the fit with them replaced), filled by
+    /// [`crate::fit::apply_outliers`] under [`crate::outliers::OutlierPolicy::Flag`]
+    /// when the record holds outliers; empty otherwise.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub outlier_effect: Vec<OutlierEffect>,
 }
 
 impl ModelFit {
@@ -530,17 +539,18 @@ impl ModelFit {
     /// verdict, except where a sensor-filter Markov term carries part of the white level
     /// (`MarkovFit::filter`): then N is the total `sqrt(a1 + (q_c T_c)^2)` and is resolved
     /// when its 95 % interval excludes zero (a1 alone may sit at its bound), never under
-    /// a rejected model or flagged outliers.
+    /// a rejected model or when the outliers move it.
     pub fn arw_resolved(&self) -> bool {
         if self.markov.is_none_or(|k| !k.filter) {
             return self.coefficients[1].resolved;
         }
+        // Moved by the outliers (crate::fit::apply_outliers judges N itself).
         let flagged = self.warnings.iter().any(|w| {
             matches!(
                 w,
-                FitWarning::Outliers {
-                    policy: crate::outliers::OutlierPolicy::Flag,
-                    ..
+                FitWarning::Unresolved {
+                    term: Term::AngleRandomWalk,
+                    why: Unresolved::Outliers,
                 }
             )
         });
@@ -554,13 +564,10 @@ impl ModelFit {
             }
     }
 
-    /// Whether the IEEE term `term` (`terms`) is resolved: its coefficient's verdict,
-    /// and for N [`ModelFit::arw_resolved`].
+    /// Whether the IEEE term `term` (`terms`) is resolved: its one verdict
+    /// ([`ModelFit::verdict`]), which its coefficient shares.
     pub fn term_resolved(&self, term: Term) -> bool {
-        match term {
-            Term::AngleRandomWalk => self.arw_resolved(),
-            t => self.coefficients[t.index()].resolved,
-        }
+        self.verdict(term).is_resolved()
     }
 
     /// The nonlinear parameters of its extra terms.
@@ -642,11 +649,13 @@ fn fit_one_range(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
 }
 
 /// A rejected model resolves nothing: every coefficient is marked unresolved and a
-/// warning says where the residuals sit. Idempotent.
+/// warning says where the residuals sit; then each coefficient takes its term's verdict
+/// ([`settle_verdicts`]). Idempotent.
 pub(crate) fn apply_verdict(f: &mut ModelFit) {
     f.warnings
         .retain(|w| !matches!(w, FitWarning::ModelRejected { .. }));
     let Some(a) = f.adequacy.filter(|a| a.verdict == Verdict::Rejected) else {
+        settle_verdicts(f);
         return;
     };
     for c in f.coefficients.iter_mut() {
@@ -664,6 +673,7 @@ pub(crate) fn apply_verdict(f: &mut ModelFit) {
         p_value: a.p_value,
         region: a.region,
     });
+    settle_verdicts(f);
 }
 
 pub(crate) fn check_options(opts: &FitOptions) -> Result<()> {
@@ -725,3 +735,5 @@ mod tests;
 mod tests_adequacy;
 #[cfg(test)]
 mod tests_extra;
+#[cfg(test)]
+mod tests_verdict;

@@ -22,8 +22,8 @@ pub enum Unresolved {
     },
     /// The model is rejected by the adequacy test: nothing is resolved.
     ModelRejected,
-    /// The record holds outliers ([`crate::outliers`]) and the fit was asked to flag
-    /// them (the default): its numbers are partly the outliers'.
+    /// The record's outliers move the term beyond its error (the default policy, flag,
+    /// judges them by their effect: [`crate::fit::apply_outliers`]).
     Outliers,
 }
 
@@ -171,9 +171,13 @@ pub enum FitWarning {
     Outliers {
         /// What the screening found.
         report: OutlierReport,
-        /// What the fit did: flag (nothing resolved), remove (fitted the cleaned
+        /// What the fit did: flag (judged by their effect), remove (fitted the cleaned
         /// record) or keep (fitted the record as it is).
         policy: OutlierPolicy,
+        /// Under flag: how far they move each fitted term (empty when the fit of the
+        /// cleaned record failed, and then nothing is resolved).
+        #[serde(default)]
+        effect: Vec<super::OutlierEffect>,
     },
     /// The automatic model choice added Markov and/or sinusoidal terms to eq. 1
     /// (`extra::choose`).
@@ -281,7 +285,7 @@ impl fmt::Display for InUnit<'_> {
                     ),
                     Unresolved::Outliers => write!(
                         f,
-                        "the record holds outliers, which make part of it (see the outlier warning; {} fits the record without them)",
+                        "the record's outliers move it beyond its error (see the outlier warning; {} fits the record without them)",
                         Param::Outliers.mention_setting(OutlierPolicy::Remove.name())
                     ),
                 }
@@ -420,12 +424,47 @@ impl fmt::Display for InUnit<'_> {
                 }
                 Ok(())
             }
-            FitWarning::Outliers { report, policy } => {
+            FitWarning::Outliers {
+                report,
+                policy,
+                effect,
+            } => {
                 write!(f, "{report}; ")?;
                 match policy {
+                    OutlierPolicy::Flag if !effect.is_empty() => {
+                        write!(f, "judged by their effect (the fit of the record as recorded against the fit with them replaced by the line between their neighbours; a term is moved when the shift exceeds the two fits' standard errors combined): ")?;
+                        let list: Vec<String> = effect
+                            .iter()
+                            .map(|e| {
+                                let t = e.term;
+                                match (e.shift, e.tolerance) {
+                                    (Some(d), Some(tol)) => format!(
+                                        "{} moved by {} {} ({} its error {}){}",
+                                        t.symbol(),
+                                        sig3_signed(d),
+                                        t.ieee_unit(),
+                                        if e.moved { "beyond" } else { "within" },
+                                        sig3(tol),
+                                        if e.moved { ", not resolved" } else { "" }
+                                    ),
+                                    _ => format!(
+                                        "{} cannot be compared (no standard error), not resolved",
+                                        t.symbol()
+                                    ),
+                                }
+                            })
+                            .collect();
+                        write!(
+                            f,
+                            "{}; {} fits the record without them, {} as it is",
+                            list.join(", "),
+                            Param::Outliers.mention_setting(OutlierPolicy::Remove.name()),
+                            Param::Outliers.mention_setting(OutlierPolicy::Keep.name())
+                        )
+                    }
                     OutlierPolicy::Flag => write!(
                         f,
-                        "no coefficient is marked resolved ({} fits the record with them replaced by the line between their neighbours, {} fits it as it is)",
+                        "their effect could not be judged (no fit of the record with them replaced), so no coefficient is marked resolved ({} fits the record with them replaced by the line between their neighbours, {} fits it as it is)",
                         Param::Outliers.mention_setting(OutlierPolicy::Remove.name()),
                         Param::Outliers.mention_setting(OutlierPolicy::Keep.name())
                     ),
@@ -509,6 +548,15 @@ impl fmt::Display for InUnit<'_> {
                 }
             }
         }
+    }
+}
+
+/// [`sig3`] with its sign.
+fn sig3_signed(x: f64) -> String {
+    if x < 0.0 {
+        format!("-{}", sig3(-x))
+    } else {
+        format!("+{}", sig3(x))
     }
 }
 

@@ -416,6 +416,7 @@ pub(crate) fn fit_at(
         stationarity: None,
         warnings,
         readings: None,
+        outlier_effect: Vec::new(),
     })
     .map(|mut f| {
         super::extra::judge_extras(&mut f);
