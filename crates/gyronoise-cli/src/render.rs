@@ -656,7 +656,7 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                     String::new(),
                     String::new(),
                     f.verdict(term).name().to_string(),
-                    opt(f.upper_95(term), 8),
+                    f.upper_95(term).map_or(String::new(), |u| opt(Some(u), 8)),
                 ]);
             }
             for r in extra_rows(f) {
@@ -717,12 +717,11 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                             "-".into()
                         } else if c.fixed {
                             "fixed (counting)".into()
-                        } else if c.resolved {
+                        } else if f.verdict(*term).is_resolved() {
                             "yes".into()
-                        } else if c.at_bound {
-                            "NO (at bound)".into()
                         } else {
-                            "NO".into()
+                            // The term's one verdict, as in the noise terms' table.
+                            format!("NO ({})", f.verdict(*term).name())
                         },
                         term.meaning().to_string(),
                     ]
@@ -763,7 +762,7 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                             format!(
                                 "{} < {} {} (95 %)",
                                 term.symbol(),
-                                num(u, 2),
+                                num(u, 3),
                                 term.ieee_unit()
                             )
                         }),

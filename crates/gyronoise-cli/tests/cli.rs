@@ -117,6 +117,26 @@ fn fit_recovers_a1_with_uncertainty() {
     assert!(v["tau_range_s"].as_array().unwrap().len() == 2);
     // a0 is zero in truth: it must not be claimed as resolved.
     assert!(!v["coefficients"]["a0"]["resolved"].as_bool().unwrap());
+    // One verdict per physical term; an unresolved term carries its 95 % upper bound,
+    // value + 1.96 se in its IEEE unit; a resolved one none.
+    let b = &v["terms"]["bias_instability_deg_per_h"];
+    assert_eq!(b["resolved"], false);
+    assert_eq!(b["verdict"], v["coefficients"]["a0"]["verdict"]);
+    assert!(
+        ["zero", "bound"].contains(&b["verdict"].as_str().unwrap()),
+        "{b}"
+    );
+    let want = b["value"].as_f64().unwrap() + 1.959964 * b["stderr"].as_f64().unwrap();
+    assert!(
+        (b["upper_95"].as_f64().unwrap() / want - 1.0).abs() < 1e-5,
+        "{b}"
+    );
+    let n = &v["terms"]["arw_deg_per_sqrt_h"];
+    assert_eq!(
+        (n["resolved"].as_bool(), n["verdict"].as_str()),
+        (Some(true), Some("resolved"))
+    );
+    assert!(n.get("upper_95").is_none(), "{n}");
     // Counts input: GLS, and a2 held at the counting value of one count.
     assert_eq!(v["weighting"], "gls");
     assert!(v["coefficients"]["a2"]["fixed"].as_bool().unwrap());
@@ -134,7 +154,8 @@ fn fit_recovers_a1_with_uncertainty() {
         .stdout(predicate::str::contains(
             "warning: a0 (bias instability B) is not resolved",
         ))
-        .stdout(predicate::str::contains("fixed (counting)"));
+        .stdout(predicate::str::contains("fixed (counting)"))
+        .stdout(predicate::str::is_match(r"B < [0-9.e-]+ deg/h \(95 %\)").unwrap());
     // --quantization fit fits it; --weighting uncertainty is the independent-point fit.
     let v = json_of(
         gyronoise()
@@ -819,15 +840,33 @@ fn outliers_are_flagged_removed_or_kept() {
     assert!(n >= 3, "{o}");
     assert!(o["outliers"][0]["index"].as_u64().is_some());
     assert!(o["outliers"][0]["time_s"].as_f64().is_some());
-    for k in ["a0", "a1", "a2", "a3", "a4"] {
-        assert_eq!(f["coefficients"][k]["resolved"], false, "{k}");
-    }
+    // Judged by their effect: the spikes raise the white level by about 10 % (below),
+    // far beyond N's error, so N (and a1, its one verdict) is withheld with verdict
+    // `outliers`, its shift given beside it.
+    let n_term = &f["terms"]["arw_deg_per_sqrt_h"];
     assert!(!resolved(&f));
+    assert_eq!(n_term["verdict"], "outliers", "{n_term}");
+    assert_eq!(f["coefficients"]["a1"]["resolved"], false);
+    assert_eq!(f["coefficients"]["a1"]["verdict"], "outliers");
+    assert!(n_term["upper_95"].as_f64().is_some(), "{n_term}");
+    let e = &n_term["outlier_effect"];
+    assert_eq!(e["moved"], true, "{e}");
+    assert!(
+        e["shift"].as_f64().unwrap().abs() > e["tolerance"].as_f64().unwrap(),
+        "{e}"
+    );
+    // No term is resolved that the outliers moved.
+    for (k, t) in f["terms"].as_object().unwrap() {
+        if t["outlier_effect"]["moved"] == true {
+            assert_eq!(t["resolved"], false, "{k}");
+        }
+    }
     // The library's warning names the setting neutrally; the CLI says it as the flags.
     let warnings = f["warnings"].to_string();
     assert!(
-        warnings.contains("--outliers remove fits the record with them replaced")
-            && warnings.contains("--outliers keep fits it as it is")
+        warnings.contains("judged by their effect")
+            && warnings.contains("--outliers remove fits the record without them")
+            && warnings.contains("--outliers keep as it is")
             && !warnings.contains('`'),
         "{warnings}"
     );
@@ -1012,7 +1051,10 @@ fn a_closed_pipe_ends_quietly_with_zero() {
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8(out.stderr).unwrap();
     assert_eq!(out.status.code(), Some(0), "{err}");
-    assert!(!err.contains("Broken pipe") && !err.contains("error"), "{err}");
+    assert!(
+        !err.contains("Broken pipe") && !err.contains("error"),
+        "{err}"
+    );
 }
 
 /// `--help` opens with what the tool does and ends with the exit codes; completions and
@@ -1021,13 +1063,22 @@ fn a_closed_pipe_ends_quietly_with_zero() {
 fn help_completions_and_man_page() {
     let out = gyronoise().arg("--help").output().unwrap();
     let help = String::from_utf8(out.stdout).unwrap();
-    assert!(help.starts_with("Gyro noise analysis: Allan variance"), "{help}");
-    assert!(help.contains("Exit codes:") && help.contains("  2  bad input"), "{help}");
+    assert!(
+        help.starts_with("Gyro noise analysis: Allan variance"),
+        "{help}"
+    );
+    assert!(
+        help.contains("Exit codes:") && help.contains("  2  bad input"),
+        "{help}"
+    );
     for shell in ["bash", "zsh", "fish", "elvish", "powershell"] {
         let out = gyronoise().args(["completions", shell]).output().unwrap();
         assert!(out.status.success(), "{shell}");
         let text = String::from_utf8(out.stdout).unwrap();
-        assert!(text.contains("gyronoise") && text.contains("allan"), "{shell}: {text}");
+        assert!(
+            text.contains("gyronoise") && text.contains("allan"),
+            "{shell}: {text}"
+        );
     }
     gyronoise()
         .args(["completions", "tcsh"])
@@ -1037,15 +1088,26 @@ fn help_completions_and_man_page() {
     let out = gyronoise().arg("man").output().unwrap();
     assert!(out.status.success());
     let page = String::from_utf8(out.stdout).unwrap();
-    assert!(page.starts_with(".ie \\n(.g .ds Aq") || page.contains(".TH gyronoise 1"), "{page}");
-    assert!(page.contains("Exit codes") && page.contains("allan"), "{page}");
+    assert!(
+        page.starts_with(".ie \\n(.g .ds Aq") || page.contains(".TH gyronoise 1"),
+        "{page}"
+    );
+    assert!(
+        page.contains("Exit codes") && page.contains("allan"),
+        "{page}"
+    );
     let d = tempfile::tempdir().unwrap();
     gyronoise()
         .args(["man", "--dir"])
         .arg(d.path())
         .assert()
         .success();
-    for page in ["gyronoise.1", "gyronoise-allan.1", "gyronoise-store-add.1", "gyronoise-imu.1"] {
+    for page in [
+        "gyronoise.1",
+        "gyronoise-allan.1",
+        "gyronoise-store-add.1",
+        "gyronoise-imu.1",
+    ] {
         assert!(d.path().join(page).exists(), "{page}");
     }
 }

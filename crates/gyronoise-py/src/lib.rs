@@ -465,6 +465,16 @@ fn fit<'py>(
                 .iter()
                 .map(|&t| (t.ieee_key().to_string(), serde_json::Value::Bool(f.term_resolved(t))))
                 .collect::<serde_json::Map<_, _>>(),
+            // The one verdict per physical term (the CLI's `terms.*.verdict`) and, for an
+            // unresolved term, its 95 % upper bound in the term's IEEE unit.
+            "terms_verdict": Term::ALL
+                .iter()
+                .map(|&t| (t.ieee_key().to_string(), json!(f.verdict(t).name())))
+                .collect::<serde_json::Map<_, _>>(),
+            "terms_upper_95": Term::ALL
+                .iter()
+                .filter_map(|&t| f.upper_95(t).map(|u| (t.ieee_key().to_string(), json!(u))))
+                .collect::<serde_json::Map<_, _>>(),
         }))
         .map_err(|e| Error::Numerical(format!("serialising the fit: {e}")))?;
         Ok((json, curve))
