@@ -887,7 +887,8 @@ fn outliers_are_flagged_removed_or_kept() {
         a1(&c)
     );
     let k = fit(&spiky, &["--outliers", "keep"]);
-    assert_eq!(k["outliers"]["policy"], "keep");
+    // keep does not screen at all (outliers::screen): no outlier report.
+    assert!(k.get("outliers").is_none(), "{}", k["outliers"]);
     // Spikes of size s with probability p per sample add white rate noise of level
     // p s^2 tau0 (deg^2/h) to a1: 1e-3 x 1800^2 x 0.01 s = 9.0e-3.
     let added = 1e-3 * 1800f64.powi(2) * 0.01 / 3600.0;
