@@ -638,6 +638,11 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                     opt(c.stderr, 8),
                     term.coefficient_unit().to_string(),
                     c.resolved.to_string(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    f.verdict(term).name().to_string(),
+                    String::new(),
                 ]);
             }
             for (term, t) in term_list(f) {
@@ -646,7 +651,12 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                     opt(t.value, 8),
                     opt(t.stderr, 8),
                     term.ieee_unit().to_string(),
-                    f.term_resolved(term).to_string(),
+                    f.verdict(term).is_resolved().to_string(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    f.verdict(term).name().to_string(),
+                    f.upper_95(term).map_or(String::new(), |u| opt(Some(u), 8)),
                 ]);
             }
             for r in extra_rows(f) {
@@ -656,13 +666,18 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                     r.stderr,
                     r.unit.to_string(),
                     (r.resolution == Resolution::Yes).to_string(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
                 ]);
             }
             rows.extend(readings_csv_rows(f));
             csv(
                 &[
                     "name", "value", "stderr", "unit", "resolved", "low", "high", "tau_s",
-                    "verdict",
+                    "verdict", "upper_95",
                 ],
                 &rows,
             )
@@ -702,12 +717,11 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                             "-".into()
                         } else if c.fixed {
                             "fixed (counting)".into()
-                        } else if c.resolved {
+                        } else if f.verdict(*term).is_resolved() {
                             "yes".into()
-                        } else if c.at_bound {
-                            "NO (at bound)".into()
                         } else {
-                            "NO".into()
+                            // The term's one verdict, as in the noise terms' table.
+                            format!("NO ({})", f.verdict(*term).name())
                         },
                         term.meaning().to_string(),
                     ]
@@ -738,16 +752,32 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                             "-".into()
                         } else if f.coefficients[term.index()].fixed {
                             "fixed".into()
-                        } else if f.term_resolved(*term) {
+                        } else if f.verdict(*term).is_resolved() {
                             "yes".into()
                         } else {
-                            "NO".into()
+                            format!("NO ({})", f.verdict(*term).name())
                         },
+                        // "B < 3.1 deg/h (95 %)" for an unresolved term.
+                        f.upper_95(*term).map_or(String::new(), |u| {
+                            format!(
+                                "{} < {} {} (95 %)",
+                                term.symbol(),
+                                num(u, 3),
+                                term.ieee_unit()
+                            )
+                        }),
                     ]
                 })
                 .collect();
             s.push_str(&table(
-                &["noise term", "value", "stderr", "unit", "resolved"],
+                &[
+                    "noise term",
+                    "value",
+                    "stderr",
+                    "unit",
+                    "resolved",
+                    "upper bound",
+                ],
                 &rows,
             ));
             readings_table(f, &mut s);
@@ -769,6 +799,7 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
         coefficients.insert(
             term.coefficient_name().into(),
             json!({"value": c.value, "stderr": c.stderr, "resolved": c.resolved,
+                   "verdict": f.verdict(term).name(),
                    "at_bound": c.at_bound, "fixed": c.fixed,
                    "fitted": c.value.is_some()}),
         );
@@ -777,7 +808,22 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
     for (term, t) in term_list(f) {
         terms.insert(
             term.ieee_key().into(),
-            json!({"value": t.value, "stderr": t.stderr, "resolved": f.term_resolved(term)}),
+            // One verdict per physical term: `resolved` and `verdict` are the
+            // coefficient's (`ModelFit::verdict`); `upper_95` only when unresolved.
+            {
+                let mut e = json!({"value": t.value, "stderr": t.stderr,
+                                   "resolved": f.verdict(term).is_resolved(),
+                                   "verdict": f.verdict(term).name()});
+                if let Some(u) = f.upper_95(term) {
+                    e["upper_95"] = json!(u);
+                }
+                if let Some(x) = f.outlier_effect.iter().find(|x| x.term == term) {
+                    e["outlier_effect"] = json!({"value_recorded": x.value_recorded,
+                        "value_cleaned": x.value_cleaned, "shift": x.shift,
+                        "tolerance": x.tolerance, "moved": x.moved});
+                }
+                e
+            },
         );
     }
     let (a1, a1se) = f.a1_paper_units();
@@ -838,7 +884,7 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
     v["units"]["sinusoid"] = json!({"amplitude_deg_per_h": "deg/h", "f_hz": "Hz"});
     // The typed outlier report, found by its variant (never by the warning's text).
     let screened = f.warnings.iter().find_map(|w| match w {
-        FitWarning::Outliers { report, policy } => Some((report, *policy)),
+        FitWarning::Outliers { report, policy, .. } => Some((report, *policy)),
         _ => None,
     });
     if let Some(o) = outliers_json(screened) {
@@ -908,6 +954,7 @@ fn readings_csv_rows(f: &ModelFit) -> Vec<Vec<String>> {
                 format!("{}", x.high),
                 format!("{}", x.tau_s),
                 x.verdict.name().to_string(),
+                String::new(),
             ]
         })
         .collect()

@@ -12,7 +12,8 @@
 //! users answer with a 10x inflation), while one that is higher only widens its
 //! covariance. Each axis's value and standard error are written as comments, with the
 //! mean. A term the data do not resolve (its 95 % interval reaches zero) contributes its
-//! 95 % upper bound, value + 1.96 standard errors, and the file says so.
+//! 95 % upper bound, value + 1.96 standard errors ([`gyronoise::model::upper_95`], the
+//! bound `fit --json` reports as `upper_95`), and the file says so.
 
 use gyronoise::units::Sensor;
 use serde::Serialize;
@@ -53,9 +54,6 @@ pub struct Kalibr {
     pub update_rate: f64,
 }
 
-/// z of the two-sided 95 % normal interval.
-const Z95: f64 = 1.959_963_984_540_054;
-
 fn pick(axes: &[AxisAnalysis], sensor: Sensor, density: bool) -> Option<KalibrValue> {
     let mut per_axis = Vec::new();
     for a in axes.iter().filter(|a| a.sensor == sensor) {
@@ -75,7 +73,8 @@ fn pick(axes: &[AxisAnalysis], sensor: Sensor, density: bool) -> Option<KalibrVa
         if resolved {
             v
         } else {
-            v + Z95 * se.unwrap_or(0.0)
+            // The fit's own bound (the one function of the JSON's `upper_95`).
+            gyronoise::model::upper_95(v, se).unwrap_or(v)
         }
     };
     let best = per_axis

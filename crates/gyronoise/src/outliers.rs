@@ -32,8 +32,11 @@
 //!
 //! ## What the fit does with them
 //!
-//! [`OutlierPolicy`], applied by [`crate::fit::apply_outliers`]: `flag` (the default) reports them and marks no coefficient
-//! resolved, since the numbers then describe the outliers as much as the sensor;
+//! [`OutlierPolicy`], applied by [`crate::fit::apply_outliers`]: `flag` (the default)
+//! reports them and judges them by their effect: the record is fitted as recorded and
+//! with them replaced (as `remove` does), and a term they move beyond its error
+//! ([`crate::model::OutlierEffect`]) is not resolved, since its number then describes the
+//! outliers as much as the sensor, while a term they do not move keeps its verdict;
 //! `remove` replaces each outlier run by the straight line between its good neighbours
 //! (Stable32's outlier removal leaves gaps; a line keeps the record gap-free for every
 //! estimator, and with outliers a small share of the record it changes the white level
@@ -123,7 +126,8 @@ impl OutlierReport {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum OutlierPolicy {
-    /// Report them and mark no coefficient resolved (the default).
+    /// Report them and judge them by their effect: a term they move beyond its error is
+    /// not resolved, the others keep their verdict (the default; [`crate::fit::apply_outliers`]).
     #[default]
     Flag,
     /// Replace them by the line between their neighbours and analyse the cleaned record.
