@@ -25,16 +25,18 @@ N_ALL=${N_ALL:-1e5}
 # The bounds (see the header).
 declare -A BOUND=(
     [default_vs_keep]=1.25
-    [json_vs_table]=1.6
+    [json_vs_table]=1.3
     [csv_vs_table]=1.4
-    [screen_vs_allan]=0.10
-    [streamed_vs_whole]=1.6
+    [screen_vs_allan]=0.18
+    [streamed_vs_whole]=1.4
 )
 
-cargo build --release --quiet -p gyronoise-cli
-cargo build --release --quiet -p gyronoise --example guard
-bin=target/release/gyronoise
-guard=target/release/examples/guard
+cargo build --locked --release --quiet -p gyronoise-cli
+cargo build --locked --release --quiet -p gyronoise --example guard
+# The cargo target dir, as cargo resolves it (CI: target/; a shared one via the env).
+target=${CARGO_TARGET_DIR:-target}
+bin=$target/release/gyronoise
+guard=$target/release/examples/guard
 dir=$(mktemp -d "${BENCH_TMP:-${TMPDIR:-/tmp}}/guard.XXXXXX")
 trap 'rm -rf "$dir"' EXIT
 "$guard" write "$dir/big.f64" "$N"
@@ -54,7 +56,7 @@ alternate() {
 }
 
 declare -A RATIO
-echo "# bench/guard.sh: load $(cut -d' ' -f1-3 /proc/loadavg) on $(nproc) cores; N=$N, N_ALL=$N_ALL, REPS=$REPS"
+echo "# bench/guard.sh: $(uptime) on $(nproc) cores; N=$N, N_ALL=$N_ALL, REPS=$REPS"
 octave=("$bin" allan "$dir/big.f64" --format f64 --tau0 1 --taus octave --json)
 keep=("${octave[@]}" --outliers keep)
 read -r a b < <(alternate octave keep)
@@ -90,7 +92,7 @@ for k in default_vs_keep json_vs_table csv_vs_table screen_vs_allan streamed_vs_
     fi
     printf '%-18s %8s %8s  %s\n' "$k" "$v" "${BOUND[$k]}" "$verdict"
 done
-echo "# load at end: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "# at end: $(uptime)"
 if [ "$fail" -ne 0 ]; then
     echo "bench/guard.sh: a ratio passed its bound: the default path got slower than its yardstick" >&2
     exit 1

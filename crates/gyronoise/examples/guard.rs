@@ -93,7 +93,31 @@ fn main() {
                     black_box(compute(&s, Estimator::Oavar, &TauGrid::Octave).unwrap());
                 },
             );
+            // The physical floor of a separate screen pass: one parallel read of the
+            // angle array (four-lane sums per chunk), timed against the screen.
+            let (read, _) = alternate(
+                reps,
+                || {
+                    use rayon::prelude::*;
+                    let total: f64 = s
+                        .phase()
+                        .par_chunks(1 << 16)
+                        .map(|c| {
+                            let mut l = [0.0f64; 4];
+                            for q in c.chunks_exact(4) {
+                                for j in 0..4 {
+                                    l[j] += q[j];
+                                }
+                            }
+                            l.iter().sum::<f64>()
+                        })
+                        .sum();
+                    black_box(total);
+                },
+                || {},
+            );
             println!("screen_s={screen:.6}");
+            println!("read_once_s={read:.6}");
             println!("allan_octave_s={allan:.6}");
             println!("screen_vs_allan={:.4}", screen / allan);
             let s = series(n_all, 2);

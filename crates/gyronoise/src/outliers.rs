@@ -279,9 +279,7 @@ pub fn detect(series: &Series) -> OutlierReport {
 /// [`detect`] on rate samples (NaN for a missing sample) at the interval `tau0_s`.
 pub fn detect_rates(y: &[f64], tau0_s: f64) -> OutlierReport {
     let n = y.len();
-    let n_diff = (1..n)
-        .filter(|&k| (y[k] - y[k - 1]).is_finite())
-        .count();
+    let n_diff = (1..n).filter(|&k| (y[k] - y[k - 1]).is_finite()).count();
     let rates = Rates {
         n,
         y: |k: usize| y[k],
@@ -433,7 +431,13 @@ where
     // Rates rebuilt from an integrated angle differ by rounding where the readout gave
     // equal values: such a difference is no step of the readout.
     let rounding = crate::prec::STEP_ROUNDING_REL * median(&mut a);
-    let step = |v: f64| if v.abs() > rounding { v.abs() } else { f64::INFINITY };
+    let step = |v: f64| {
+        if v.abs() > rounding {
+            v.abs()
+        } else {
+            f64::INFINITY
+        }
+    };
     let mut smallest_step = d.iter().map(|&v| step(v)).fold(f64::INFINITY, f64::min);
     let med = median(&mut d);
     d.iter_mut().for_each(|v| *v = (*v - med).abs());
@@ -510,6 +514,9 @@ const SCAN_BLOCK: usize = 256;
 /// `|(x[k+1] - x[k]) - (x[k] - x[k-1]) - median tau0| > limit tau0 - tol` holds
 /// wherever `big(k) != 0`: `tol` (a thousandth of the limit and 16 ulp of the terms)
 /// is above the rounding difference between it and `big`'s `(y(k) - y(k-1)) - median`.
+/// It is applied per block of [`SCAN_BLOCK`] to the block's maxima ([`block_maxima`]),
+/// with the block's largest `|d1| + |d0|` in `tol`: a looser test than per sample, so
+/// it still fires wherever `big` would, and a vectorized max per sample is all it costs.
 fn scan_phase(
     p: Phase<'_>,
     lo: usize,
@@ -524,23 +531,111 @@ fn scan_phase(
     let loose = limit * t * (1.0 - 1e-3);
     let eps = 16.0 * f64::EPSILON;
     let fixed = eps * (p.offset.abs() * t + mt.abs());
+    #[cfg(target_arch = "x86_64")]
+    let avx2 = std::arch::is_x86_feature_detected!("avx2");
     let mut k = lo;
     while k < hi {
         let e = (k + SCAN_BLOCK).min(hi);
         let (a, b, c) = (&x[k + 1..e + 1], &x[k..e], &x[k - 1..e - 1]);
-        let hit = a
-            .iter()
-            .zip(b)
-            .zip(c)
-            .fold(false, |h, ((&a, &b), &c)| {
-                let (d1, d0) = (a - b, b - c);
-                h | ((d1 - d0 - mt).abs() > loose - eps * (d1.abs() + d0.abs()) - fixed)
-            });
-        if hit {
+        #[cfg(target_arch = "x86_64")]
+        let (dev, size) = if avx2 {
+            // SAFETY: the CPU supports AVX2 (checked above).
+            unsafe { block_maxima_avx2(a, b, c, mt) }
+        } else {
+            block_maxima(a, b, c, mt)
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let (dev, size) = block_maxima(a, b, c, mt);
+        if dev > loose - eps * size - fixed {
             out.extend((k..e).filter(|&j| big(j) != 0));
         }
         k = e;
     }
+}
+
+/// Independent lanes of [`block_maxima`], so that it vectorizes.
+const SCAN_LANES: usize = 8;
+
+/// With `d1 = a[i] - b[i]` and `d0 = b[i] - c[i]`: the largest `|d1 - d0 - mt|` and the
+/// largest `|d1| + |d0|` over the block (0 for an empty one). A NaN term (an angle
+/// array that overflowed) counts as no hit, as the per-sample test took it.
+#[inline(always)]
+fn block_maxima(a: &[f64], b: &[f64], c: &[f64], mt: f64) -> (f64, f64) {
+    const L: usize = SCAN_LANES;
+    let pick = |p: f64, q: f64| if p > q { p } else { q };
+    let len = a.len().min(b.len()).min(c.len());
+    let (a, b, c) = (&a[..len], &b[..len], &c[..len]);
+    let (mut dev, mut size) = ([0.0f64; L], [0.0f64; L]);
+    // Exact chunks of equal slices: no bounds check in the loop, which then vectorizes.
+    let (ca, cb, cc) = (a.chunks_exact(L), b.chunks_exact(L), c.chunks_exact(L));
+    let n = len / L * L;
+    for ((qa, qb), qc) in ca.zip(cb).zip(cc) {
+        for l in 0..L {
+            let (d1, d0) = (qa[l] - qb[l], qb[l] - qc[l]);
+            dev[l] = pick((d1 - d0 - mt).abs(), dev[l]);
+            size[l] = pick(d1.abs() + d0.abs(), size[l]);
+        }
+    }
+    let (mut dv, mut sz) = (
+        dev.iter().copied().fold(0.0, pick),
+        size.iter().copied().fold(0.0, pick),
+    );
+    for i in n..len {
+        let (d1, d0) = (a[i] - b[i], b[i] - c[i]);
+        dv = pick((d1 - d0 - mt).abs(), dv);
+        sz = pick(d1.abs() + d0.abs(), sz);
+    }
+    (dv, sz)
+}
+
+/// [`block_maxima`] with AVX2 registers: the same operations (subtractions, absolute
+/// values, maxima, all exact or rounded as the portable code rounds them), so the same
+/// bits. `vmaxpd(v, acc)` returns `acc` when `v` is NaN, as `pick(v, acc)` does.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn block_maxima_avx2(a: &[f64], b: &[f64], c: &[f64], mt: f64) -> (f64, f64) {
+    use std::arch::x86_64::*;
+    const L: usize = SCAN_LANES;
+    let pick = |p: f64, q: f64| if p > q { p } else { q };
+    let len = a.len().min(b.len()).min(c.len());
+    let chunks = len / L;
+    let (mut dev, mut size) = ([0.0f64; L], [0.0f64; L]);
+    // SAFETY: every load reads 4 values at `k * L + 4 j + 3 < chunks * L <= len`, inside
+    // the three slices; the stores write the two arrays of `L`; AVX2 is enabled here.
+    unsafe {
+        let sign = _mm256_set1_pd(-0.0);
+        let vmt = _mm256_set1_pd(mt);
+        let mut dv = [_mm256_setzero_pd(); L / 4];
+        let mut sz = [_mm256_setzero_pd(); L / 4];
+        for k in 0..chunks {
+            for j in 0..L / 4 {
+                let o = k * L + 4 * j;
+                let va = _mm256_loadu_pd(a.as_ptr().add(o));
+                let vb = _mm256_loadu_pd(b.as_ptr().add(o));
+                let vc = _mm256_loadu_pd(c.as_ptr().add(o));
+                let d1 = _mm256_sub_pd(va, vb);
+                let d0 = _mm256_sub_pd(vb, vc);
+                let v = _mm256_andnot_pd(sign, _mm256_sub_pd(_mm256_sub_pd(d1, d0), vmt));
+                let w = _mm256_add_pd(_mm256_andnot_pd(sign, d1), _mm256_andnot_pd(sign, d0));
+                dv[j] = _mm256_max_pd(v, dv[j]);
+                sz[j] = _mm256_max_pd(w, sz[j]);
+            }
+        }
+        for j in 0..L / 4 {
+            _mm256_storeu_pd(dev.as_mut_ptr().add(4 * j), dv[j]);
+            _mm256_storeu_pd(size.as_mut_ptr().add(4 * j), sz[j]);
+        }
+    }
+    let (mut dv, mut sz) = (
+        dev.iter().copied().fold(0.0, pick),
+        size.iter().copied().fold(0.0, pick),
+    );
+    for i in chunks * L..len {
+        let (d1, d0) = (a[i] - b[i], b[i] - c[i]);
+        dv = pick((d1 - d0 - mt).abs(), dv);
+        sz = pick(d1.abs() + d0.abs(), sz);
+    }
+    (dv, sz)
 }
 
 /// The good neighbours of the run `first..first + len` of the `n` samples `y`: the
@@ -899,7 +994,8 @@ mod tests {
             let sd = exact_scale(&y).sigma;
             for _ in 0..40 {
                 let k = rng.random_range(1..n - 6);
-                let size = rng.random_range(12.0..60.0) * sd * if rng.random() { 1.0 } else { -1.0 };
+                let size =
+                    rng.random_range(12.0..60.0) * sd * if rng.random() { 1.0 } else { -1.0 };
                 for j in 0..rng.random_range(1..=3) {
                     y[k + j] += size;
                 }
@@ -913,7 +1009,11 @@ mod tests {
             let exact = exact_scale(&y);
             let want = runs(&rates, exact, 1.0, detect_rates(&y[..10], 1.0));
             assert_eq!(got.outliers, want.outliers, "seed {seed}");
-            assert!(got.outliers.len() >= 30, "seed {seed}: {}", got.outliers.len());
+            assert!(
+                got.outliers.len() >= 30,
+                "seed {seed}: {}",
+                got.outliers.len()
+            );
             assert!(
                 (got.sigma_diff / exact.sigma - 1.0).abs() < 0.02,
                 "seed {seed}: {} vs {}",
@@ -922,6 +1022,48 @@ mod tests {
             );
             let margin = got.threshold_sigma / exact.threshold_sigma - 1.0;
             assert!((0.0..0.02).contains(&margin), "{margin}");
+        }
+    }
+
+    /// The limit a sampled scale sets (`threshold_sigma x sigma_diff`) on records of
+    /// 2e6 samples (30 times the sample), white and low-pass filtered, against the
+    /// exact medians' limit: the threshold is raised by the stated margin
+    /// (`SCALE_MARGIN_SE x 1.166 / sqrt(M)` = 1.14 % at `M = 65 536`), and the limit lies
+    /// within that margin plus or minus 4 standard errors of the sampled MAD
+    /// (`1.166 / sqrt(M)` = 0.46 %) of the exact one; never more than one standard
+    /// error below it (the module docs: below in fewer than 1 in 100, then by a fraction
+    /// of a percent).
+    #[test]
+    fn the_sampled_threshold_is_within_its_margin_of_the_exact_medians() {
+        let n = 2_000_000;
+        let m = SCALE_SAMPLE as f64;
+        let se = MAD_REL_SE_SQRT_M / m.sqrt();
+        let margin = SCALE_MARGIN_SE * se;
+        assert!((margin - 0.0114).abs() < 1e-4, "{margin}");
+        for seed in 0..6u64 {
+            let mut y = white(n, 7000 + seed);
+            if seed % 2 == 1 {
+                let mut f = 0.0;
+                for v in y.iter_mut() {
+                    f = 0.6 * f + 0.4 * *v;
+                    *v = f;
+                }
+            }
+            let got = detect_rates(&y, 1.0);
+            let exact = exact_scale(&y);
+            assert!(
+                (got.threshold_sigma / exact.threshold_sigma - (1.0 + margin)).abs() < 1e-12,
+                "seed {seed}: threshold {} vs {}",
+                got.threshold_sigma,
+                exact.threshold_sigma
+            );
+            let rel =
+                got.threshold_sigma * got.sigma_diff / (exact.threshold_sigma * exact.sigma) - 1.0;
+            assert!(
+                rel > margin - 4.0 * se && rel < margin + 4.0 * se,
+                "seed {seed}: limit off the exact one by {rel}"
+            );
+            assert!(rel > -se, "seed {seed}: limit {rel} below the exact one");
         }
     }
 
@@ -941,15 +1083,20 @@ mod tests {
     fn the_angle_scan_finds_what_every_difference_finds() {
         let mut y: Vec<f64> = white(200_000, 12).iter().map(|v| v + 3e5).collect();
         for k in [1, 777, 65_535, 65_536, 65_537 + 3, 150_001, 199_999] {
-            y[k] += 9.0;
+            // 10 robust sigmas of the differences (1.41): well beyond the 5.5-sigma
+            // threshold whatever the noise beside them, so that the count is the
+            // scan's and not the seed's.
+            y[k] += 14.0;
         }
-        y[100_000] -= 7.0;
-        y[100_001] -= 7.5;
+        y[100_000] -= 12.0;
+        y[100_001] -= 12.5;
         let s = Series::from_rate(&y, 0.01, SeriesUnit::DegPerHour).unwrap();
         let rates: Vec<f64> = s.rates().collect();
         let r = detect(&s);
         assert_eq!(r, detect_rates(&rates, 0.01));
-        assert_eq!(r.outliers.len(), 8, "{r}");
+        // 65 535 and 65 536 are adjacent: one run of two, as is the burst at 100 000.
+        assert_eq!(r.outliers.len(), 7, "{r}");
+        assert_eq!(r.n_samples_flagged, 9, "{r}");
     }
 
     #[test]
