@@ -87,7 +87,14 @@ fn fit_json(dir: &Path, name: &str, y: &[f64]) -> Value {
     let text: String = y.iter().map(|v| format!("{v}\n")).collect();
     std::fs::write(&p, text).unwrap();
     let out = common::gyronoise()
-        .args(["fit", p.to_str().unwrap(), "--input", "rate", "--unit", "deg/h"])
+        .args([
+            "fit",
+            p.to_str().unwrap(),
+            "--input",
+            "rate",
+            "--unit",
+            "deg/h",
+        ])
         .args(["--tau0", "1", "--json"])
         .assert()
         .success()
@@ -143,7 +150,10 @@ fn the_checker_rejects_what_breaks_the_schema() {
     });
     assert!(e.iter().any(|e| e.contains("\"terms\" missing")), "{e:?}");
     let e = broken(&|v| v["terms"]["arw_deg_per_sqrt_h"]["resolved"] = Value::from(1));
-    assert!(e.iter().any(|e| e.contains("arw_deg_per_sqrt_h.resolved")), "{e:?}");
+    assert!(
+        e.iter().any(|e| e.contains("arw_deg_per_sqrt_h.resolved")),
+        "{e:?}"
+    );
     let e = broken(&|v| v["schema_version"] = Value::from(2));
     assert!(e.iter().any(|e| e.contains("constant 3")), "{e:?}");
 }
