@@ -1,7 +1,8 @@
 //! One record, one result (issue #24, item 5), as far as it is built: the same rate
-//! records through `gyronoise fit --json` and through `gyronoise imu` on a CSV with the
-//! record as its gyro column give the same N, B, K (values and errors) and the same
-//! resolved flags. Records: white rate noise; the same with three isolated spikes (the
+//! records through `gyronoise fit --json`, through `gyronoise imu` on a CSV with the
+//! record as its gyro column, and through `gyronoise plot allan --fit` (the figure's
+//! labels, read from the SVG's text) give the same N, B, K and the same resolved
+//! flags. Records: white rate noise; the same with three isolated spikes (the
 //! screen flags them and neither front end resolves a term); white plus a sinusoid.
 //!
 //! The one documented difference: `imu` takes tau0 from the CSV's time column and reads
@@ -9,9 +10,13 @@
 //! values agree to rounding (1e-9 relative here), not to the bit. The two JSON shapes
 //! differ too (`fit --json` keys coefficients `a0`..`a4` and puts `resolved` on each
 //! term; `imu --json` has the library's serde `ModelFit`, coefficients as an array):
-//! this test maps one onto the other.
+//! this test maps one onto the other. The figure prints three significant digits
+//! (`N = 0.0166 deg/√h`), so its values agree to that rounding (0.5 %), and it says
+//! "not resolved" in a term's heading; a term held at zero has no value label
+//! (`a3 = 0 ≤ 0: no asymptote`) and its heading says nothing of resolution, where the
+//! fit marks it not resolved (the second documented difference).
 //!
-//! Not yet covered here: `plot allan --fit` labels and a manifest `sweep` run.
+//! Not yet covered here: a manifest `sweep` run, the Python package, the store.
 
 mod common;
 
@@ -100,6 +105,46 @@ fn compare(name: &str, fit: &Value, imu: &Value) {
     }
 }
 
+/// The texts of an SVG's `<text>` elements, trimmed, in document order.
+fn svg_texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| {
+            let body = &t[t.find('>')? + 1..t.find("</text>")?];
+            let body = body.trim();
+            (!body.is_empty()).then(|| body.to_string())
+        })
+        .collect()
+}
+
+/// `plot allan --fit` of the text record of `name`: per term letter (N, B, K), whether
+/// the figure calls it resolved and the value it prints (None without a value label).
+fn figure_terms(dir: &Path, name: &str) -> Vec<(bool, Option<f64>)> {
+    let txt = dir.join(format!("{name}.txt"));
+    let svg = dir.join(format!("{name}.svg"));
+    common::gyronoise()
+        .args(["plot", "allan", txt.to_str().unwrap(), "--input", "rate"])
+        .args(["--unit", "deg/h", "--tau0", "1", "--fit", "-o"])
+        .arg(&svg)
+        .assert()
+        .success();
+    let texts = svg_texts(&std::fs::read_to_string(&svg).unwrap());
+    ["N", "B", "K"]
+        .iter()
+        .map(|l| {
+            let head = texts
+                .iter()
+                .find(|t| t.starts_with(&format!("{l} (")))
+                .unwrap_or_else(|| panic!("{name}: no {l} heading in {texts:?}"));
+            let value = texts
+                .iter()
+                .find_map(|t| t.strip_prefix(&format!("{l} = ")))
+                .map(|v| v.split(' ').next().unwrap().parse::<f64>().unwrap());
+            (!head.contains("not resolved"), value)
+        })
+        .collect()
+}
+
 #[test]
 fn fit_and_imu_give_one_result() {
     let dir = tempfile::tempdir().unwrap();
@@ -121,6 +166,28 @@ fn fit_and_imu_give_one_result() {
     ] {
         let (fit, imu) = both(dir.path(), name, y);
         compare(name, &fit, &imu);
+        for ((key, _), (resolved, value)) in TERMS.iter().zip(figure_terms(dir.path(), name)) {
+            let t = &fit["terms"][key];
+            let v = t["value"].as_f64().unwrap_or(0.0);
+            match value {
+                Some(shown) => {
+                    assert_eq!(
+                        t["resolved"], resolved,
+                        "{name}: the figure's {key} resolved"
+                    );
+                    assert!(
+                        (shown / v - 1.0).abs() < 5e-3,
+                        "{name}: the figure's {key} {shown} vs {v}"
+                    );
+                }
+                // A term held at zero: drawn nowhere, so the figure calls it neither
+                // resolved nor not; the fit calls it not resolved.
+                None => {
+                    assert_eq!(v, 0.0, "{name}: {key} has no value label");
+                    assert_eq!(t["resolved"], false, "{name}: {key} at zero");
+                }
+            }
+        }
         if name == "white" {
             assert_eq!(fit["terms"]["arw_deg_per_sqrt_h"]["resolved"], true);
         }
