@@ -2,7 +2,8 @@
 //! records through `gyronoise fit --json`, through `gyronoise imu` on a CSV with the
 //! record as its gyro column, and through `gyronoise plot allan --fit` (the figure's
 //! labels, read from the SVG's text) give the same N, B, K and the same resolved
-//! flags. Records: white rate noise; the same with three isolated spikes (the
+//! flags, and a manifest `sweep` of the three records as one campaign's runs gives each
+//! run the fit's a1 = N^2 and resolved flags. Records: white rate noise; the same with three isolated spikes (the
 //! screen flags them and neither front end resolves a term); white plus a sinusoid.
 //!
 //! The one documented difference: `imu` takes tau0 from the CSV's time column and reads
@@ -16,7 +17,7 @@
 //! (`a3 = 0 ≤ 0: no asymptote`) and its heading says nothing of resolution, where the
 //! fit marks it not resolved (the second documented difference).
 //!
-//! Not yet covered here: a manifest `sweep` run, the Python package, the store.
+//! Not yet covered here: the Python package and the store.
 
 mod common;
 
@@ -146,8 +147,9 @@ fn figure_terms(dir: &Path, name: &str) -> Vec<(bool, Option<f64>)> {
 }
 
 #[test]
-fn fit_and_imu_give_one_result() {
+fn fit_imu_plot_and_sweep_give_one_result() {
     let dir = tempfile::tempdir().unwrap();
+    let mut fits = Vec::new();
     let n = 20_000;
     let white = common::normals(n, 5);
     let mut spiked = white.clone();
@@ -197,6 +199,61 @@ fn fit_and_imu_give_one_result() {
             for (key, _) in TERMS {
                 assert_eq!(fit["terms"][key]["resolved"], false, "spiked {key}");
             }
+        }
+        fits.push(fit);
+    }
+    sweep_agrees(dir.path(), &fits);
+}
+
+/// The three records as the three runs of one manifest campaign: each run's a1 (N^2),
+/// its error and its resolved flag are the fit's, and the unresolved-term list names
+/// B and K exactly where the fit leaves them unresolved. (A sweep row carries a1 and
+/// that list, not B and K's values: the third documented difference.)
+fn sweep_agrees(dir: &Path, fits: &[Value]) {
+    let mut m = String::from(
+        "[defaults]\ninput = \"rate\"\nunit = \"deg/h\"\ntau0_s = 1.0\nformat = \"text\"\ncolumn = 1\n",
+    );
+    for (i, name) in ["white", "spiked", "periodic"].iter().enumerate() {
+        m += &format!(
+            "\n[[run]]\ncampaign = \"c\"\ncurrent_ma = {}\nintensity = {}\nfile = \"{name}.txt\"\n",
+            0.5 * (i + 1) as f64,
+            0.3 * (i + 1) as f64
+        );
+    }
+    let path = dir.join("manifest.toml");
+    std::fs::write(&path, m).unwrap();
+    let sweep = stdout_json(&["sweep", path.to_str().unwrap(), "--json"]);
+    let runs = sweep["campaigns"][0]["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 3);
+    for (run, fit) in runs.iter().zip(fits) {
+        let what = run["file"].as_str().unwrap();
+        close(
+            &run["a1"],
+            &fit["a1_1e8_deg2_per_h"]["value"],
+            &format!("{what} a1"),
+        );
+        close(
+            &run["a1_stderr"],
+            &fit["a1_1e8_deg2_per_h"]["stderr"],
+            &format!("{what} a1 stderr"),
+        );
+        assert_eq!(
+            run["a1_resolved"], fit["coefficients"]["a1"]["resolved"],
+            "{what}"
+        );
+        let unresolved: Vec<&str> = run["unresolved_terms"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| t.as_str().unwrap())
+            .collect();
+        for (coef, prefix) in [
+            ("a0", "a0 (bias instability B"),
+            ("a3", "a3 (rate random walk K"),
+        ] {
+            let listed = unresolved.iter().any(|t| t.starts_with(prefix));
+            let fit_resolved = fit["coefficients"][coef]["resolved"].as_bool().unwrap();
+            assert_eq!(listed, !fit_resolved, "{what}: {coef} in {unresolved:?}");
         }
     }
 }
