@@ -464,7 +464,9 @@ mod tests {
     }
 
     /// A warm-up transient `A exp(-t/T)` on a stationary record: its end is found within
-    /// 10 % of the transient's length `L = T ln(A / sigma(T))` (docs/davar.md).
+    /// 10 % of the transient's length `L = T ln(A / sigma_y(tau0))`, the time the drift
+    /// takes to fall to the rate's sample-to-sample noise (docs/davar.md; on a longer
+    /// record the test sees a smaller residual drift and the end found moves later).
     #[test]
     fn finds_a_warmup_transient() {
         let n = 1 << 15;
@@ -476,7 +478,8 @@ mod tests {
         let t_c = 600.0;
         let sigma_t = adev_at(&flat, t_c as usize);
         let a = 2000.0 * sigma_t;
-        let len = t_c * (a / sigma_t).ln();
+        let sigma_0 = adev_at(&flat, 1);
+        let len = t_c * (a / sigma_0).ln();
         let y: Vec<f64> = base
             .iter()
             .enumerate()
