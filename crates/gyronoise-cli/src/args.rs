@@ -56,6 +56,13 @@ pub enum Command {
     Imu(crate::imu_cmd::ImuArgs),
     /// One-sided Welch spectrum of the rate: bands, white level as a noise density, lines.
     Psd(crate::psd_cmd::PsdArgs),
+    /// Test planner: the record length and tau range that resolve each noise term to a
+    /// relative error at a confidence, from a record, a `fit --json` output or datasheet
+    /// values.
+    Plan(crate::plan_cmd::PlanArgs),
+    /// Dynamic Allan deviation (sliding window), the segments' stationarity test and the
+    /// warm-up detector.
+    Davar(crate::davar_cmd::DavarArgs),
     /// Shell completions on stdout, e.g. `gyronoise completions bash > ~/.local/share/bash-completion/completions/gyronoise`.
     Completions(CompletionsArgs),
     /// The man page (roff) on stdout, e.g. `gyronoise man | man -l -`; `--dir` writes one

@@ -13,13 +13,11 @@ use crate::store_cmd::args::{AddArgs, TrendArgs};
 use anyhow::Result;
 use gyronoise::analysis::AnalysisRequest;
 use gyronoise::manifest::AnalysisOptions;
-use gyronoise::model::FitOptions;
-use gyronoise::outliers::OutlierPolicy;
 use gyronoise::output::check_output;
 use gyronoise::read::ReadOptions;
 use gyronoise::sweep::SweepOptions;
 use gyronoise::theory::{Cavity, Dither, Losses};
-use gyronoise::{Error, Estimator, Param, TauGrid};
+use gyronoise::{Error, Estimator, Param};
 use gyronoise_store::{DateFlag, MetaFlags};
 use std::path::{Path, PathBuf};
 

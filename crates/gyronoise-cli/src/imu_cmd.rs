@@ -17,9 +17,9 @@ use gyronoise_plot::{render_allan, AllanFigure, CurveData, PlotPoint};
 use serde_json::json;
 
 use crate::args_shared::{OutputArgs, PlotTarget};
+use crate::choices::TimeUnitArg;
 use crate::output::emit;
 use crate::render::clean;
-use crate::choices::TimeUnitArg;
 
 /// `gyronoise imu LOG`.
 #[derive(Debug, Args)]

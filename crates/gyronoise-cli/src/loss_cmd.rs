@@ -6,8 +6,8 @@ use crate::output::{emit, style};
 use crate::render::{csv, json_string, Style, JSON_SCHEMA_VERSION};
 use anyhow::Result;
 use clap::Args;
-use gyronoise::theory::loss::{loss_from_b1, reach_target, LossCavity, LossEstimate, TargetReach};
 use gyronoise::theory::frequency_from_wavelength_nm;
+use gyronoise::theory::loss::{loss_from_b1, reach_target, LossCavity, LossEstimate, TargetReach};
 use gyronoise::{Error, Param};
 use serde_json::json;
 
@@ -19,7 +19,11 @@ use serde_json::json;
 pub struct LossArgs {
     /// The sweep's quantum coefficient b1 of a1 = b0 + b1/P with P in watts per mode,
     /// in 1e-8 deg^2/h W: gives the round-trip loss Gamma.
-    #[arg(long, allow_negative_numbers = true, required_unless_present = "target_arw")]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        required_unless_present = "target_arw"
+    )]
     pub b1: Option<f64>,
     /// Standard error of b1 (same unit): gives Gamma's interval (`low`, `high`).
     #[arg(long, allow_negative_numbers = true, requires = "b1")]
@@ -109,7 +113,10 @@ pub fn run(a: &LossArgs) -> Result<()> {
         Some(n) => Some(reach_target(&cavity, n, a.power_w, a.b1, a.b0)?),
         None => None,
     };
-    emit(&a.out, &render(a, &cavity, loss.as_ref(), target.as_ref(), style(&a.out)))
+    emit(
+        &a.out,
+        &render(a, &cavity, loss.as_ref(), target.as_ref(), style(&a.out)),
+    )
 }
 
 fn render(
@@ -202,9 +209,7 @@ fn render(
                 }
                 if a.b0.is_some() {
                     match t.intensity_with_b0 {
-                        Some(p) => {
-                            s.push_str(&format!("intensity for N with b0: P = {p:.4e}\n"))
-                        }
+                        Some(p) => s.push_str(&format!("intensity for N with b0: P = {p:.4e}\n")),
                         None => s.push_str("b0 alone is at or above N: no intensity reaches it\n"),
                     }
                 }

@@ -5,11 +5,13 @@ mod args_plot;
 mod args_shared;
 mod axes_cmd;
 mod choices;
+mod davar_cmd;
 mod flags;
 mod hiargs;
 mod imu_cmd;
 mod loss_cmd;
 mod output;
+mod plan_cmd;
 mod plot_cmd;
 mod progress;
 mod psd_cmd;
@@ -119,10 +121,15 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Imu(a) => imu_cmd::run(&a),
         Command::Psd(a) => psd_cmd::run(&a),
+        Command::Plan(a) => plan_cmd::run(&a),
+        Command::Davar(a) => davar_cmd::run(&a),
         Command::Completions(a) => {
             let mut buf = Vec::new();
             clap_complete::generate(a.shell, &mut cli_command(), "gyronoise", &mut buf);
-            emit(&args_shared::OutputArgs::default(), &String::from_utf8(buf)?)
+            emit(
+                &args_shared::OutputArgs::default(),
+                &String::from_utf8(buf)?,
+            )
         }
         Command::Man(a) => match &a.dir {
             Some(dir) => {
@@ -134,7 +141,10 @@ fn run(cli: Cli) -> Result<()> {
             None => {
                 let mut buf = Vec::new();
                 clap_mangen::Man::new(cli_command()).render(&mut buf)?;
-                emit(&args_shared::OutputArgs::default(), &String::from_utf8(buf)?)
+                emit(
+                    &args_shared::OutputArgs::default(),
+                    &String::from_utf8(buf)?,
+                )
             }
         },
         Command::Allan(a) => {

@@ -37,7 +37,9 @@ pub fn run(a: &PsdArgs) -> Result<()> {
         confidence: a.confidence,
     };
     gyronoise::confidence::check_confidence(a.confidence)?;
-    if a.segment.is_some_and(|l| l < gyronoise::psd::MIN_SEGMENT_LEN) {
+    if a.segment
+        .is_some_and(|l| l < gyronoise::psd::MIN_SEGMENT_LEN)
+    {
         return Err(gyronoise::Error::invalid(
             gyronoise::Param::Named("--segment"),
             a.segment.unwrap_or_default(),
@@ -247,16 +249,14 @@ fn psd_table(p: &Psd, source: &str) -> String {
         let rows: Vec<Vec<String>> = p
             .lines
             .iter()
-            .map(|l| {
-                vec![
-                    num(l.frequency_hz, 5),
-                    num(l.amplitude, 4),
-                    num(l.ratio, 3),
-                ]
-            })
+            .map(|l| vec![num(l.frequency_hz, 5), num(l.amplitude, 4), num(l.ratio, 3)])
             .collect();
         s.push_str(&render::table(
-            &["line frequency_hz", &format!("amplitude {u}"), "peak / background"],
+            &[
+                "line frequency_hz",
+                &format!("amplitude {u}"),
+                "peak / background",
+            ],
             &rows,
         ));
     }

@@ -179,7 +179,10 @@ pub fn table_of_cells(headers: &[&str], blocks: &[Cells]) -> String {
 /// escaped ([`clean`]) so that a hostile name cannot drive a terminal that shows the file.
 /// Every CSV this tool writes goes through here.
 pub fn csv(headers: &[&str], rows: &[Vec<String>]) -> String {
-    csv_records(std::iter::once(headers.iter().map(|h| h.to_string()).collect()).chain(rows.iter().cloned()))
+    csv_records(
+        std::iter::once(headers.iter().map(|h| h.to_string()).collect())
+            .chain(rows.iter().cloned()),
+    )
 }
 
 /// CSV records (each ends in `\n`) without a header line, written as [`csv`] writes them.
@@ -851,8 +854,16 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
 fn reading_list(r: &Readings) -> [(Term, &'static str, &Reading); 3] {
     [
         (Term::AngleRandomWalk, "arw", &r.arw),
-        (Term::BiasInstability, "bias_instability", &r.bias_instability),
-        (Term::RateRandomWalk, "rate_random_walk", &r.rate_random_walk),
+        (
+            Term::BiasInstability,
+            "bias_instability",
+            &r.bias_instability,
+        ),
+        (
+            Term::RateRandomWalk,
+            "rate_random_walk",
+            &r.rate_random_walk,
+        ),
     ]
 }
 
@@ -914,7 +925,12 @@ fn readings_table(f: &ModelFit, s: &mut String) {
                 None => format!("{} < {} (95 %)", term.symbol(), num(x.high, 3)),
             };
             let at = match x.region_s {
-                Some((a, b)) => format!("{} s (line over {} .. {} s)", num(x.tau_s, 3), num(a, 3), num(b, 3)),
+                Some((a, b)) => format!(
+                    "{} s (line over {} .. {} s)",
+                    num(x.tau_s, 3),
+                    num(a, 3),
+                    num(b, 3)
+                ),
                 None => format!("{} s", num(x.tau_s, 3)),
             };
             vec![
@@ -928,7 +944,13 @@ fn readings_table(f: &ModelFit, s: &mut String) {
         .collect();
     s.push_str("\n# datasheet readings (IEEE Std 952 Annex C slope method, model-free; 95 %)\n");
     s.push_str(&table(
-        &["reading", "value (95 % interval)", "unit", "read at", "verdict"],
+        &[
+            "reading",
+            "value (95 % interval)",
+            "unit",
+            "read at",
+            "verdict",
+        ],
         &rows,
     ));
 }

@@ -121,11 +121,14 @@ pub fn run(a: StoreArgs) -> Result<()> {
             let store = open(&path, OpenMode::Read)?;
             let all = store.export()?;
             let text = if x.json {
-                json_text("export", &serde_json::json!({
-                    "store_schema_version": store.schema_version()?,
-                    "tool_version": gyronoise_store::record::TOOL_VERSION,
-                    "campaigns": all,
-                }))?
+                json_text(
+                    "export",
+                    &serde_json::json!({
+                        "store_schema_version": store.schema_version()?,
+                        "tool_version": gyronoise_store::record::TOOL_VERSION,
+                        "campaigns": all,
+                    }),
+                )?
             } else {
                 render_store::export_csv(&all)
             };
@@ -218,11 +221,14 @@ fn add(path: &Path, x: &AddArgs, o: crate::hiargs::StoreAdd) -> Result<()> {
     let mut store = open(path, OpenMode::Create)?;
     let outcome = store.add(&import)?;
     let text = if x.json {
-        json_text("add", &serde_json::json!({
-            "store": store.path(),
-            "added": outcome.added.iter().map(|(g, c, id)| serde_json::json!({"gyro": g, "campaign": c, "analysis_id": id})).collect::<Vec<_>>(),
-            "unchanged": outcome.unchanged.iter().map(|(g, c, id)| serde_json::json!({"gyro": g, "campaign": c, "analysis_id": id})).collect::<Vec<_>>(),
-        }))?
+        json_text(
+            "add",
+            &serde_json::json!({
+                "store": store.path(),
+                "added": outcome.added.iter().map(|(g, c, id)| serde_json::json!({"gyro": g, "campaign": c, "analysis_id": id})).collect::<Vec<_>>(),
+                "unchanged": outcome.unchanged.iter().map(|(g, c, id)| serde_json::json!({"gyro": g, "campaign": c, "analysis_id": id})).collect::<Vec<_>>(),
+            }),
+        )?
     } else {
         let mut s = String::new();
         for (g, c, id) in &outcome.added {
@@ -264,7 +270,11 @@ mod render_store {
     fn table(head: &[&str], rows: &[Vec<String>]) -> String {
         let rows: Vec<Vec<String>> = rows
             .iter()
-            .map(|r| r.iter().map(|c| crate::render::clean(c).into_owned()).collect())
+            .map(|r| {
+                r.iter()
+                    .map(|c| crate::render::clean(c).into_owned())
+                    .collect()
+            })
             .collect();
         let rows = &rows[..];
         let mut w: Vec<usize> = head.iter().map(|h| h.chars().count()).collect();

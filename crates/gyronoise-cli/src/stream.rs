@@ -112,15 +112,21 @@ pub fn allan_streamed(
         w.begin(&head, screened, &src)
     };
     let written = (|| -> Result<()> {
-        compute_streamed(series, o.request.estimator, &o.request.grid, &options, |points| {
-            if !w.begun {
-                begin(&mut w)?;
-            }
-            if let Some(d) = figure.as_mut() {
-                d.keep(points);
-            }
-            w.points(points)
-        })?;
+        compute_streamed(
+            series,
+            o.request.estimator,
+            &o.request.grid,
+            &options,
+            |points| {
+                if !w.begun {
+                    begin(&mut w)?;
+                }
+                if let Some(d) = figure.as_mut() {
+                    d.keep(points);
+                }
+                w.points(points)
+            },
+        )?;
         if !w.begun {
             begin(&mut w)?;
         }

@@ -1012,7 +1012,10 @@ fn a_closed_pipe_ends_quietly_with_zero() {
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8(out.stderr).unwrap();
     assert_eq!(out.status.code(), Some(0), "{err}");
-    assert!(!err.contains("Broken pipe") && !err.contains("error"), "{err}");
+    assert!(
+        !err.contains("Broken pipe") && !err.contains("error"),
+        "{err}"
+    );
 }
 
 /// `--help` opens with what the tool does and ends with the exit codes; completions and
@@ -1021,13 +1024,22 @@ fn a_closed_pipe_ends_quietly_with_zero() {
 fn help_completions_and_man_page() {
     let out = gyronoise().arg("--help").output().unwrap();
     let help = String::from_utf8(out.stdout).unwrap();
-    assert!(help.starts_with("Gyro noise analysis: Allan variance"), "{help}");
-    assert!(help.contains("Exit codes:") && help.contains("  2  bad input"), "{help}");
+    assert!(
+        help.starts_with("Gyro noise analysis: Allan variance"),
+        "{help}"
+    );
+    assert!(
+        help.contains("Exit codes:") && help.contains("  2  bad input"),
+        "{help}"
+    );
     for shell in ["bash", "zsh", "fish", "elvish", "powershell"] {
         let out = gyronoise().args(["completions", shell]).output().unwrap();
         assert!(out.status.success(), "{shell}");
         let text = String::from_utf8(out.stdout).unwrap();
-        assert!(text.contains("gyronoise") && text.contains("allan"), "{shell}: {text}");
+        assert!(
+            text.contains("gyronoise") && text.contains("allan"),
+            "{shell}: {text}"
+        );
     }
     gyronoise()
         .args(["completions", "tcsh"])
@@ -1037,15 +1049,26 @@ fn help_completions_and_man_page() {
     let out = gyronoise().arg("man").output().unwrap();
     assert!(out.status.success());
     let page = String::from_utf8(out.stdout).unwrap();
-    assert!(page.starts_with(".ie \\n(.g .ds Aq") || page.contains(".TH gyronoise 1"), "{page}");
-    assert!(page.contains("Exit codes") && page.contains("allan"), "{page}");
+    assert!(
+        page.starts_with(".ie \\n(.g .ds Aq") || page.contains(".TH gyronoise 1"),
+        "{page}"
+    );
+    assert!(
+        page.contains("Exit codes") && page.contains("allan"),
+        "{page}"
+    );
     let d = tempfile::tempdir().unwrap();
     gyronoise()
         .args(["man", "--dir"])
         .arg(d.path())
         .assert()
         .success();
-    for page in ["gyronoise.1", "gyronoise-allan.1", "gyronoise-store-add.1", "gyronoise-imu.1"] {
+    for page in [
+        "gyronoise.1",
+        "gyronoise-allan.1",
+        "gyronoise-store-add.1",
+        "gyronoise-imu.1",
+    ] {
         assert!(d.path().join(page).exists(), "{page}");
     }
 }

@@ -385,7 +385,11 @@ fn three_bags(dir: &Path, s: &[gyronoise_imu::ImuSample]) -> [std::path::PathBuf
 #[test]
 fn non_finite_samples_are_refused_in_every_reader() {
     let d = tempfile::tempdir().unwrap();
-    for (bad_value, shown) in [(f64::NAN, "NaN"), (f64::INFINITY, "inf"), (-1e200, "-1e200")] {
+    for (bad_value, shown) in [
+        (f64::NAN, "NaN"),
+        (f64::INFINITY, "inf"),
+        (-1e200, "-1e200"),
+    ] {
         let mut s = imu_samples(&regular_stamps(4096, 10_000_000));
         s[99].gyro[1] = bad_value;
         for p in three_bags(d.path(), &s) {
@@ -416,7 +420,11 @@ fn non_finite_samples_are_refused_in_every_reader() {
     );
     let mut csv = String::from("t,gx\n");
     for k in 0..200 {
-        let v = if k == 50 { "inf".to_string() } else { format!("{}", 0.1 * (k % 7) as f64) };
+        let v = if k == 50 {
+            "inf".to_string()
+        } else {
+            format!("{}", 0.1 * (k % 7) as f64)
+        };
         csv += &format!("{},{v}\n", k as f64 * 0.01);
     }
     std::fs::write(d.path().join("t.csv"), csv).unwrap();
@@ -445,7 +453,11 @@ fn stamp_jitter_is_not_read_as_gaps() {
     let [bag, _, _] = three_bags(d.path(), &s);
     let mut csv = String::from("t,gx\n");
     for x in &s {
-        csv += &format!("{:.6},{}\n", (x.stamp_ns - s[0].stamp_ns) as f64 * 1e-9, x.gyro[0]);
+        csv += &format!(
+            "{:.6},{}\n",
+            (x.stamp_ns - s[0].stamp_ns) as f64 * 1e-9,
+            x.gyro[0]
+        );
     }
     std::fs::write(d.path().join("t.csv"), csv).unwrap();
     let csv_args = ["--time-column", "t", "--gyro", "gx", "--gyro-unit", "rad/s"];
@@ -461,7 +473,11 @@ fn stamp_jitter_is_not_read_as_gaps() {
             .clone();
         let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         let tau0 = j["clock"]["tau0_s"].as_f64().unwrap();
-        assert!((tau0 / 0.01 - 1.0).abs() < 1e-5, "{}: {tau0}", input.display());
+        assert!(
+            (tau0 / 0.01 - 1.0).abs() < 1e-5,
+            "{}: {tau0}",
+            input.display()
+        );
         assert_eq!(j["clock"]["gaps"], 0, "{}", input.display());
     }
 }
@@ -490,7 +506,11 @@ fn rate_changes_are_refused_never_averaged() {
         }
         let mut csv = String::from("t,gx\n");
         for x in &s {
-            csv += &format!("{:.6},{}\n", (x.stamp_ns - s[0].stamp_ns) as f64 * 1e-9, x.gyro[0]);
+            csv += &format!(
+                "{:.6},{}\n",
+                (x.stamp_ns - s[0].stamp_ns) as f64 * 1e-9,
+                x.gyro[0]
+            );
         }
         std::fs::write(dir.join("t.csv"), csv).unwrap();
         bad(
@@ -522,7 +542,10 @@ fn a_run_listed_twice_is_refused_naming_both() {
         &["sweep", "manifest.toml"],
         d.path(),
         &[
-            &format!("run 4 (line {}) reads the same data as run 2 (line {})", lines[3], lines[1]),
+            &format!(
+                "run 4 (line {}) reads the same data as run 2 (line {})",
+                lines[3], lines[1]
+            ),
             "runs/c0_r1.txt",
         ],
     );
@@ -584,7 +607,14 @@ fn confidence_levels_outside_the_usable_range_are_refused() {
     }
     gyronoise()
         .current_dir(d.path())
-        .args(["allan", "run.txt", "--input", "rate", "--confidence", "0.999999999"])
+        .args([
+            "allan",
+            "run.txt",
+            "--input",
+            "rate",
+            "--confidence",
+            "0.999999999",
+        ])
         .assert()
         .success();
 }
@@ -606,7 +636,12 @@ fn a_blank_line_inside_the_data_is_refused() {
     bad(
         &["allan", "b.txt", "--input", "rate"],
         d.path(),
-        &["b.txt: line 3", "blank line between data lines", "line 4", "nan"],
+        &[
+            "b.txt: line 3",
+            "blank line between data lines",
+            "line 4",
+            "nan",
+        ],
     );
 }
 
@@ -616,7 +651,14 @@ fn a_blank_line_inside_the_data_is_refused() {
 fn a_missing_file_is_said_missing() {
     let d = tempfile::tempdir().unwrap();
     bad(
-        &["allan", "missing.csv", "--columns", "all", "--input", "rate"],
+        &[
+            "allan",
+            "missing.csv",
+            "--columns",
+            "all",
+            "--input",
+            "rate",
+        ],
         d.path(),
         &["missing.csv", "No such file"],
     );
@@ -658,7 +700,10 @@ fn store_side_files_are_refused_as_outputs() {
             bad(&a, d.path(), &[&o, "one of the store's own files"]);
         }
         // Also through another spelling of the folder.
-        let o = format!("./../{}/s.sqlite{suffix}", d.path().file_name().unwrap().to_str().unwrap());
+        let o = format!(
+            "./../{}/s.sqlite{suffix}",
+            d.path().file_name().unwrap().to_str().unwrap()
+        );
         bad(
             &["store", "--store", "s.sqlite", "list", "-o", &o],
             d.path(),
@@ -673,15 +718,28 @@ fn store_side_files_are_refused_as_outputs() {
 fn reading_commands_never_write_the_store() {
     let d = tempfile::tempdir().unwrap();
     std::fs::write(d.path().join("e.sqlite"), b"").unwrap();
-    for args in [&["list"][..], &["check"], &["export", "--json"], &["trend", "--gyro", "G1"]] {
+    for args in [
+        &["list"][..],
+        &["check"],
+        &["export", "--json"],
+        &["trend", "--gyro", "G1"],
+    ] {
         let mut a = vec!["store", "--store", "e.sqlite"];
         a.extend_from_slice(args);
         bad(&a, d.path(), &["e.sqlite", "empty file"]);
-        assert_eq!(std::fs::metadata(d.path().join("e.sqlite")).unwrap().len(), 0);
+        assert_eq!(
+            std::fs::metadata(d.path().join("e.sqlite")).unwrap().len(),
+            0
+        );
     }
     let db = table_store(d.path());
     let before = std::fs::read(&db).unwrap();
-    for args in [&["list"][..], &["check"], &["export", "--json"], &["trend", "--gyro", "G1"]] {
+    for args in [
+        &["list"][..],
+        &["check"],
+        &["export", "--json"],
+        &["trend", "--gyro", "G1"],
+    ] {
         gyronoise()
             .current_dir(d.path())
             .env_remove("GYRONOISE_STORE")

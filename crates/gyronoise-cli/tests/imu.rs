@@ -143,7 +143,13 @@ fn a_hostile_topic_name_stays_one_yaml_value() {
     gyronoise_imu::mcap_io::write_mcap(&mcap, topic, "imu", s.iter().copied(), None).unwrap();
     for p in [&bag, &mcap] {
         let y = d.path().join("imu.yaml");
-        bin().arg("imu").arg(p).arg("--kalibr").arg(&y).assert().success();
+        bin()
+            .arg("imu")
+            .arg(p)
+            .arg("--kalibr")
+            .arg(&y)
+            .assert()
+            .success();
         let text = std::fs::read_to_string(&y).unwrap();
         let map: serde_norway::Mapping = serde_norway::from_str(&text).unwrap();
         assert_eq!(map["rostopic"].as_str(), Some(topic), "{text}");
@@ -152,10 +158,18 @@ fn a_hostile_topic_name_stays_one_yaml_value() {
             1,
             "{text}"
         );
-        let out = bin().arg("imu").arg(p).arg("--list-topics").output().unwrap();
+        let out = bin()
+            .arg("imu")
+            .arg(p)
+            .arg("--list-topics")
+            .output()
+            .unwrap();
         let listed = String::from_utf8(out.stdout).unwrap();
         assert_eq!(listed.lines().count(), 1, "{listed}");
-        assert!(listed.starts_with("/imu\\u{a}rostopic: /evil # x\t"), "{listed}");
+        assert!(
+            listed.starts_with("/imu\\u{a}rostopic: /evil # x\t"),
+            "{listed}"
+        );
         let out = bin()
             .arg("imu")
             .arg(p)

@@ -539,7 +539,12 @@ fn hostile_notes_stay_in_their_csv_cell() {
         .arg("add")
         .arg(&table)
         .args(["--gyro", "G1", "--date", "2008-04=2008-04-15"])
-        .args(["--date", "2009-02=2009-02-15", "--date", "2010-02=2010-02-10"])
+        .args([
+            "--date",
+            "2009-02=2009-02-15",
+            "--date",
+            "2010-02=2010-02-10",
+        ])
         .args(["--note", note])
         .assert()
         .success();

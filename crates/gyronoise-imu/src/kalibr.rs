@@ -119,7 +119,10 @@ fn entry(out: &mut String, key: &str, unit: &str, what: &str, v: &Option<KalibrV
                 .map(|s| format!(" +- {}", sci(s)))
                 .unwrap_or_default();
             let how = if v.upper_bound {
-                format!("95 % upper bound of axis {} (unresolved)", comment_text(&v.axis))
+                format!(
+                    "95 % upper bound of axis {} (unresolved)",
+                    comment_text(&v.axis)
+                )
             } else {
                 format!("largest axis: {}{se}", comment_text(&v.axis))
             };
@@ -187,7 +190,11 @@ pub fn yaml(k: &Kalibr, source: &str) -> String {
 /// counts NEL, LS and PS as breaks too) or cannot hold it unescaped (YAML 1.2 §5.1:
 /// C0 and C1 controls but TAB, DEL, the BOM, U+FFFE and U+FFFF).
 fn yaml_unsafe(c: char) -> bool {
-    c.is_control() || matches!(c, '\u{2028}' | '\u{2029}' | '\u{feff}' | '\u{fffe}' | '\u{ffff}')
+    c.is_control()
+        || matches!(
+            c,
+            '\u{2028}' | '\u{2029}' | '\u{feff}' | '\u{fffe}' | '\u{ffff}'
+        )
 }
 
 /// `s` as a YAML scalar that a YAML parser reads back as `s`, verbatim: plain when it is
@@ -198,7 +205,8 @@ fn yaml_unsafe(c: char) -> bool {
 fn yaml_scalar(s: &str) -> String {
     let plain = s.len() > 1
         && s.starts_with('/')
-        && s.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'/');
+        && s.bytes()
+            .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'/');
     if plain {
         return s.to_string();
     }

@@ -218,5 +218,8 @@ fn an_mcap_truncated_while_listed_is_an_error_not_a_crash() {
     });
     assert_eq!(ok + refused, 300);
     // The file is whole again: its summary is read.
-    assert_eq!(gyronoise_imu::mcap_io::topics(&p).unwrap()[0].count, Some(20_000));
+    assert_eq!(
+        gyronoise_imu::mcap_io::topics(&p).unwrap()[0].count,
+        Some(20_000)
+    );
 }

@@ -480,7 +480,8 @@ impl Store {
                 drop(conn);
                 return Store::open(path, OpenMode::Existing);
             }
-            conn.execute_batch("PRAGMA foreign_keys = ON;").map_err(sql)?;
+            conn.execute_batch("PRAGMA foreign_keys = ON;")
+                .map_err(sql)?;
             let store = Store {
                 conn,
                 path: path.to_path_buf(),

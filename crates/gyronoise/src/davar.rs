@@ -250,7 +250,12 @@ pub fn bartlett(v: &[f64], nu: &[f64]) -> Option<(f64, f64)> {
 /// # Errors
 /// [`Error::TooFewSamples`] when a segment would be shorter than
 /// [`MIN_SEGMENT_SAMPLES`].
-pub fn segment_test(series: &Series, start: usize, segments: usize, level: f64) -> Result<SegmentTest> {
+pub fn segment_test(
+    series: &Series,
+    start: usize,
+    segments: usize,
+    level: f64,
+) -> Result<SegmentTest> {
     let x = &series.phase()[start..];
     let n = x.len() - 1;
     let len = n / segments;
@@ -265,7 +270,13 @@ pub fn segment_test(series: &Series, start: usize, segments: usize, level: f64) 
     let ms = octave_factors(len);
     // One noise type per factor for every segment: identified on the whole span, so that
     // the segments' edf differ only by what they are, not by an identification's scatter.
-    let ids = identify_curve(x, tau0, &ms, EdfKind::Allan { overlapping: true }.d_max(), NoiseInput::Phase);
+    let ids = identify_curve(
+        x,
+        tau0,
+        &ms,
+        EdfKind::Allan { overlapping: true }.d_max(),
+        NoiseInput::Phase,
+    );
     let per_seg: Vec<Vec<Option<(f64, usize)>>> = (0..segments)
         .map(|k| crate::variance::allan::oavar_fused(&x[k * len..=(k + 1) * len], tau0, &ms))
         .collect();
@@ -282,11 +293,13 @@ pub fn segment_test(series: &Series, start: usize, segments: usize, level: f64) 
         let Some((t, p)) = bartlett(&v, &nus) else {
             continue;
         };
-        let pooled = v.iter().sum::<f64>() / segments as f64;
+        // The segment farthest from the mean of the others (leave one out): against the
+        // mean of all, one high segment would pull the mean up and make the ordinary
+        // segments look the farthest.
+        let total = v.iter().sum::<f64>();
+        let score = |k: usize| (v[k] * (segments - 1) as f64 / (total - v[k])).ln().abs();
         let worst = (0..segments)
-            .max_by(|&a, &b| {
-                (v[a] / pooled).ln().abs().total_cmp(&(v[b] / pooled).ln().abs())
-            })
+            .max_by(|&a, &b| score(a).total_cmp(&score(b)))
             .unwrap_or(0);
         taus.push(TauTest {
             tau_s: m as f64 * tau0,
@@ -347,9 +360,20 @@ pub fn stationarity(series: &Series, o: &DavarOptions) -> Result<Stationarity> {
 
 /// The IEEE terms of eq. 1 fitted on the span from sample `start` on.
 fn fitted_terms(series: &Series, start: usize) -> Option<[Option<f64>; 5]> {
-    let sub = Series::from_phase(series.phase()[start..].to_vec(), series.tau0_s(), series.unit()).ok()?;
+    let sub = Series::from_phase(
+        series.phase()[start..].to_vec(),
+        series.tau0_s(),
+        series.unit(),
+    )
+    .ok()?;
     let mut c = compute(&sub, Estimator::Oavar, &TauGrid::Octave).ok()?;
-    crate::confidence::annotate(&mut c, &sub, EdfKind::Allan { overlapping: true }, crate::confidence::DEFAULT_CONFIDENCE).ok()?;
+    crate::confidence::annotate(
+        &mut c,
+        &sub,
+        EdfKind::Allan { overlapping: true },
+        crate::confidence::DEFAULT_CONFIDENCE,
+    )
+    .ok()?;
     // The analytic errors: the shift is what is asked for, not a bootstrap's errors.
     let o = FitOptions {
         uncertainty: crate::model::UncertaintyMethod::Analytic,
@@ -382,7 +406,11 @@ pub fn davar(series: &Series, o: &DavarOptions) -> Result<Davar> {
     }
     let step = o.step_samples.unwrap_or((w / 4).max(1));
     if step == 0 {
-        return Err(Error::invalid(Param::Named("step"), 0, "the step must be at least one sample"));
+        return Err(Error::invalid(
+            Param::Named("step"),
+            0,
+            "the step must be at least one sample",
+        ));
     }
     let ms = octave_factors(w);
     let x = series.phase();
@@ -393,7 +421,10 @@ pub fn davar(series: &Series, o: &DavarOptions) -> Result<Davar> {
         windows.push(DavarWindow {
             start_s: s as f64 * tau0,
             centre_s: (s as f64 + w as f64 / 2.0) * tau0,
-            adev: v.iter().map(|p| p.map_or(f64::NAN, |(v, _)| v.sqrt())).collect(),
+            adev: v
+                .iter()
+                .map(|p| p.map_or(f64::NAN, |(v, _)| v.sqrt()))
+                .collect(),
         });
         s += step;
     }
@@ -441,7 +472,10 @@ mod tests {
         let num = 30.0 * f64::ln(s2) - 10.0 * (0.0 + 2f64.ln() + 4f64.ln());
         let c = 1.0 + (0.3 - 1.0 / 30.0) / 6.0;
         assert!((t - num / c).abs() < 1e-12);
-        assert!((p - (-t / 2.0).exp()).abs() < 1e-12, "chi2(2) sf = exp(-t/2)");
+        assert!(
+            (p - (-t / 2.0).exp()).abs() < 1e-12,
+            "chi2(2) sf = exp(-t/2)"
+        );
         // Equal variances: statistic 0, p = 1.
         let (t, p) = bartlett(&[3.0; 4], &[5.0; 4]).unwrap();
         assert!(t.abs() < 1e-12 && (p - 1.0).abs() < 1e-12);
@@ -459,7 +493,10 @@ mod tests {
             seed,
             ..GyroParams::default()
         };
-        let s = Simulator::new(&p).unwrap().into_series(OutputKind::Rate).unwrap();
+        let s = Simulator::new(&p)
+            .unwrap()
+            .into_series(OutputKind::Rate)
+            .unwrap();
         s.rates().collect()
     }
 
@@ -489,22 +526,47 @@ mod tests {
         let d = davar(&s, &DavarOptions::default()).unwrap();
         assert!(!d.stationarity.stationary);
         let end = d.stationarity.warmup_end_s.expect("a warm-up is found");
-        assert!((end - len).abs() <= 0.1 * len, "end {end} s, length {len} s");
+        assert!(
+            (end - len).abs() <= 0.1 * len,
+            "end {end} s, length {len} s"
+        );
         assert!(!d.term_shifts.is_empty());
+        // The change is in the first segment, where the transient is.
+        assert_eq!(
+            d.stationarity.change_time_s,
+            Some(0.0),
+            "{:?}",
+            d.stationarity
+        );
         assert_eq!(d.windows[0].adev.len(), d.tau_s.len());
     }
 
     fn adev_at(s: &Series, m: usize) -> f64 {
-        crate::variance::allan::oavar(s.phase(), s.tau0_s(), m).unwrap().0.sqrt()
+        crate::variance::allan::oavar(s.phase(), s.tau0_s(), m)
+            .unwrap()
+            .0
+            .sqrt()
     }
 
     #[test]
     fn refuses_bad_options() {
         let s = Series::from_rate(&sim(1000, 1), 1.0, SeriesUnit::DegPerHour).unwrap();
         let bad = |o: DavarOptions| davar(&s, &o).unwrap_err().to_string();
-        assert!(bad(DavarOptions { segments: 1, ..Default::default() }).contains("segments"));
-        assert!(bad(DavarOptions { level: 0.0, ..Default::default() }).contains("level"));
-        assert!(bad(DavarOptions { window_samples: Some(5), ..Default::default() }).contains("window"));
+        assert!(bad(DavarOptions {
+            segments: 1,
+            ..Default::default()
+        })
+        .contains("segments"));
+        assert!(bad(DavarOptions {
+            level: 0.0,
+            ..Default::default()
+        })
+        .contains("level"));
+        assert!(bad(DavarOptions {
+            window_samples: Some(5),
+            ..Default::default()
+        })
+        .contains("window"));
         let short = Series::from_rate(&[1.0; 20], 1.0, SeriesUnit::DegPerHour).unwrap();
         assert!(davar(&short, &DavarOptions::default()).is_err());
     }
@@ -518,8 +580,12 @@ mod tests {
         let runs = 100;
         let mut alarms = 0;
         for seed in 0..runs {
-            let s = Series::from_rate(&sim(1 << 15, 1000 + seed), 1.0, SeriesUnit::DegPerHour).unwrap();
-            if !stationarity(&s, &DavarOptions::default()).unwrap().stationary {
+            let s =
+                Series::from_rate(&sim(1 << 15, 1000 + seed), 1.0, SeriesUnit::DegPerHour).unwrap();
+            if !stationarity(&s, &DavarOptions::default())
+                .unwrap()
+                .stationary
+            {
                 alarms += 1;
             }
         }

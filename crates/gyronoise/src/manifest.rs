@@ -565,7 +565,9 @@ pub fn analyze_run(run: &ManifestRun, opts: &AnalysisOptions) -> Result<RunAnaly
         run: run.clone(),
         n_samples: a.n_samples,
         curve: a.curve,
-        fit: a.fit.ok_or_else(|| Error::Numerical("a manifest run without its fit".into()))?,
+        fit: a
+            .fit
+            .ok_or_else(|| Error::Numerical("a manifest run without its fit".into()))?,
     })
 }
 

@@ -279,9 +279,7 @@ pub fn detect(series: &Series) -> OutlierReport {
 /// [`detect`] on rate samples (NaN for a missing sample) at the interval `tau0_s`.
 pub fn detect_rates(y: &[f64], tau0_s: f64) -> OutlierReport {
     let n = y.len();
-    let n_diff = (1..n)
-        .filter(|&k| (y[k] - y[k - 1]).is_finite())
-        .count();
+    let n_diff = (1..n).filter(|&k| (y[k] - y[k - 1]).is_finite()).count();
     let rates = Rates {
         n,
         y: |k: usize| y[k],
@@ -433,7 +431,13 @@ where
     // Rates rebuilt from an integrated angle differ by rounding where the readout gave
     // equal values: such a difference is no step of the readout.
     let rounding = crate::prec::STEP_ROUNDING_REL * median(&mut a);
-    let step = |v: f64| if v.abs() > rounding { v.abs() } else { f64::INFINITY };
+    let step = |v: f64| {
+        if v.abs() > rounding {
+            v.abs()
+        } else {
+            f64::INFINITY
+        }
+    };
     let mut smallest_step = d.iter().map(|&v| step(v)).fold(f64::INFINITY, f64::min);
     let med = median(&mut d);
     d.iter_mut().for_each(|v| *v = (*v - med).abs());
@@ -528,14 +532,10 @@ fn scan_phase(
     while k < hi {
         let e = (k + SCAN_BLOCK).min(hi);
         let (a, b, c) = (&x[k + 1..e + 1], &x[k..e], &x[k - 1..e - 1]);
-        let hit = a
-            .iter()
-            .zip(b)
-            .zip(c)
-            .fold(false, |h, ((&a, &b), &c)| {
-                let (d1, d0) = (a - b, b - c);
-                h | ((d1 - d0 - mt).abs() > loose - eps * (d1.abs() + d0.abs()) - fixed)
-            });
+        let hit = a.iter().zip(b).zip(c).fold(false, |h, ((&a, &b), &c)| {
+            let (d1, d0) = (a - b, b - c);
+            h | ((d1 - d0 - mt).abs() > loose - eps * (d1.abs() + d0.abs()) - fixed)
+        });
         if hit {
             out.extend((k..e).filter(|&j| big(j) != 0));
         }
@@ -899,7 +899,8 @@ mod tests {
             let sd = exact_scale(&y).sigma;
             for _ in 0..40 {
                 let k = rng.random_range(1..n - 6);
-                let size = rng.random_range(12.0..60.0) * sd * if rng.random() { 1.0 } else { -1.0 };
+                let size =
+                    rng.random_range(12.0..60.0) * sd * if rng.random() { 1.0 } else { -1.0 };
                 for j in 0..rng.random_range(1..=3) {
                     y[k + j] += size;
                 }
@@ -913,7 +914,11 @@ mod tests {
             let exact = exact_scale(&y);
             let want = runs(&rates, exact, 1.0, detect_rates(&y[..10], 1.0));
             assert_eq!(got.outliers, want.outliers, "seed {seed}");
-            assert!(got.outliers.len() >= 30, "seed {seed}: {}", got.outliers.len());
+            assert!(
+                got.outliers.len() >= 30,
+                "seed {seed}: {}",
+                got.outliers.len()
+            );
             assert!(
                 (got.sigma_diff / exact.sigma - 1.0).abs() < 0.02,
                 "seed {seed}: {} vs {}",

@@ -99,7 +99,11 @@ fn check(r: &PlanRequest) -> Result<()> {
         ));
     }
     crate::confidence::check_confidence(r.confidence)?;
-    if r.model.coefficients.iter().any(|c| !(c.is_finite() && *c >= 0.0)) {
+    if r.model
+        .coefficients
+        .iter()
+        .any(|c| !(c.is_finite() && *c >= 0.0))
+    {
         return Err(Error::invalid(
             Param::Named("model"),
             format!("{:?}", r.model.coefficients),
@@ -129,7 +133,11 @@ fn factors(n: usize) -> Vec<usize> {
 /// # Errors
 /// [`Error::TooFewSamples`] for fewer points than terms; [`Error::Numerical`] when the
 /// points' covariance is not positive definite.
-pub fn relative_errors(model: &NoiseModel, tau0_s: f64, n_samples: usize) -> Result<[Option<f64>; 5]> {
+pub fn relative_errors(
+    model: &NoiseModel,
+    tau0_s: f64,
+    n_samples: usize,
+) -> Result<[Option<f64>; 5]> {
     let active: Vec<Term> = Term::ALL
         .into_iter()
         .filter(|t| model.coefficient(*t) > 0.0)
@@ -153,9 +161,10 @@ pub fn relative_errors(model: &NoiseModel, tau0_s: f64, n_samples: usize) -> Res
     let chol = c.clone().cholesky().ok_or_else(|| {
         Error::Numerical("the Allan points' covariance is not positive definite".into())
     })?;
-    let b = chol.l().solve_lower_triangular(&a).ok_or_else(|| {
-        Error::Numerical("the Allan points' covariance is singular".into())
-    })?;
+    let b = chol
+        .l()
+        .solve_lower_triangular(&a)
+        .ok_or_else(|| Error::Numerical("the Allan points' covariance is singular".into()))?;
     let info = b.transpose() * &b;
     let v = info.try_inverse().ok_or_else(|| {
         Error::Numerical("the model's terms cannot be told apart on this grid".into())
@@ -171,10 +180,17 @@ fn tau_range(model: &NoiseModel, term: Term, tau0_s: f64, n: usize) -> Option<(f
     let taus: Vec<f64> = factors(n).iter().map(|&m| m as f64 * tau0_s).collect();
     let share = |tau_s: f64| {
         let h = tau_s / S_PER_H;
-        let total: f64 = Term::ALL.iter().map(|t| t.avar(model.coefficient(*t), h)).sum();
+        let total: f64 = Term::ALL
+            .iter()
+            .map(|t| t.avar(model.coefficient(*t), h))
+            .sum();
         term.avar(model.coefficient(term), h) / total
     };
-    let inside: Vec<f64> = taus.iter().copied().filter(|&t| share(t) >= TAU_RANGE_SHARE).collect();
+    let inside: Vec<f64> = taus
+        .iter()
+        .copied()
+        .filter(|&t| share(t) >= TAU_RANGE_SHARE)
+        .collect();
     match (inside.first(), inside.last()) {
         (Some(&a), Some(&b)) => Some((a, b)),
         _ => taus
@@ -270,7 +286,11 @@ pub fn plan(r: &PlanRequest) -> Result<Plan> {
 ///
 /// # Errors
 /// As [`plan`].
-pub fn error_curve(r: &PlanRequest, max_samples: usize, per_octave: u32) -> Result<Vec<(usize, [Option<f64>; 5])>> {
+pub fn error_curve(
+    r: &PlanRequest,
+    max_samples: usize,
+    per_octave: u32,
+) -> Result<Vec<(usize, [Option<f64>; 5])>> {
     check(r)?;
     let z = Normal::standard().inverse_cdf(0.5 + r.confidence / 2.0);
     let mut out = Vec::new();
@@ -333,9 +353,24 @@ mod tests {
             assert!(a <= b);
         }
         // ARW is the easiest, bias instability and RRW need much longer.
-        let len = |term: Term| p.terms.iter().find(|t| t.term == term).unwrap().n_samples.unwrap();
+        let len = |term: Term| {
+            p.terms
+                .iter()
+                .find(|t| t.term == term)
+                .unwrap()
+                .n_samples
+                .unwrap()
+        };
         assert!(len(Term::AngleRandomWalk) * 10 < len(Term::BiasInstability));
-        assert_eq!(p.record_length_s, Some(p.terms.iter().map(|t| t.record_length_s.unwrap()).fold(0.0, f64::max)));
+        assert_eq!(
+            p.record_length_s,
+            Some(
+                p.terms
+                    .iter()
+                    .map(|t| t.record_length_s.unwrap())
+                    .fold(0.0, f64::max)
+            )
+        );
     }
 
     #[test]
@@ -347,9 +382,18 @@ mod tests {
             rel_error,
             confidence,
         };
-        assert!(plan(&r(0.0, 0.95)).unwrap_err().to_string().contains("rel_error"));
-        assert!(plan(&r(0.1, 1.0)).unwrap_err().to_string().contains("confidence"));
-        let zero = PlanRequest { model: NoiseModel::from_ieee([0.0; 5]), ..r(0.1, 0.95) };
+        assert!(plan(&r(0.0, 0.95))
+            .unwrap_err()
+            .to_string()
+            .contains("rel_error"));
+        assert!(plan(&r(0.1, 1.0))
+            .unwrap_err()
+            .to_string()
+            .contains("confidence"));
+        let zero = PlanRequest {
+            model: NoiseModel::from_ieee([0.0; 5]),
+            ..r(0.1, 0.95)
+        };
         assert!(plan(&zero).is_err());
     }
 }

@@ -187,7 +187,10 @@ pub fn welch_dof(w: &[f64], k: usize, s: usize) -> f64 {
         if shift >= w.len() {
             break;
         }
-        let rho: f64 = (0..w.len() - shift).map(|t| w[t] * w[t + shift]).sum::<f64>() / ww;
+        let rho: f64 = (0..w.len() - shift)
+            .map(|t| w[t] * w[t + shift])
+            .sum::<f64>()
+            / ww;
         sum += (1.0 - m as f64 / k as f64) * rho * rho;
     }
     2.0 * k as f64 / (1.0 + 2.0 * sum)
@@ -398,7 +401,11 @@ fn line_at(psd: &[f64], f: &[f64], i: usize, bg: f64, df: f64) -> Line {
         power += excess * df;
         moment += excess * f[j];
     }
-    let centre = if power > 0.0 { moment * df / power } else { f[i] };
+    let centre = if power > 0.0 {
+        moment * df / power
+    } else {
+        f[i]
+    };
     Line {
         frequency_hz: centre,
         amplitude: (2.0 * power).sqrt(),
@@ -459,10 +466,13 @@ fn white_level(
             let sum: f64 = run.iter().map(|x| x.sum).sum();
             let m: usize = run.iter().map(|x| x.m).sum();
             let pooled = sum / m as f64;
-            let ok = run.iter().zip(&factors[a..=b]).all(|(band, &(lo_f, hi_f))| {
-                let level = band.sum / band.m as f64;
-                pooled >= level * lo_f && pooled <= level * hi_f
-            });
+            let ok = run
+                .iter()
+                .zip(&factors[a..=b])
+                .all(|(band, &(lo_f, hi_f))| {
+                    let level = band.sum / band.m as f64;
+                    pooled >= level * lo_f && pooled <= level * hi_f
+                });
             if !ok {
                 continue;
             }

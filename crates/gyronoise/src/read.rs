@@ -1038,8 +1038,7 @@ impl<'a> TextParser<'a> {
         }
         match content(raw) {
             None => {
-                if self.blank.is_none() && self.n_cells.is_some() && raw.trim_ascii().is_empty()
-                {
+                if self.blank.is_none() && self.n_cells.is_some() && raw.trim_ascii().is_empty() {
                     self.blank = Some(self.line_no);
                 }
                 Ok(None)

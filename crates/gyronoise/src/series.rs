@@ -6,8 +6,8 @@
 //! Units: rate in [`SeriesUnit`] (deg/h for gyros), angle in that unit times seconds.
 
 use crate::error::{Error, Param, Result};
-use crate::units::SeriesUnit;
 use crate::sum::Neumaier;
+use crate::units::SeriesUnit;
 
 /// One run of one gyro axis, ready for the estimators.
 #[derive(Debug, Clone, PartialEq)]

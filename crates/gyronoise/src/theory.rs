@@ -232,7 +232,9 @@ mod tests {
         let eq6 = (2.0 * PI * nu * PLANCK_J_S * nu * cc / (q * p0 * l)).sqrt() / (2.0 * PI * k);
         let eq8 = 2f64.sqrt() * cc / (2.0 * PI * k * l) * (PLANCK_J_S * nu * g / p0).sqrt();
         let four = quantum_arw(&c).unwrap().arw_rad_per_sqrt_s;
-        let two = quantum_arw(&Cavity { modes: 2, ..c }).unwrap().arw_rad_per_sqrt_s;
+        let two = quantum_arw(&Cavity { modes: 2, ..c })
+            .unwrap()
+            .arw_rad_per_sqrt_s;
         assert!((four / eq8 - 1.0).abs() < 1e-12);
         assert!((two / eq6 - 1.0).abs() < 1e-12);
     }

@@ -114,11 +114,7 @@ impl Track {
     /// those of the step rule (a step over [`GAP_FACTOR`] periods). The period is
     /// tracked too (a second-order loop) and finally fitted by least squares over all
     /// stamps and their slots.
-    fn run(
-        t_s: &[f64],
-        start_period: f64,
-        bad: &dyn Fn(usize, String) -> Error,
-    ) -> Result<Track> {
+    fn run(t_s: &[f64], start_period: f64, bad: &dyn Fn(usize, String) -> Error) -> Result<Track> {
         let t0 = t_s[0];
         let (mut grid, mut period) = (0.0f64, start_period);
         let (lo, hi) = (start_period / GAP_FACTOR, start_period * GAP_FACTOR);
@@ -405,10 +401,7 @@ impl TimeBase {
         }
         // The readers name a bad value by line or message before this; the check here
         // keeps the rule for a caller that built the values itself.
-        if let Some(k) = values
-            .iter()
-            .position(|&v| !crate::read::sample_allowed(v))
-        {
+        if let Some(k) = values.iter().position(|&v| !crate::read::sample_allowed(v)) {
             return Err(Error::invalid(
                 crate::error::Param::Data,
                 format!("[{k}] = {}", values[k]),

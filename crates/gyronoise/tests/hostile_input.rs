@@ -297,7 +297,9 @@ fn line_name(k: usize) -> String {
 fn stamp_jitter_is_told_from_gaps() {
     use gyronoise::timebase::TimeBase;
     let u = noise(20_000, 3);
-    let t: Vec<f64> = (0..20_000).map(|k| k as f64 * 0.01 + 0.004 * u[k]).collect();
+    let t: Vec<f64> = (0..20_000)
+        .map(|k| k as f64 * 0.01 + 0.004 * u[k])
+        .collect();
     let tb = TimeBase::from_times(&t, "j.csv", &line_name).unwrap();
     assert!(tb.gaps.is_empty(), "{} gaps", tb.gaps.len());
     assert!((tb.tau0_s / 0.01 - 1.0).abs() < 1e-5, "{}", tb.tau0_s);
@@ -375,9 +377,12 @@ fn absurd_sweep_values_are_refused() {
         (run(-0.4, 0.3), "current_ma"),
         (run(0.0, 0.3), "current_ma"),
     ] {
-        let e = fit_sweep(&[bad, run(0.6, 0.5), run(0.8, 0.7)], SweepOptions::default())
-            .unwrap_err()
-            .to_string();
+        let e = fit_sweep(
+            &[bad, run(0.6, 0.5), run(0.8, 0.7)],
+            SweepOptions::default(),
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains(param) && !e.contains("000000000"), "{e}");
     }
     let ok = fit_sweep(
@@ -393,13 +398,24 @@ fn absurd_sweep_values_are_refused() {
 #[test]
 fn confidence_levels_at_the_edges() {
     use gyronoise::confidence::{check_confidence, chi2_bounds, CONFIDENCE_RANGE};
-    for c in [0.9999999999999999, 1.0 - 1e-10, 0.001, 0.49, 0.0, 1.0, f64::NAN] {
+    for c in [
+        0.9999999999999999,
+        1.0 - 1e-10,
+        0.001,
+        0.49,
+        0.0,
+        1.0,
+        f64::NAN,
+    ] {
         assert!(check_confidence(c).is_err(), "{c}");
     }
     let (lo, hi) = CONFIDENCE_RANGE;
     for c in [lo, 0.683, 0.95, hi] {
         let (a, b) = chi2_bounds(1.0, 20.0, c).unwrap();
-        assert!(a > 0.0 && a < 1.0 && b > 1.0 && b.is_finite(), "{c}: {a} {b}");
+        assert!(
+            a > 0.0 && a < 1.0 && b > 1.0 && b.is_finite(),
+            "{c}: {a} {b}"
+        );
     }
 }
 
@@ -429,10 +445,15 @@ fn one_rule_for_sample_values_in_every_reader() {
         })
         .unwrap_err()
         .to_string();
-        assert!(e.starts_with("b.mcap: message 2, angular_velocity.x: non-finite"), "{e}");
+        assert!(
+            e.starts_with("b.mcap: message 2, angular_velocity.x: non-finite"),
+            "{e}"
+        );
         let tb = gyronoise::timebase::TimeBase::from_times(&[0.0, 1.0, 2.0, 3.0], "t", &line_name)
             .unwrap();
-        assert!(tb.series(&[1.0, v, 1.0, 1.0], 1.0, SeriesUnit::None).is_err());
+        assert!(tb
+            .series(&[1.0, v, 1.0, 1.0], 1.0, SeriesUnit::None)
+            .is_err());
     }
     assert!(sample_allowed(1e150) && sample_allowed(-1e150) && sample_allowed(5e-324));
 }

@@ -36,7 +36,10 @@ fn naive_welch(y: &[f64], l: usize, tau0: f64) -> Vec<f64> {
 #[test]
 fn matches_the_naive_periodogram_average() {
     for (n, l) in [(300, 64), (1000, 100), (517, 33)] {
-        let y: Vec<f64> = white(n, 7 + n as u64).iter().map(|v| 3.0 + 2.0 * v).collect();
+        let y: Vec<f64> = white(n, 7 + n as u64)
+            .iter()
+            .map(|v| 3.0 + 2.0 * v)
+            .collect();
         let p = welch(
             &series(&y, 0.02),
             &PsdOptions {
@@ -49,7 +52,12 @@ fn matches_the_naive_periodogram_average() {
         assert_eq!(p.psd.len(), naive.len());
         for (j, (a, b)) in p.psd.iter().zip(&naive).enumerate() {
             assert_rel(*a, *b, 1e-9, &format!("n {n} l {l} bin {j}"));
-            assert_rel(p.frequency_hz[j], (j + 1) as f64 / (l as f64 * 0.02), 1e-12, "f");
+            assert_rel(
+                p.frequency_hz[j],
+                (j + 1) as f64 / (l as f64 * 0.02),
+                1e-12,
+                "f",
+            );
         }
     }
 }
@@ -76,7 +84,10 @@ fn white_noise_level_is_two_sigma_squared_tau0() {
     let mut covered = 0;
     let runs = 40;
     for seed in 0..runs {
-        let y: Vec<f64> = white(1 << 16, 100 + seed).iter().map(|v| sigma * v).collect();
+        let y: Vec<f64> = white(1 << 16, 100 + seed)
+            .iter()
+            .map(|v| sigma * v)
+            .collect();
         let p = welch(
             &series(&y, tau0),
             &PsdOptions {
@@ -96,7 +107,11 @@ fn white_noise_level_is_two_sigma_squared_tau0() {
         assert!(w.n_bins > p.psd.len() / 2);
         let arw = w.arw_deg_per_sqrt_h.unwrap();
         assert_rel(arw.value, sigma * tau0.sqrt() / 60.0, 0.03, "N");
-        assert!(p.lines.is_empty(), "seed {seed}: spurious lines {:?}", p.lines);
+        assert!(
+            p.lines.is_empty(),
+            "seed {seed}: spurious lines {:?}",
+            p.lines
+        );
         // Bands: 95 % of the bins hold the truth.
         let inside = p
             .psd_low

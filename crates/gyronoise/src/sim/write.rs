@@ -151,7 +151,8 @@ pub fn write_samples_with_progress<W: Write>(
                     };
                     // Never write what the readers refuse (values of ~1e199 once were).
                     let f32_max = f64::from(f32::MAX);
-                    if !crate::read::sample_allowed(v) || (fmt == SampleFormat::F32 && v.abs() > f32_max)
+                    if !crate::read::sample_allowed(v)
+                        || (fmt == SampleFormat::F32 && v.abs() > f32_max)
                     {
                         return Err(Error::invalid(
                             Param::Format,
@@ -165,7 +166,11 @@ pub fn write_samples_with_progress<W: Write>(
                                 } else {
                                     "magnitudes up to 1e150"
                                 },
-                                if fmt == SampleFormat::F32 { ", or write f64" } else { "" }
+                                if fmt == SampleFormat::F32 {
+                                    ", or write f64"
+                                } else {
+                                    ""
+                                }
                             ),
                         ));
                     }

@@ -226,11 +226,7 @@ pub fn reach_target(
     }
     if let Some(b0) = b0_1e8_deg2_per_h {
         if !(b0.is_finite() && b0 >= 0.0) {
-            return Err(Error::invalid(
-                Param::B0,
-                b0,
-                "b0 must be finite and >= 0",
-            ));
+            return Err(Error::invalid(Param::B0, b0, "b0 must be finite and >= 0"));
         }
     }
     let intensity_quantum_only = b1_1e8_deg2_per_h_per_p.map(|b1| b1 / n2);
@@ -326,13 +322,17 @@ mod tests {
 
     #[test]
     fn bad_values_are_named() {
-        let e = loss_from_b1(&gyro1(), -1.0, None, 0.95).unwrap_err().to_string();
+        let e = loss_from_b1(&gyro1(), -1.0, None, 0.95)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("b1"), "{e}");
         let e = loss_from_b1(&gyro1(), 1.0, Some(f64::NAN), 0.95)
             .unwrap_err()
             .to_string();
         assert!(e.contains("b1_stderr"), "{e}");
-        let e = loss_from_b1(&gyro1(), 1.0, None, 1.5).unwrap_err().to_string();
+        let e = loss_from_b1(&gyro1(), 1.0, None, 1.5)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("confidence"), "{e}");
     }
 }

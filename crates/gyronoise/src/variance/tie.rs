@@ -89,7 +89,12 @@ pub fn mtie_many(x: &[f64], ms: &[usize]) -> Vec<Option<(f64, usize)>> {
                 let w = m + 1;
                 let windows = len - m;
                 let s = w - width;
-                let pp = widest(&hi[..windows], &hi[s..s + windows], &lo[..windows], &lo[s..s + windows]);
+                let pp = widest(
+                    &hi[..windows],
+                    &hi[s..s + windows],
+                    &lo[..windows],
+                    &lo[s..s + windows],
+                );
                 Some((pp * pp, windows))
             })
             .collect();
@@ -197,7 +202,11 @@ mod tests {
                 let many = mtie_many(&x, &ms);
                 for (&m, v) in ms.iter().zip(&many) {
                     let one = mtie(&x, 1.0, m);
-                    assert_eq!(v.map(|(v, t)| (v.to_bits(), t)), one.map(|(v, t)| (v.to_bits(), t)), "m={m}");
+                    assert_eq!(
+                        v.map(|(v, t)| (v.to_bits(), t)),
+                        one.map(|(v, t)| (v.to_bits(), t)),
+                        "m={m}"
+                    );
                     if let Some((v, _)) = v {
                         let naive = naive_mtie(&x, m).0;
                         assert_eq!(v.to_bits(), (naive * naive).to_bits(), "m={m}");

@@ -1,0 +1,237 @@
+//! `gyronoise davar`: the dynamic Allan deviation of a record (Galleani & Tavella 2009),
+//! the segments' stationarity test and the warm-up detector ([`gyronoise::davar`],
+//! docs/davar.md). Arguments, their checks (named by this command's flags) and the
+//! printers.
+
+use crate::args_shared::{OutputArgs, ReadArgs};
+use crate::output::{emit, style};
+use crate::render::{csv, json_string, table, Style, JSON_SCHEMA_VERSION};
+use anyhow::Result;
+use clap::Args;
+use gyronoise::davar::{davar, Davar, DavarOptions, Stationarity, DEFAULT_LEVEL, DEFAULT_SEGMENTS};
+use gyronoise::{Error, Param};
+use serde_json::{json, Value};
+
+/// `gyronoise davar`.
+#[derive(Debug, Args)]
+#[command(after_help = "Example:\n  gyronoise davar run.txt --tau0 0.01 --json")]
+pub struct DavarArgs {
+    /// How to read the run (no gaps: the test needs the whole record).
+    #[command(flatten)]
+    pub read: ReadArgs,
+    /// Window of the sliding Allan deviation, s (default: a quarter of the record).
+    #[arg(long, allow_negative_numbers = true)]
+    pub window: Option<f64>,
+    /// Step between windows, s (default: a quarter of the window).
+    #[arg(long, allow_negative_numbers = true)]
+    pub step: Option<f64>,
+    /// Disjoint segments of the stationarity test (Bartlett's test at each tau).
+    #[arg(long, default_value_t = DEFAULT_SEGMENTS)]
+    pub segments: usize,
+    /// Level of the test (its false-alarm rate on a stationary record).
+    #[arg(long, default_value_t = DEFAULT_LEVEL, allow_negative_numbers = true)]
+    pub level: f64,
+    /// Output.
+    #[command(flatten)]
+    pub out: OutputArgs,
+}
+
+fn samples(flag: &'static str, v: Option<f64>, tau0: f64) -> Result<Option<usize>> {
+    match v {
+        None => Ok(None),
+        Some(s) if s.is_finite() && s > 0.0 => Ok(Some(((s / tau0).round() as usize).max(1))),
+        Some(s) => Err(Error::invalid(
+            Param::Named(flag),
+            s,
+            "must be a positive number of seconds",
+        )
+        .into()),
+    }
+}
+
+/// Checks the flags, reads the run, computes.
+pub fn run(a: &DavarArgs) -> Result<()> {
+    if a.segments < 2 {
+        return Err(Error::invalid(
+            Param::Named("--segments"),
+            a.segments,
+            "the test needs at least 2 segments",
+        )
+        .into());
+    }
+    if !(a.level.is_finite() && a.level > 0.0 && a.level < 1.0) {
+        return Err(Error::invalid(
+            Param::Named("--level"),
+            a.level,
+            "the level must be between 0 and 1 (0.05)",
+        )
+        .into());
+    }
+    crate::axes_cmd::warn_assumed_tau0(&a.read);
+    if a.read.columns.is_some() {
+        return Err(Error::invalid(
+            Param::Columns,
+            a.read.columns.as_deref().unwrap_or_default(),
+            "davar analyses one column: give --column C",
+        )
+        .into());
+    }
+    let opts = a.read.options(false)?;
+    let series = gyronoise::read::read_series(&a.read.file, &opts)?;
+    let tau0 = series.tau0_s();
+    let o = DavarOptions {
+        window_samples: samples("--window", a.window, tau0)?,
+        step_samples: samples("--step", a.step, tau0)?,
+        segments: a.segments,
+        level: a.level,
+        ..DavarOptions::default()
+    };
+    let d = davar(&series, &o).map_err(|e| match e {
+        Error::InvalidParameter {
+            param: Param::Named("window"),
+            value,
+            reason,
+        } => Error::InvalidParameter {
+            param: Param::Named("--window"),
+            value,
+            reason,
+        },
+        e => e,
+    })?;
+    let src = a.read.file.display().to_string();
+    emit(
+        &a.out,
+        &render(&d, &src, series.unit().rate_label(), style(&a.out)),
+    )
+}
+
+/// The verdict as JSON: the keys `fit --json`'s `stationarity` shares.
+pub fn stationarity_json(s: &Stationarity) -> Value {
+    json!({
+        "stationary": s.stationary,
+        "warmup_end_s": s.warmup_end_s,
+        "warmup_found": s.warmup_found,
+        "change_tau_s": s.change_tau_s,
+        "change_time_s": s.change_time_s,
+        "segments": s.test.segments,
+        "level": s.test.level,
+        "test": s.test.taus.iter().map(|t| json!({
+            "tau_s": t.tau_s, "statistic": t.statistic, "dof": t.dof,
+            "p_value": t.p_value, "worst_segment_start_s": t.worst_segment_start_s,
+        })).collect::<Vec<_>>(),
+    })
+}
+
+/// One sentence of the verdict.
+pub fn verdict_line(s: &Stationarity) -> String {
+    if s.stationary {
+        return format!(
+            "stationary: the {} segments' Allan curves agree (Bartlett's test, level {})",
+            s.test.segments, s.test.level
+        );
+    }
+    let at = match (s.change_tau_s, s.change_time_s) {
+        (Some(t), Some(w)) => format!(" (most at tau = {t} s, in the segment from {w} s)"),
+        _ => String::new(),
+    };
+    match s.warmup_end_s {
+        Some(end) => format!("not stationary{at}: stationary after a warm-up ending at {end} s"),
+        None => format!("not stationary{at}, and no warm-up end found in the first half"),
+    }
+}
+
+fn render(d: &Davar, source: &str, unit: &str, style: Style) -> String {
+    let st = &d.stationarity;
+    match style {
+        Style::Json => {
+            let mut v = json!({
+                "schema_version": JSON_SCHEMA_VERSION,
+                "source": source,
+                "tau0_s": d.tau0_s,
+                "window_s": d.window_s,
+                "step_s": d.step_s,
+                "tau_s": d.tau_s,
+                "windows": d.windows.iter().map(|w| json!({
+                    "start_s": w.start_s, "centre_s": w.centre_s,
+                    "adev": w.adev.iter().map(|x| if x.is_finite() { json!(x) } else { Value::Null }).collect::<Vec<_>>(),
+                })).collect::<Vec<_>>(),
+                "term_shifts": d.term_shifts.iter().map(|t| json!({
+                    "term": t.term.ieee_key(), "whole": t.whole, "after_warmup": t.after_warmup,
+                })).collect::<Vec<_>>(),
+                "units": {"adev": unit, "tau_s": "s", "window_s": "s", "warmup_end_s": "s"},
+                "reference": "Galleani & Tavella, IEEE Trans. UFFC 56(3), 2009 (dynamic Allan variance); Bartlett 1937 (test)",
+            });
+            if let (Value::Object(m), Value::Object(s)) = (&mut v, stationarity_json(st)) {
+                m.extend(s);
+            }
+            json_string(&v)
+        }
+        Style::Csv => {
+            let mut rows = Vec::new();
+            for w in &d.windows {
+                for (tau, a) in d.tau_s.iter().zip(&w.adev) {
+                    rows.push(vec![
+                        w.start_s.to_string(),
+                        w.centre_s.to_string(),
+                        tau.to_string(),
+                        if a.is_finite() {
+                            format!("{a:.6e}")
+                        } else {
+                            String::new()
+                        },
+                    ]);
+                }
+            }
+            csv(&["start_s", "centre_s", "tau_s", "adev"], &rows)
+        }
+        Style::Table => {
+            let mut s = format!(
+                "# dynamic Allan deviation ({unit}) of {}: window {} s, step {} s\n# {}\n",
+                crate::render::clean(source),
+                d.window_s,
+                d.step_s,
+                verdict_line(st)
+            );
+            let mut headers = vec!["centre (s)".to_string()];
+            headers.extend(d.tau_s.iter().map(|t| format!("tau {t} s")));
+            let hdr: Vec<&str> = headers.iter().map(String::as_str).collect();
+            let rows: Vec<Vec<String>> = d
+                .windows
+                .iter()
+                .map(|w| {
+                    let mut r = vec![format!("{}", w.centre_s)];
+                    r.extend(w.adev.iter().map(|a| {
+                        if a.is_finite() {
+                            format!("{a:.3e}")
+                        } else {
+                            "-".into()
+                        }
+                    }));
+                    r
+                })
+                .collect();
+            s.push_str(&table(&hdr, &rows));
+            if !d.term_shifts.is_empty() {
+                s.push_str("\n# dropping the warm-up moves the fitted terms:\n");
+                let rows: Vec<Vec<String>> = d
+                    .term_shifts
+                    .iter()
+                    .map(|t| {
+                        let f = |v: Option<f64>| v.map_or("-".into(), |x| format!("{x:.4e}"));
+                        vec![
+                            format!("{} ({})", t.term.symbol(), t.term.name()),
+                            f(t.whole),
+                            f(t.after_warmup),
+                            t.term.ieee_unit().to_string(),
+                        ]
+                    })
+                    .collect();
+                s.push_str(&table(
+                    &["term", "whole record", "after warm-up", "unit"],
+                    &rows,
+                ));
+            }
+            s
+        }
+    }
+}
