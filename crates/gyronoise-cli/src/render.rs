@@ -847,6 +847,12 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
     if let Some(r) = &f.readings {
         v["readings"] = readings_json(r);
     }
+    // The davar verdict (`davar --json`'s keys); null for a record with gaps or too short
+    // for the test.
+    v["stationarity"] = f
+        .stationarity
+        .as_ref()
+        .map_or(Value::Null, crate::davar_cmd::stationarity_json);
     v
 }
 

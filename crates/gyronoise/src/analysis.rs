@@ -234,6 +234,14 @@ pub(crate) fn run_staged(
             }
             let mut f = crate::fit::fit(&curve, &opts).map_err(Failure::Fit)?;
             crate::fit::apply_outliers(&mut f, &outliers, req.outliers);
+            f.stationarity = fit_stationarity(&series);
+            if let Some(st) = f.stationarity.as_ref().filter(|s| !s.stationary) {
+                f.warnings.push(crate::model::FitWarning::NotStationary {
+                    change_tau_s: st.change_tau_s,
+                    change_time_s: st.change_time_s,
+                    warmup_end_s: st.warmup_end_s,
+                });
+            }
             Some(f)
         }
     };
@@ -245,6 +253,19 @@ pub(crate) fn run_staged(
         fit,
         warnings,
     })
+}
+
+/// The stationarity verdict a fit carries ([`crate::davar::stationarity`], default
+/// options): `None` for a record with gaps (the test has no edf model for them) or too
+/// short for the test's segments. Its cost is the segment test's few Allan curves, and
+/// on a record that fails it the warm-up search's (docs/davar.md gives the timings).
+fn fit_stationarity(series: &Series) -> Option<crate::davar::Stationarity> {
+    let o = crate::davar::DavarOptions::default();
+    if series.n_missing() > 0 || series.n_samples() < o.segments * crate::davar::MIN_SEGMENT_SAMPLES
+    {
+        return None;
+    }
+    crate::davar::stationarity(series, &o).ok()
 }
 
 /// A manifest's analysis: its runs, each analysed, and each campaign's sweep fit.

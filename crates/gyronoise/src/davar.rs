@@ -594,3 +594,45 @@ mod tests {
         assert!(alarms <= 10, "{alarms}");
     }
 }
+
+#[cfg(test)]
+mod cost {
+    use super::*;
+    use crate::units::SeriesUnit;
+
+    /// The cost of the verdict a fit carries against the fit's own, on 1e6 samples:
+    /// `cargo test -p gyronoise --release --lib davar::cost -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn verdict_against_fit() {
+        let base = super::tests::sim(1_000_000, 11);
+        for (name, amp) in [("stationary", 0.0), ("warm-up", 50.0)] {
+            let y: Vec<f64> = base
+                .iter()
+                .enumerate()
+                .map(|(k, y)| y + amp * (-(k as f64) / 6000.0).exp())
+                .collect();
+            let s = Series::from_rate(&y, 1.0, SeriesUnit::DegPerHour).unwrap();
+            let t = std::time::Instant::now();
+            let st = stationarity(&s, &DavarOptions::default()).unwrap();
+            let t_st = t.elapsed().as_secs_f64();
+            for u in [
+                crate::model::UncertaintyMethod::Analytic,
+                crate::model::UncertaintyMethod::default(),
+            ] {
+                let t = std::time::Instant::now();
+                let mut c = compute(&s, Estimator::Oavar, &TauGrid::Octave).unwrap();
+                crate::confidence::annotate(&mut c, &s, EdfKind::Allan { overlapping: true }, 0.95)
+                    .unwrap();
+                let _ = crate::fit::fit(
+                    &c,
+                    &FitOptions {
+                        uncertainty: u,
+                        ..FitOptions::default()
+                    },
+                );
+                println!("{name}: stationarity {t_st:.3} s (stationary {}, warm-up end {:?}); curve + fit ({u:?}) {:.3} s", st.stationary, st.warmup_end_s, t.elapsed().as_secs_f64());
+            }
+        }
+    }
+}

@@ -214,6 +214,16 @@ pub enum FitWarning {
         /// Its standard error.
         fitted_stderr: f64,
     },
+    /// The record fails the stationarity test ([`crate::davar::stationarity`]): its
+    /// segments' Allan curves disagree, so one model of eq. 1 does not describe it all.
+    NotStationary {
+        /// The tau where the segments disagree most, s.
+        change_tau_s: Option<f64>,
+        /// The start of the segment that differs most, s.
+        change_time_s: Option<f64>,
+        /// The end of a warm-up after which the record passes, s (none found: `None`).
+        warmup_end_s: Option<f64>,
+    },
 }
 
 impl FitWarning {
@@ -398,6 +408,29 @@ impl fmt::Display for InUnit<'_> {
                 Param::TauMin.mention(),
                 Param::Range.mention_setting(RangeChoice::Full.name()),
             ),
+            FitWarning::NotStationary {
+                change_tau_s,
+                change_time_s,
+                warmup_end_s,
+            } => {
+                write!(
+                    f,
+                    "the record is not stationary: its segments' Allan curves disagree (Bartlett's test, level {})",
+                    crate::davar::DEFAULT_LEVEL
+                )?;
+                if let (Some(t), Some(w)) = (change_tau_s, change_time_s) {
+                    let w = if *w == 0.0 { "0".into() } else { sig3(*w) };
+                    write!(f, ", most at tau {} s in the segment from {w} s", sig3(*t))?;
+                }
+                match warmup_end_s {
+                    Some(e) => write!(
+                        f,
+                        "; it is stationary after a warm-up ending at {} s: drop it (`gyronoise davar` shows how each term moves)",
+                        sig3(*e)
+                    ),
+                    None => write!(f, "; no warm-up end found in the first half: the noise changes along the record (`gyronoise davar`)"),
+                }
+            }
             FitWarning::ModelRejected {
                 statistic,
                 dof,
