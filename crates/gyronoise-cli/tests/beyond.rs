@@ -146,7 +146,7 @@ fn plan_from_a_fit_and_from_the_record() {
     let len = from_fit["terms"]["arw_deg_per_sqrt_h"]["record_length_s"]
         .as_f64()
         .unwrap();
-    assert!(len >= 192.0 && len < 2000.0, "{len}");
+    assert!((192.0..2000.0).contains(&len), "{len}");
     let from_file = json_of(dir.path(), &["plan", "run.txt", "--tau0", "1", "--json"]);
     assert_eq!(from_file["terms"], from_fit["terms"]);
 }
