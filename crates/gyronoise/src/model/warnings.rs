@@ -425,10 +425,10 @@ impl fmt::Display for InUnit<'_> {
                 match warmup_end_s {
                     Some(e) => write!(
                         f,
-                        "; it is stationary after a warm-up ending at {} s: drop it (`gyronoise davar` shows how each term moves)",
+                        "; it is stationary after a warm-up ending at {} s: drop it (gyronoise davar shows how each term moves)",
                         sig3(*e)
                     ),
-                    None => write!(f, "; no warm-up end found in the first half: the noise changes along the record (`gyronoise davar`)"),
+                    None => write!(f, "; no warm-up end found in the first half: the noise changes along the record (see gyronoise davar)"),
                 }
             }
             FitWarning::ModelRejected {
