@@ -5,11 +5,13 @@ mod args_plot;
 mod args_shared;
 mod axes_cmd;
 mod choices;
+mod davar_cmd;
 mod flags;
 mod hiargs;
 mod imu_cmd;
 mod loss_cmd;
 mod output;
+mod plan_cmd;
 mod plot_cmd;
 mod progress;
 mod psd_cmd;
@@ -119,6 +121,8 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Imu(a) => imu_cmd::run(&a),
         Command::Psd(a) => psd_cmd::run(&a),
+        Command::Plan(a) => plan_cmd::run(&a),
+        Command::Davar(a) => davar_cmd::run(&a),
         Command::Completions(a) => {
             let mut buf = Vec::new();
             clap_complete::generate(a.shell, &mut cli_command(), "gyronoise", &mut buf);

@@ -293,14 +293,13 @@ pub fn segment_test(
         let Some((t, p)) = bartlett(&v, &nus) else {
             continue;
         };
-        let pooled = v.iter().sum::<f64>() / segments as f64;
+        // The segment farthest from the mean of the others (leave one out): against the
+        // mean of all, one high segment would pull the mean up and make the ordinary
+        // segments look the farthest.
+        let total = v.iter().sum::<f64>();
+        let score = |k: usize| (v[k] * (segments - 1) as f64 / (total - v[k])).ln().abs();
         let worst = (0..segments)
-            .max_by(|&a, &b| {
-                (v[a] / pooled)
-                    .ln()
-                    .abs()
-                    .total_cmp(&(v[b] / pooled).ln().abs())
-            })
+            .max_by(|&a, &b| score(a).total_cmp(&score(b)))
             .unwrap_or(0);
         taus.push(TauTest {
             tau_s: m as f64 * tau0,
@@ -502,7 +501,9 @@ mod tests {
     }
 
     /// A warm-up transient `A exp(-t/T)` on a stationary record: its end is found within
-    /// 10 % of the transient's length `L = T ln(A / sigma(T))` (docs/davar.md).
+    /// 10 % of the transient's length `L = T ln(A / sigma_y(tau0))`, the time the drift
+    /// takes to fall to the rate's sample-to-sample noise (docs/davar.md; on a longer
+    /// record the test sees a smaller residual drift and the end found moves later).
     #[test]
     fn finds_a_warmup_transient() {
         let n = 1 << 15;
@@ -514,7 +515,8 @@ mod tests {
         let t_c = 600.0;
         let sigma_t = adev_at(&flat, t_c as usize);
         let a = 2000.0 * sigma_t;
-        let len = t_c * (a / sigma_t).ln();
+        let sigma_0 = adev_at(&flat, 1);
+        let len = t_c * (a / sigma_0).ln();
         let y: Vec<f64> = base
             .iter()
             .enumerate()
@@ -529,6 +531,13 @@ mod tests {
             "end {end} s, length {len} s"
         );
         assert!(!d.term_shifts.is_empty());
+        // The change is in the first segment, where the transient is.
+        assert_eq!(
+            d.stationarity.change_time_s,
+            Some(0.0),
+            "{:?}",
+            d.stationarity
+        );
         assert_eq!(d.windows[0].adev.len(), d.tau_s.len());
     }
 
@@ -583,5 +592,47 @@ mod tests {
         println!("false alarms: {alarms} of {runs} at level {DEFAULT_LEVEL}");
         // Binomial(100, 0.05): 11 or more has probability below 1 %.
         assert!(alarms <= 10, "{alarms}");
+    }
+}
+
+#[cfg(test)]
+mod cost {
+    use super::*;
+    use crate::units::SeriesUnit;
+
+    /// The cost of the verdict a fit carries against the fit's own, on 1e6 samples:
+    /// `cargo test -p gyronoise --release --lib davar::cost -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn verdict_against_fit() {
+        let base = super::tests::sim(1_000_000, 11);
+        for (name, amp) in [("stationary", 0.0), ("warm-up", 50.0)] {
+            let y: Vec<f64> = base
+                .iter()
+                .enumerate()
+                .map(|(k, y)| y + amp * (-(k as f64) / 6000.0).exp())
+                .collect();
+            let s = Series::from_rate(&y, 1.0, SeriesUnit::DegPerHour).unwrap();
+            let t = std::time::Instant::now();
+            let st = stationarity(&s, &DavarOptions::default()).unwrap();
+            let t_st = t.elapsed().as_secs_f64();
+            for u in [
+                crate::model::UncertaintyMethod::Analytic,
+                crate::model::UncertaintyMethod::default(),
+            ] {
+                let t = std::time::Instant::now();
+                let mut c = compute(&s, Estimator::Oavar, &TauGrid::Octave).unwrap();
+                crate::confidence::annotate(&mut c, &s, EdfKind::Allan { overlapping: true }, 0.95)
+                    .unwrap();
+                let _ = crate::fit::fit(
+                    &c,
+                    &FitOptions {
+                        uncertainty: u,
+                        ..FitOptions::default()
+                    },
+                );
+                println!("{name}: stationarity {t_st:.3} s (stationary {}, warm-up end {:?}); curve + fit ({u:?}) {:.3} s", st.stationary, st.warmup_end_s, t.elapsed().as_secs_f64());
+            }
+        }
     }
 }
