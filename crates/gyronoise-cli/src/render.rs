@@ -185,7 +185,7 @@ pub fn csv(headers: &[&str], rows: &[Vec<String>]) -> String {
     )
 }
 
-/// CSV records (each ends in `\n`) without a header line, written as [`csv`] writes them.
+/// CSV records (each ends in `\n`) without a header line, written as [`csv()`] writes them.
 pub fn csv_records(rows: impl IntoIterator<Item = Vec<String>>) -> String {
     let mut w = csv::WriterBuilder::new()
         .comment(Some(b'#'))
@@ -199,7 +199,7 @@ pub fn csv_records(rows: impl IntoIterator<Item = Vec<String>>) -> String {
     String::from_utf8(w.into_inner().expect(io)).expect("CSV of strings is UTF-8")
 }
 
-/// One CSV field, quoted and escaped as [`csv`] writes it (no line end).
+/// One CSV field, quoted and escaped as [`csv()`] writes it (no line end).
 pub fn csv_field(s: &str) -> String {
     let mut line = csv_records([vec![s.to_string()]]);
     line.pop();

@@ -193,7 +193,7 @@ fn rates_with_gaps(series: &Series) -> impl Fn(usize) -> f64 + Sync + '_ {
 }
 
 /// Differences the robust scale is computed from: every one up to this count; beyond
-/// it, [`SCALE_BLOCKS`] blocks of consecutive differences spread evenly over the
+/// it, `SCALE_BLOCKS` blocks of consecutive differences spread evenly over the
 /// record, this many in all.
 ///
 /// Why a sample sets the threshold as well as the whole record does: the MAD of `M`
