@@ -1,7 +1,7 @@
 //! One verdict per physical term (issue 22, item 5): the coefficient `a_k` of eq. 1 and
 //! its IEEE term (N, B, Q, K, R) are one physical noise term, so they carry one
 //! [`TermVerdict`], computed in one place ([`ModelFit::verdict`]) and written back into
-//! [`super::Coefficient::resolved`] by [`settle_verdicts`], so that the coefficient and
+//! [`super::Coefficient::resolved`] by `settle_verdicts`, so that the coefficient and
 //! the term can never disagree. An unresolved term carries its 95 % upper bound
 //! ([`upper_95`]).
 
