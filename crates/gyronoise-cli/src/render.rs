@@ -893,6 +893,31 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
     if let Some(r) = &f.readings {
         v["readings"] = readings_json(r);
     }
+    // The tau regions a rejected model was judged without (found by the variant).
+    let excluded = f.warnings.iter().find_map(|w| match w {
+        FitWarning::RegionsLeftOut { exclusion } => Some(exclusion),
+        _ => None,
+    });
+    if let Some(x) = excluded {
+        let a = x.full;
+        let shifts: serde_json::Map<String, Value> = x
+            .shifts
+            .iter()
+            .map(|s| {
+                (
+                    s.term.coefficient_name().to_string(),
+                    json!({"value_full": s.value_full, "value_kept": s.value_kept,
+                           "stderr_kept": s.stderr_kept}),
+                )
+            })
+            .collect();
+        v["excluded_regions"] = json!({
+            "regions": x.regions,
+            "full_range_adequacy": {"statistic": a.statistic, "dof": a.dof,
+                "p_value": a.p_value, "verdict": a.verdict.name(), "reference": a.reference},
+            "shifts": shifts,
+        });
+    }
     // The davar verdict (`davar --json`'s keys); null for a record with gaps or too short
     // for the test.
     v["stationarity"] = f

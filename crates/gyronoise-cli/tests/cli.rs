@@ -932,7 +932,20 @@ fn sinusoid_terms_from_the_cli() {
                 .arg(&rec),
         )
     };
-    let v = fit("a0,a1,a2,a3,a4");
+    // Over the whole range (`--range full`): under the automatic range the sinusoid's
+    // taus would be left out instead (tests/regions.rs).
+    let v = json_of(
+        gyronoise()
+            .args([
+                "fit",
+                "--terms",
+                "a0,a1,a2,a3,a4",
+                "--uncertainty",
+                "analytic",
+            ])
+            .args(["--range", "full"])
+            .arg(&rec),
+    );
     assert_eq!(v["model_adequacy"]["verdict"], "rejected");
     for k in ["a0", "a1", "a2", "a3", "a4"] {
         assert!(!v["coefficients"][k]["resolved"].as_bool().unwrap(), "{k}");

@@ -98,6 +98,16 @@ fn check_points(n_points: usize, grid: impl std::fmt::Display) -> Result<()> {
 /// ```
 pub fn fit(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
     check_points(curve.points.len(), format!("{} points", curve.points.len()))?;
+    let full = fit_calibrated(curve, opts)?;
+    // A rejection that sits in a tau region withholds only the terms it determines.
+    let mut f = crate::model::regions::leave_out_rejected(curve, opts, &full, &fit_calibrated)
+        .unwrap_or(full);
+    attach_readings(curve, &mut f);
+    Ok(f)
+}
+
+/// The fit with its calibrated errors and verdicts, over the points of `curve`.
+fn fit_calibrated(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
     let mut f = fit_unjudged(curve, opts)?;
     // The bootstrap's replicates would each need the profile over T_c / f_0 of
     // crate::model::extra (tens of refits per replicate): fits with a Markov or
@@ -111,7 +121,6 @@ pub fn fit(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
         UncertaintyMethod::Independent => {}
     }
     apply_verdict(&mut f);
-    attach_readings(curve, &mut f);
     Ok(f)
 }
 

@@ -158,18 +158,25 @@ pub(crate) fn test(
         p_value,
         verdict: Adequacy::verdict_of(p_value),
         reference: Reference::ChiSquared,
-        region: region(pts, &zs),
+        region: worst_run(&zs, 1.0).map(|(lo, hi)| ResidualRegion {
+            tau_from_s: pts[lo].tau_s,
+            tau_to_s: pts[hi].tau_s,
+            data_above: zs[lo] > 0.0,
+            max_z: zs[lo..=hi].iter().fold(0.0, |m: f64, z| m.max(z.abs())),
+        }),
     })
 }
 
-/// The run of same-sign standardized residuals (|z| > 1) around the largest one.
-fn region(pts: &[&CurvePoint], z: &[f64]) -> Option<ResidualRegion> {
+/// The indices `(first, last)` of the run of same-sign standardized residuals with
+/// `|z| > threshold` around the largest one (the largest alone when no neighbour
+/// passes).
+pub(crate) fn worst_run(z: &[f64], threshold: f64) -> Option<(usize, usize)> {
     let (imax, zmax) = z
         .iter()
         .copied()
         .enumerate()
         .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))?;
-    let same = |i: usize| z[i].signum() == zmax.signum() && z[i].abs() > 1.0;
+    let same = |i: usize| z[i].signum() == zmax.signum() && z[i].abs() > threshold;
     let mut lo = imax;
     while lo > 0 && same(lo - 1) {
         lo -= 1;
@@ -178,10 +185,5 @@ fn region(pts: &[&CurvePoint], z: &[f64]) -> Option<ResidualRegion> {
     while hi + 1 < z.len() && same(hi + 1) {
         hi += 1;
     }
-    Some(ResidualRegion {
-        tau_from_s: pts[lo].tau_s,
-        tau_to_s: pts[hi].tau_s,
-        data_above: zmax > 0.0,
-        max_z: zmax.abs(),
-    })
+    Some((lo, hi))
 }

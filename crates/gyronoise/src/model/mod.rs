@@ -85,6 +85,7 @@ mod lsq;
 mod method;
 pub mod range;
 pub mod readings;
+pub mod regions;
 pub mod terms;
 pub mod verdict;
 pub mod warnings;
@@ -735,5 +736,7 @@ mod tests;
 mod tests_adequacy;
 #[cfg(test)]
 mod tests_extra;
+#[cfg(test)]
+mod tests_regions;
 #[cfg(test)]
 mod tests_verdict;

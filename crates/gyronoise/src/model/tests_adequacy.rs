@@ -15,7 +15,7 @@ pub(super) fn rate_curve(p: &GyroParams, stages: &SensorStages) -> Curve {
     crate::compute(&s, Estimator::Oavar, &crate::TauGrid::Octave).unwrap()
 }
 
-fn independent() -> FitOptions {
+pub(super) fn independent() -> FitOptions {
     FitOptions {
         uncertainty: UncertaintyMethod::Independent,
         ..FitOptions::new()
@@ -34,8 +34,9 @@ pub(super) fn arw(n_samples: u64, seed: u64) -> GyroParams {
     }
 }
 
-/// A strong sinusoid the five power-law terms cannot describe: the model is rejected
-/// (on any range the automatic choice may try) and nothing is resolved.
+/// A strong sinusoid the five power-law terms cannot describe: over the whole range
+/// (`--range full`, which also keeps its region in) the model is rejected and nothing
+/// is resolved. (Under the automatic range its region is left out: tests_regions.)
 #[test]
 fn a_strong_sinusoid_is_rejected_and_resolves_nothing() {
     let p = arw(1 << 16, 3);
@@ -52,6 +53,7 @@ fn a_strong_sinusoid_is_rejected_and_resolves_nothing() {
     let c = rate_curve(&p, &stages);
     let o = FitOptions {
         terms: "a0,a1,a2,a3,a4".parse().unwrap(),
+        range: RangeChoice::Full,
         ..independent()
     };
     let f = fit(&c, &o).unwrap();

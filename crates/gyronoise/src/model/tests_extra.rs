@@ -45,6 +45,20 @@ fn within(what: &str, x: f64, se: Option<f64>, truth: f64, k: f64) {
     );
 }
 
+/// Eq. 1 alone over the whole range is rejected and resolves nothing. (Under the
+/// automatic range the extra term's tau region would be left out instead:
+/// tests_regions.)
+fn eq1_is_rejected_over_the_whole_range(c: &Curve) -> ModelFit {
+    let o = FitOptions {
+        range: RangeChoice::Full,
+        ..opts("a0,a1,a2,a3,a4")
+    };
+    let eq1 = fit(c, &o).unwrap();
+    assert_eq!(eq1.adequacy.unwrap().verdict, Verdict::Rejected);
+    assert!(eq1.coefficients.iter().all(|c| !c.resolved));
+    eq1
+}
+
 /// A Markov bump on white rate noise: eq. 1 alone is rejected and resolves nothing;
 /// with the Markov term the model is adequate and T_c, q_c and a1 are recovered within
 /// their (analytic) errors; the default term set adds the term by itself and says so.
@@ -52,9 +66,7 @@ fn within(what: &str, x: f64, se: Option<f64>, truth: f64, k: f64) {
 fn markov_bump_is_rejected_by_eq1_and_recovered_with_markov() {
     let (q_c, t_c) = (0.1, 100.0);
     let c = rate_curve(&arw(1 << 18, 4), &markov_stages(q_c, t_c));
-    let eq1 = fit(&c, &opts("a0,a1,a2,a3,a4")).unwrap();
-    assert_eq!(eq1.adequacy.unwrap().verdict, Verdict::Rejected);
-    assert!(eq1.coefficients.iter().all(|c| !c.resolved));
+    let eq1 = eq1_is_rejected_over_the_whole_range(&c);
     assert!(eq1.markov.is_none());
 
     let f = fit(&c, &opts("a0,a1,a2,a3,a4,markov")).unwrap();
@@ -93,9 +105,7 @@ fn markov_bump_is_rejected_by_eq1_and_recovered_with_markov() {
 fn sinusoid_is_rejected_by_eq1_and_recovered_with_sine() {
     let (amp, f0) = (0.003, 1.0 / 3000.0);
     let c = rate_curve(&arw(1 << 17, 4), &sine_stages(amp, f0));
-    let eq1 = fit(&c, &opts("a0,a1,a2,a3,a4")).unwrap();
-    assert_eq!(eq1.adequacy.unwrap().verdict, Verdict::Rejected);
-    assert!(eq1.coefficients.iter().all(|c| !c.resolved));
+    eq1_is_rejected_over_the_whole_range(&c);
 
     let f = fit(&c, &opts("a0,a1,a2,a3,a4,sine")).unwrap();
     assert_eq!(f.adequacy.unwrap().verdict, Verdict::Adequate, "{f:?}");

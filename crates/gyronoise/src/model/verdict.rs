@@ -22,7 +22,8 @@ pub enum TermVerdict {
     /// Held at the non-negativity bound (zero): the data show none of it.
     Bound,
     /// The adequacy test rejects the model, so its value is not that of a model that
-    /// describes the data.
+    /// describes the data; or the model is adequate only without a tau region, and that
+    /// region determines the term ([`super::regions`]).
     Rejected,
     /// The record's outliers move it beyond its error ([`crate::fit::apply_outliers`]).
     Outliers,
@@ -119,6 +120,7 @@ impl ModelFit {
         if self
             .adequacy
             .is_some_and(|a| a.verdict == Verdict::Rejected)
+            || has(|y| matches!(y, Unresolved::RegionRejected))
         {
             return TermVerdict::Rejected;
         }

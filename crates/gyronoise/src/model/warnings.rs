@@ -25,6 +25,9 @@ pub enum Unresolved {
     /// The record's outliers move the term beyond its error (the default policy, flag,
     /// judges them by their effect: [`crate::fit::apply_outliers`]).
     Outliers,
+    /// The tau regions where the model is rejected determine it: leaving them out moves
+    /// it by about its own size ([`super::regions`]).
+    RegionRejected,
 }
 
 /// Where the residuals of a rejected model sit.
@@ -154,6 +157,12 @@ pub enum FitWarning {
         dropped: usize,
         /// The p-value over the whole range.
         p_value_full: f64,
+    },
+    /// The model is rejected over the whole range and adequate without the tau regions
+    /// listed, which the fit left out ([`super::regions`]).
+    RegionsLeftOut {
+        /// The regions, the rejected test and the shifts of the coefficients.
+        exclusion: super::regions::RegionExclusion,
     },
     /// The adequacy test rejects the model.
     ModelRejected {
@@ -298,6 +307,10 @@ impl fmt::Display for InUnit<'_> {
                         "the record's outliers move it beyond its error (see the outlier warning; {} fits the record without them)",
                         Param::Outliers.mention_setting(OutlierPolicy::Remove.name())
                     ),
+                    Unresolved::RegionRejected => write!(
+                        f,
+                        "the tau region where the model is rejected determines it (leaving that region out moves it by about its own size, which its error now includes)"
+                    ),
                 }
             }
             FitWarning::PoorFit { reduced_chi2 } => write!(
@@ -434,6 +447,29 @@ impl fmt::Display for InUnit<'_> {
                     ),
                     None => write!(f, "; no warm-up end found in the first half: the noise changes along the record (see gyronoise davar)"),
                 }
+            }
+            FitWarning::RegionsLeftOut { exclusion } => {
+                let a = exclusion.full;
+                let list: Vec<String> = exclusion
+                    .regions
+                    .iter()
+                    .map(|r| {
+                        format!(
+                            "{} .. {} s (data {} the model)",
+                            sig3(r.tau_from_s),
+                            sig3(r.tau_to_s),
+                            if r.data_above { "above" } else { "below" }
+                        )
+                    })
+                    .collect();
+                write!(
+                    f,
+                    "the model is rejected over the whole range (chi-squared {:.1} on {} degrees of freedom, p = {:.2e}) and adequate without the points at tau {}, which the fit leaves out: something eq. 1 does not describe (a periodic disturbance, a correlated bump, a filter) lifts the curve there; each term's error includes how far leaving them out moves it, and a term they move by about its own size is not resolved",
+                    a.statistic,
+                    a.dof,
+                    a.p_value,
+                    list.join(", ")
+                )
             }
             FitWarning::ModelRejected {
                 statistic,

@@ -1,0 +1,86 @@
+//! Issue 22, item 1, end to end: a record like the third real MEMS record of the issue
+//! (filtered white noise, 0.01 deg/s output steps, a 0.19 Hz periodic disturbance that
+//! lifts the Allan deviation into a plateau at 0.3 .. 2.6 s, narrow lines at 5.8 ..
+//! 23.9 Hz, a flicker floor; 0.9 h at 100 Hz). The model is rejected over the whole
+//! range; the default fit leaves the plateau out and resolves N with the value the
+//! -1/2 region gives, and withholds B with an upper bound.
+
+mod common;
+
+use common::gyronoise;
+use serde_json::Value;
+
+#[test]
+fn a_periodic_plateau_withholds_only_what_it_determines() {
+    let dir = tempfile::tempdir().unwrap();
+    let n_true = 0.3;
+    let rec = dir.path().join("h.txt");
+    gyronoise()
+        .args(["simulate", "run", "--out"])
+        .arg(&rec)
+        .args([
+            "--output",
+            "rate",
+            "--arw",
+            "0.3",
+            "--bias-instability",
+            "1.5",
+            "--tau0",
+            "0.01",
+            "--samples",
+            "324000",
+            "--sine",
+            "40:0.19",
+            "--sine",
+            "20:5.8",
+            "--sine",
+            "15:8.8",
+            "--sine",
+            "15:19.5",
+            "--sine",
+            "10:23.9",
+            "--bandwidth",
+            "40",
+            "--decimation",
+            "10",
+            "--lsb",
+            "36",
+            "--seed",
+            "1",
+        ])
+        .assert()
+        .success();
+    let out = gyronoise()
+        .arg("fit")
+        .arg(&rec)
+        .args([
+            "--input", "rate", "--unit", "deg/h", "--tau0", "0.01", "--json",
+        ])
+        .assert()
+        .success()
+        .get_output()
+        .clone();
+    let f: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let x = &f["excluded_regions"];
+    assert_eq!(x["full_range_adequacy"]["verdict"], "rejected", "{x}");
+    let plateau = x["regions"].as_array().unwrap().iter().any(|r| {
+        r["tau_from_s"].as_f64().unwrap() <= 1.28 && r["tau_to_s"].as_f64().unwrap() >= 1.28
+    });
+    assert!(plateau, "the plateau is left out: {x}");
+    assert_eq!(f["model_adequacy"]["verdict"], "adequate");
+    let n = &f["terms"]["arw_deg_per_sqrt_h"];
+    assert_eq!(n["verdict"], "resolved", "{n}");
+    let (v, se) = (n["value"].as_f64().unwrap(), n["stderr"].as_f64().unwrap());
+    assert!(
+        (v - n_true).abs() < 2.0 * se && (v - n_true).abs() < 0.1 * n_true,
+        "N = {v} ± {se}"
+    );
+    // The -1/2 region's reading agrees.
+    let r = &f["readings"]["arw"];
+    assert!(
+        r["low"].as_f64().unwrap() <= v + 1.96 * se && v - 1.96 * se <= r["high"].as_f64().unwrap()
+    );
+    let b = &f["terms"]["bias_instability_deg_per_h"];
+    assert_ne!(b["verdict"], "resolved", "{b}");
+    assert!(b["upper_95"].as_f64().is_some(), "{b}");
+}
