@@ -354,9 +354,14 @@ class FitResult:
             )
             for j, c in enumerate(f["coefficients"])
         }
-        self.terms: Dict[str, Dict[str, Any]] = {
-            k: dict(v, resolved=bool(d["terms_resolved"][k])) for k, v in f["terms"].items()
-        }
+        # Each term as the CLI's JSON `terms` gives it: value, stderr, its one verdict
+        # (`resolved`, `verdict`) and, when unresolved, its 95 % upper bound.
+        self.terms: Dict[str, Dict[str, Any]] = {}
+        for k, v in f["terms"].items():
+            t = dict(v, resolved=bool(d["terms_resolved"][k]), verdict=d["terms_verdict"][k])
+            if k in d["terms_upper_95"]:
+                t["upper_95"] = d["terms_upper_95"][k]
+            self.terms[k] = t
         self.resolved: Dict[str, bool] = {k: c.resolved for k, c in self.coefficients.items()}
         self.reduced_chi2: float = f["reduced_chi2"]
         self.warnings: List[str] = list(d["warnings"])

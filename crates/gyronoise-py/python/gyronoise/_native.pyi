@@ -1,9 +1,31 @@
 """Type stubs of the extension module (Rust, PyO3). The public API is in gyronoise."""
 
-from typing import Any, Dict, List, Optional, Tuple
+from typing import Any, Dict, List, Optional, Tuple, final
 
 import numpy as np
 import numpy.typing as npt
+
+__all__ = [
+    "Series",
+    "series_from_samples",
+    "read",
+    "allan",
+    "fit",
+    "sweep_file",
+    "sweep_table",
+    "simulate",
+    "evaluate",
+    "freq_to_phase",
+    "predict",
+    "_panic_for_test",
+    "TERMS",
+    "DEFAULT_CONFIDENCE",
+    "DEFAULT_REPLICATES",
+    "DEFAULT_SEED",
+    "DEFAULT_MAX_WORK",
+    "K4_PULSES_PER_RAD",
+    "__version__",
+]
 
 __version__: str
 DEFAULT_CONFIDENCE: float
@@ -14,6 +36,8 @@ K4_PULSES_PER_RAD: float
 # a0..a4: (coefficient, its unit, IEEE symbol, term name, JSON key, term unit)
 TERMS: List[Tuple[str, str, str, str, str, str]]
 
+# A PyO3 class: not subclassable.
+@final
 class Series:
     """One run: rate samples at interval tau0, held as the integrated angle."""
 
