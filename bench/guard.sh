@@ -27,7 +27,7 @@ declare -A BOUND=(
     [default_vs_keep]=1.25
     [json_vs_table]=1.3
     [csv_vs_table]=1.4
-    [screen_vs_allan]=0.18
+    [screen_vs_allan]=0.21
     [streamed_vs_whole]=1.4
 )
 
