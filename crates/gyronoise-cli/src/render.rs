@@ -780,6 +780,18 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
                 ],
                 &rows,
             ));
+            let length_s = curve.n_samples as f64 * curve.tau0_s;
+            for (term, _) in term_list(f) {
+                if let Some(l) = f.resolving_record_s[term.index()] {
+                    let _ = writeln!(
+                        s,
+                        "{} would be resolved by a record of at least {} at the fitted model (this one: {}; gyronoise plan --fit plans it)",
+                        term.symbol(),
+                        duration(l),
+                        duration(length_s)
+                    );
+                }
+            }
             readings_table(f, &mut s);
             let (a1, a1se) = f.a1_paper_units();
             let _ = writeln!(s, "\na1 = {} ± {} x 1e-8 deg^2/h", num(a1, 6), num(a1se, 3));
@@ -788,6 +800,15 @@ pub fn fit(f: &ModelFit, curve: &Curve, source: &str, style: Style) -> String {
             }
             s
         }
+    }
+}
+
+/// A record length: hours from one hour on, else seconds.
+fn duration(s: f64) -> String {
+    if s >= 3600.0 {
+        format!("{} h", num(s / 3600.0, 3))
+    } else {
+        format!("{} s", num(s, 3))
     }
 }
 
@@ -816,6 +837,9 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
                                    "verdict": f.verdict(term).name()});
                 if let Some(u) = f.upper_95(term) {
                     e["upper_95"] = json!(u);
+                }
+                if let Some(l) = f.resolving_record_s[term.index()] {
+                    e["resolving_record_s"] = json!(l);
                 }
                 if let Some(x) = f.outlier_effect.iter().find(|x| x.term == term) {
                     e["outlier_effect"] = json!({"value_recorded": x.value_recorded,

@@ -84,3 +84,60 @@ fn a_periodic_plateau_withholds_only_what_it_determines() {
     assert_ne!(b["verdict"], "resolved", "{b}");
     assert!(b["upper_95"].as_f64().is_some(), "{b}");
 }
+
+/// Issue 22, item 5: a term the record is too short for (its interval includes zero)
+/// says how long a record would resolve it, at the fitted model, in the table and in
+/// `terms.*.resolving_record_s`.
+#[test]
+fn a_term_the_record_is_too_short_for_says_how_long_would_do() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = dir.path().join("k.txt");
+    gyronoise()
+        .args(["simulate", "run", "--out"])
+        .arg(&rec)
+        .args(["--output", "rate", "--arw", "0.3", "--rrw", "20"])
+        .args([
+            "--bias-instability",
+            "2",
+            "--tau0",
+            "0.01",
+            "--samples",
+            "200000",
+        ])
+        .args(["--seed", "2"])
+        .assert()
+        .success();
+    let args = ["--input", "rate", "--unit", "deg/h", "--tau0", "0.01"];
+    let out = gyronoise()
+        .arg("fit")
+        .arg(&rec)
+        .args(args)
+        .arg("--json")
+        .assert()
+        .success()
+        .get_output()
+        .clone();
+    let f: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let k = &f["terms"]["rate_random_walk_deg_per_h_per_sqrt_h"];
+    assert_eq!(k["verdict"], "zero", "{k}");
+    let l = k["resolving_record_s"].as_f64().expect("a length");
+    assert!(l > 2000.0 && l < 1e6, "{l}");
+    // Only for a term the record is too short for.
+    let n = &f["terms"]["arw_deg_per_sqrt_h"];
+    assert_eq!(n["verdict"], "resolved");
+    assert!(n.get("resolving_record_s").is_none());
+    let table = gyronoise()
+        .arg("fit")
+        .arg(&rec)
+        .args(args)
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let table = String::from_utf8(table).unwrap();
+    assert!(
+        table.contains("K would be resolved by a record of at least"),
+        "{table}"
+    );
+}

@@ -103,7 +103,36 @@ pub fn fit(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
     let mut f = crate::model::regions::leave_out_rejected(curve, opts, &full, &fit_calibrated)
         .unwrap_or(full);
     attach_readings(curve, &mut f);
+    attach_record_lengths(curve, &mut f);
     Ok(f)
+}
+
+/// For each term whose interval includes zero (verdict `zero`: present in the fit but
+/// not resolved by this record), the record length at which a fit of the fitted model
+/// would resolve it, when that is longer than this record (issue 22, item 5).
+fn attach_record_lengths(curve: &Curve, f: &mut ModelFit) {
+    f.resolving_record_s = [None; 5];
+    // Not for a counts readout: its fits are the sweep's runs, read for a1, and the
+    // planner's covariance of every zero-verdict nuisance term doubled the time of a
+    // sweep (examples/sweep: 0.98 s -> 2.0 s).
+    if curve.estimator != crate::Estimator::Oavar || f.counting.is_some() {
+        return;
+    }
+    let model = crate::model::NoiseModel::from_coefficients(
+        f.coefficients.map(|c| c.value.unwrap_or(0.0).max(0.0)),
+    );
+    let length_s = curve.n_samples as f64 * curve.tau0_s;
+    for term in Term::ALL {
+        if f.verdict(term) != crate::model::verdict::TermVerdict::Zero {
+            continue;
+        }
+        let n = curve.n_samples;
+        if let Ok(Some(l)) = crate::plan::resolving_record_s(&model, curve.tau0_s, n, term) {
+            if l > length_s {
+                f.resolving_record_s[term.index()] = Some(l);
+            }
+        }
+    }
 }
 
 /// The fit with its calibrated errors and verdicts, over the points of `curve`.

@@ -227,37 +227,13 @@ pub fn plan(r: &PlanRequest) -> Result<Plan> {
         if r.model.coefficient(term) <= 0.0 {
             continue;
         }
-        let meets = |n: usize| -> Result<bool> {
-            Ok(match relative_errors(&r.model, r.tau0_s, n) {
-                Ok(e) => e[term.index()].is_some_and(|e| z * e <= r.rel_error),
-                Err(Error::TooFewSamples { .. }) => false,
-                Err(e) => return Err(e),
-            })
-        };
-        let mut lo = MIN_PLAN_SAMPLES / 2;
-        let mut hi = MIN_PLAN_SAMPLES;
-        let mut found = true;
-        while !meets(hi)? {
-            lo = hi;
-            hi *= 2;
-            if hi > MAX_PLAN_SAMPLES {
-                found = false;
-                break;
-            }
-        }
-        let n = if found {
-            while (hi - lo) as f64 > BISECT_REL * hi as f64 && hi - lo > 1 {
-                let mid = lo + (hi - lo) / 2;
-                if meets(mid)? {
-                    hi = mid;
-                } else {
-                    lo = mid;
-                }
-            }
-            Some(hi)
-        } else {
-            None
-        };
+        let n = samples_for(
+            &r.model,
+            r.tau0_s,
+            term,
+            (z, r.rel_error),
+            (MIN_PLAN_SAMPLES, MAX_PLAN_SAMPLES),
+        )?;
         terms.push(TermPlan {
             term,
             value: r.model.ieee(term),
@@ -279,6 +255,73 @@ pub fn plan(r: &PlanRequest) -> Result<Plan> {
         record_length_s,
     })
 }
+
+/// The fewest samples (within 1 %) at which the fit of `model` at `tau0_s` gives
+/// `term` a relative error `z e <= rel_error`, searched from `from` samples up, `None`
+/// beyond `max`: doubling, then bisection in `N`.
+fn samples_for(
+    model: &NoiseModel,
+    tau0_s: f64,
+    term: Term,
+    (z, rel_error): (f64, f64),
+    (from, max): (usize, usize),
+) -> Result<Option<usize>> {
+    let meets = |n: usize| -> Result<bool> {
+        Ok(match relative_errors(model, tau0_s, n) {
+            Ok(e) => e[term.index()].is_some_and(|e| z * e <= rel_error),
+            Err(Error::TooFewSamples { .. }) => false,
+            Err(e) => return Err(e),
+        })
+    };
+    let mut lo = from / 2;
+    let mut hi = from;
+    while !meets(hi)? {
+        lo = hi;
+        hi *= 2;
+        if hi > max {
+            return Ok(None);
+        }
+    }
+    while (hi - lo) as f64 > BISECT_REL * hi as f64 && hi - lo > 1 {
+        let mid = lo + (hi - lo) / 2;
+        if meets(mid)? {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Ok(Some(hi))
+}
+
+/// The record length, s, at which a fit of `model` (at `tau0_s`) would resolve `term`:
+/// its coefficient's 95 % interval excludes zero, `1.96 se(a) < a`, which is an IEEE
+/// term's relative error `1.96 e <= 1/2` (the term is a square root of the
+/// coefficient). `None` for a term the model does not hold or beyond
+/// [`RESOLVING_REACH`] times `n_samples`, the record at hand, from which the search
+/// starts. The planner fits only the model's non-zero terms, so where the fit also
+/// carries terms at zero the length is a lower bound (issue 22, item 5).
+///
+/// # Errors
+/// As [`plan`].
+pub fn resolving_record_s(
+    model: &NoiseModel,
+    tau0_s: f64,
+    n_samples: usize,
+    term: Term,
+) -> Result<Option<f64>> {
+    if model.coefficient(term) <= 0.0 {
+        return Ok(None);
+    }
+    let z = crate::model::RESOLVED_Z;
+    let from = n_samples.max(MIN_PLAN_SAMPLES);
+    let max = from.saturating_mul(RESOLVING_REACH).min(MAX_PLAN_SAMPLES);
+    Ok(samples_for(model, tau0_s, term, (z, 0.5), (from, max))?.map(|n| n as f64 * tau0_s))
+}
+
+/// How many times longer than the record at hand [`resolving_record_s`] looks: a term
+/// a thousand records would not resolve is not worth a number (and the search's cost
+/// is bounded on every fit).
+pub const RESOLVING_REACH: usize = 1024;
 
 /// Relative error (`z se / term`) of each term at each record length, for the figure of
 /// relative error against record length: `(n_samples, [Option<f64>; 5])` rows at

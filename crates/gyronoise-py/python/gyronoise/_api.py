@@ -356,11 +356,18 @@ class FitResult:
         }
         # Each term as the CLI's JSON `terms` gives it: value, stderr, its one verdict
         # (`resolved`, `verdict`) and, when unresolved, its 95 % upper bound.
+        # and the record length that would resolve a term the record is too short for.
+        lengths = {
+            _native.TERMS[j][4]: length
+            for j, length in enumerate(f.get("resolving_record_s", [None] * 5))
+        }
         self.terms: Dict[str, Dict[str, Any]] = {}
         for k, v in f["terms"].items():
             t = dict(v, resolved=bool(d["terms_resolved"][k]), verdict=d["terms_verdict"][k])
             if k in d["terms_upper_95"]:
                 t["upper_95"] = d["terms_upper_95"][k]
+            if lengths.get(k) is not None:
+                t["resolving_record_s"] = lengths[k]
             self.terms[k] = t
         self.resolved: Dict[str, bool] = {k: c.resolved for k, c in self.coefficients.items()}
         self.reduced_chi2: float = f["reduced_chi2"]

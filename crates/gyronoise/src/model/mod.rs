@@ -522,6 +522,12 @@ pub struct ModelFit {
     /// when the record holds outliers; empty otherwise.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub outlier_effect: Vec<OutlierEffect>,
+    /// For each term whose 95 % interval includes zero because the record is too short:
+    /// the record length, s, at which a fit of the fitted model would resolve it
+    /// ([`crate::plan::resolving_record_s`], a lower bound), filled by
+    /// [`crate::fit::fit`]; `None` for the others.
+    #[serde(default)]
+    pub resolving_record_s: [Option<f64>; 5],
 }
 
 impl ModelFit {

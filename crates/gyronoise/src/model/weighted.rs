@@ -417,6 +417,7 @@ pub(crate) fn fit_at(
         warnings,
         readings: None,
         outlier_effect: Vec::new(),
+        resolving_record_s: [None; 5],
     })
     .map(|mut f| {
         super::extra::judge_extras(&mut f);
