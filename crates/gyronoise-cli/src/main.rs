@@ -155,9 +155,7 @@ fn run(cli: Cli) -> Result<()> {
                 let series = read_run(&a.read.file, &o.read, a.out.json)?;
                 if o.request.grid == gyronoise::TauGrid::All {
                     // Every tau: written as computed, in memory about twice the angle array.
-                    let (series, outliers) =
-                        gyronoise::outliers::screen(series, o.request.outliers)?;
-                    return stream::allan_streamed(&series, &outliers, &o, &a.out, &a.read.file);
+                    return stream::allan_streamed(series, &o, &a.out, &a.read.file);
                 }
                 let (curve, outliers) = allan_curve(series, &o, None)?;
                 let screened = Some((&outliers, o.request.outliers));
@@ -330,21 +328,32 @@ pub(crate) fn analyse(
     axis: Option<&str>,
 ) -> Result<gyronoise::analysis::Analysis> {
     let a = gyronoise::analysis::run(series, input, req)?;
+    say_warnings(&a.warnings, &a.outliers, a.fit.is_some(), axis);
+    Ok(a)
+}
+
+/// An analysis's warnings said on stderr (prefixed by the axis's name for one of several
+/// axes); with a fit, the outlier verdict is among the fit's own warnings instead.
+pub(crate) fn say_warnings(
+    warnings: &[gyronoise::analysis::AnalysisWarning],
+    outliers: &OutlierReport,
+    fitted: bool,
+    axis: Option<&str>,
+) {
     let who = axis.map_or(String::new(), |n| format!("axis {}: ", render::clean(n)));
-    for w in &a.warnings {
+    for w in warnings {
         match w {
             gyronoise::analysis::AnalysisWarning::Gaps { n_missing } => {
                 eprintln!("gyronoise: note: {who}{}", render::gaps_note(*n_missing))
             }
-            gyronoise::analysis::AnalysisWarning::Outliers { policy, .. } if a.fit.is_none() => {
-                if let Some(note) = render::allan_outlier_note(Some((&a.outliers, *policy))) {
+            gyronoise::analysis::AnalysisWarning::Outliers { policy, .. } if !fitted => {
+                if let Some(note) = render::allan_outlier_note(Some((outliers, *policy))) {
                     eprintln!("gyronoise: warning: {who}{note}");
                 }
             }
             gyronoise::analysis::AnalysisWarning::Outliers { .. } => {}
         }
     }
-    Ok(a)
 }
 
 /// The results of a several-axes read: per axis (`--columns`), or as for one run when

@@ -143,7 +143,7 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
                 let req = &o.request;
                 let curve = if req.grid == gyronoise::TauGrid::All && req.fit.is_none() {
                     // Every tau: only the points a figure can show are held.
-                    crate::stream::figure_curve(&s, req.estimator, &req.grid)?
+                    crate::stream::figure_curve(s, req)?
                 } else {
                     // The analysis of `allan` (without --fit) or `fit` (with it).
                     let axis = several.then_some(name.as_str());

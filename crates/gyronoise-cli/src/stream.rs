@@ -29,10 +29,8 @@ use crate::output::{results_then_figure, style};
 use crate::plot_cmd;
 use crate::render::{self, num, push_sci, Screened, SortedPoint, Style};
 use anyhow::{Context, Result};
-use gyronoise::confidence::AnnotateOptions;
-use gyronoise::outliers::OutlierReport;
-use gyronoise::stream::{compute_streamed, StreamOptions};
-use gyronoise::{Curve, CurvePoint, Estimator, Series, TauGrid};
+use gyronoise::analysis::{run_streamed, AnalysisRequest, StreamedHead};
+use gyronoise::{Curve, CurvePoint, Series};
 use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{BufRead, BufReader, BufWriter, Seek, Write};
@@ -57,113 +55,71 @@ const HEADERS: [&str; 9] = [
 /// Points formatted per parallel block.
 const BLOCK: usize = 1024;
 
-/// `allan` on a grid whose curve is not held whole (see the module documentation):
-/// `series` as read and screened, `outliers` what the screen found, `o` the checked
-/// options, `out` where the results go, `source` the input as given.
+/// `allan` on a grid whose curve is not held whole (see the module documentation): the
+/// library's streamed analysis ([`gyronoise::analysis::run_streamed`]) of `series` as
+/// read, `o` the checked options, `out` where the results go, `source` the input as
+/// given.
 ///
 /// # Errors
-/// Those of the computation (before anything is written) and of the output.
-pub fn allan_streamed(
-    series: &Series,
-    outliers: &OutlierReport,
-    o: &Allan,
-    out: &OutputArgs,
-    source: &Path,
-) -> Result<()> {
+/// Those of the analysis (before anything is written) and of the output.
+pub fn allan_streamed(series: Series, o: &Allan, out: &OutputArgs, source: &Path) -> Result<()> {
     return_large_blocks();
     let src = source.display().to_string();
-    let annotate = if series.n_missing() > 0 {
-        None
-    } else {
-        o.request.estimator.edf_kind().map(|k| {
-            (
-                k,
-                AnnotateOptions {
-                    confidence: o.request.confidence,
-                    ..AnnotateOptions::default()
-                },
-            )
-        })
-    };
-    let screened: Screened = Some((outliers, o.request.outliers));
-    let head = Curve {
-        estimator: o.request.estimator,
-        tau0_s: series.tau0_s(),
-        n_samples: series.n_samples(),
-        unit: series.unit(),
-        points: Vec::new(),
-    };
-    let options = StreamOptions {
-        annotate,
-        bias_correction: o.request.bias_correction,
-        chunk_points: 0,
-    };
-    let mut figure = o.plot.as_ref().map(|_| Decimated::new(head.clone()));
-    let mut w = Writer::new(style(out), out.output.as_deref(), annotate.is_some());
-    // The notes are said, and the output begun, once the computation has passed its
-    // checks (as when the curve is computed first).
-    let begin = |w: &mut Writer| -> Result<()> {
-        if series.n_missing() > 0 {
-            eprintln!("gyronoise: note: {}", render::gaps_note(series.n_missing()));
-        }
-        if let Some(note) = render::allan_outlier_note(screened) {
-            eprintln!("gyronoise: warning: {note}");
-        }
-        w.begin(&head, screened, &src)
-    };
-    let written = (|| -> Result<()> {
-        compute_streamed(
-            series,
-            o.request.estimator,
-            &o.request.grid,
-            &options,
-            |points| {
-                if !w.begun {
-                    begin(&mut w)?;
-                }
-                if let Some(d) = figure.as_mut() {
-                    d.keep(points);
-                }
-                w.points(points)
-            },
+    // The notes are said, and the output begun, once the analysis has passed its checks
+    // (as when the curve is computed first): at the first chunk, or at the end when the
+    // grid has no point.
+    let begin = |head: &StreamedHead| -> Result<(Writer, Option<Decimated>)> {
+        crate::say_warnings(&head.warnings, &head.outliers, false, None);
+        let mut w = Writer::new(style(out), out.output.as_deref(), head.intervals);
+        w.begin(
+            &head.curve,
+            Some((&head.outliers, head.outlier_policy)),
+            &src,
         )?;
-        if !w.begun {
-            begin(&mut w)?;
+        let figure = o.plot.as_ref().map(|_| Decimated::new(head.curve.clone()));
+        Ok((w, figure))
+    };
+    let mut begun: Option<(Writer, Option<Decimated>)> = None;
+    let streamed = run_streamed(series, &o.request, |head, points| {
+        if begun.is_none() {
+            begun = Some(begin(head)?);
         }
-        w.finish()
-    })();
+        let (w, figure) = begun.as_mut().expect("begun just above");
+        if let Some(d) = figure.as_mut() {
+            d.keep(points);
+        }
+        w.points(points)
+    });
+    // The output is finished before the figure is drawn, as for a whole curve.
+    let (written, figure) = match streamed {
+        Err(e) => (Err(e), None),
+        Ok(head) => match begun.map_or_else(|| begin(&head), Ok) {
+            Ok((w, figure)) => (w.finish(), figure),
+            Err(e) => (Err(e), None),
+        },
+    };
     results_then_figure(written, || match figure {
         Some(d) => plot_cmd::plot_allan(o.plot.as_ref(), &d.finish(), None, &src),
         None => Ok(()),
     })
 }
 
-/// The points of `estimator` on `series` over `grid` that a figure shows (see the module
-/// documentation), computed a chunk at a time: `plot allan --taus all` in the memory of
-/// `allan --taus all`.
+/// The points of the streamed analysis of `series` as `req` asks (see the module
+/// documentation) that a figure shows: `plot allan --taus all` in the memory of
+/// `allan --taus all`, its outliers screened as `allan`'s are.
 ///
 /// # Errors
-/// Those of the computation.
-pub fn figure_curve(series: &Series, estimator: Estimator, grid: &TauGrid) -> Result<Curve> {
+/// Those of the analysis.
+pub fn figure_curve(series: Series, req: &AnalysisRequest) -> Result<Curve> {
     return_large_blocks();
-    let mut d = Decimated::new(Curve {
-        estimator,
-        tau0_s: series.tau0_s(),
-        n_samples: series.n_samples(),
-        unit: series.unit(),
-        points: Vec::new(),
-    });
-    compute_streamed(
-        series,
-        estimator,
-        grid,
-        &StreamOptions::default(),
-        |points| {
-            d.keep(points);
-            Ok::<(), anyhow::Error>(())
-        },
-    )?;
-    Ok(d.finish())
+    let mut d: Option<Decimated> = None;
+    let head = run_streamed(series, req, |head, points| {
+        d.get_or_insert_with(|| Decimated::new(head.curve.clone()))
+            .keep(points);
+        Ok::<(), anyhow::Error>(())
+    })?;
+    crate::say_warnings(&head.warnings, &head.outliers, false, None);
+    Ok(d.unwrap_or_else(|| Decimated::new(head.curve)).finish())
 }
 
 /// Makes the allocator give blocks of 128 KiB and more back to the system as soon as
@@ -560,27 +516,11 @@ mod tests {
     use gyronoise::outliers::OutlierPolicy;
     use gyronoise::{Estimator, SeriesUnit, TauGrid};
 
-    /// `allan_streamed`'s bytes for the curve that `render::allan` prints whole: every
-    /// style, through a file.
-    fn both(
-        series: &Series,
-        outliers: &OutlierReport,
-        policy: OutlierPolicy,
-        estimator: Estimator,
-        bias_correction: bool,
-    ) {
+    /// `allan_streamed`'s bytes for the curve that `render::allan` prints of the whole
+    /// analysis (`allan` on another grid): every style, through a file.
+    fn both(series: &Series, policy: OutlierPolicy, estimator: Estimator, bias_correction: bool) {
         let dir = tempfile::tempdir().unwrap();
         let src = Path::new("run.f64");
-        // The one-shot path of `main`.
-        let mut curve = gyronoise::compute(series, estimator, &TauGrid::All).unwrap();
-        if series.n_missing() == 0 {
-            if let Some(kind) = estimator.edf_kind() {
-                gyronoise::confidence::annotate(&mut curve, series, kind, 0.9).unwrap();
-            }
-        }
-        if bias_correction {
-            gyronoise::variance::apply_bias_correction(&mut curve);
-        }
         for (json, csv) in [(false, false), (false, true), (true, false)] {
             let path = dir.path().join("out.txt");
             let mut args = vec![
@@ -615,11 +555,18 @@ mod tests {
             };
             let o = crate::hiargs::allan(&a).unwrap();
             let out = a.out;
-            allan_streamed(series, outliers, &o, &out, src).unwrap();
+            allan_streamed(series.clone(), &o, &out, src).unwrap();
             let got = std::fs::read_to_string(&path).unwrap();
+            // The one-shot path of `main`.
+            let whole = gyronoise::analysis::run(
+                series.clone(),
+                gyronoise::InputKind::Rate(gyronoise::RateUnit::DegPerHour),
+                &o.request,
+            )
+            .unwrap();
             let want = render::allan(
-                &curve,
-                Some((outliers, policy)),
+                &whole.curve,
+                Some((&whole.outliers, policy)),
                 &src.display().to_string(),
                 style(&out),
             );
@@ -648,23 +595,22 @@ mod tests {
     fn streamed_output_is_the_rendered_curve() {
         let y = white(9000, 3);
         let s = Series::from_rate(&y, 0.1, SeriesUnit::DegPerHour).unwrap();
-        let none = gyronoise::outliers::detect(&s);
         for e in [Estimator::Oavar, Estimator::Mtie, Estimator::Totdev] {
-            both(&s, &none, OutlierPolicy::Flag, e, false);
+            both(&s, OutlierPolicy::Flag, e, false);
         }
-        both(&s, &none, OutlierPolicy::Flag, Estimator::Theo1, true);
-        // With outliers: the table's and the JSON's notes.
+        both(&s, OutlierPolicy::Flag, Estimator::Theo1, true);
+        // With outliers: the table's and the JSON's notes, and the cleaned record's curve.
         let mut y2 = y.clone();
         y2[100] += 40.0;
         let s2 = Series::from_rate(&y2, 0.1, SeriesUnit::DegPerHour).unwrap();
-        let found = gyronoise::outliers::detect(&s2);
-        assert!(found.any());
-        both(&s2, &found, OutlierPolicy::Flag, Estimator::Oavar, false);
+        assert!(gyronoise::outliers::detect(&s2).any());
+        both(&s2, OutlierPolicy::Flag, Estimator::Oavar, false);
+        both(&s2, OutlierPolicy::Remove, Estimator::Oavar, false);
         // Gaps: no confidence columns, CSV rows written as they come.
         let mut y3 = y;
         y3[500] = f64::NAN;
         let s3 = Series::from_rate(&y3, 0.1, SeriesUnit::None).unwrap();
-        both(&s3, &none, OutlierPolicy::Keep, Estimator::Oavar, false);
+        both(&s3, OutlierPolicy::Keep, Estimator::Oavar, false);
     }
 
     /// The figure keeps the first point at or above each log-spaced factor.

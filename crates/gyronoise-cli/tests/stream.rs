@@ -168,3 +168,39 @@ fn all_grid_fails_before_writing() {
     assert!(!o.exists());
     assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 1);
 }
+
+/// `plot allan --taus all` and `allan --taus all --plot` draw one figure from one
+/// streamed analysis: the same bytes under every outlier policy (before, `plot allan`
+/// screened nothing, so `--outliers remove` drew the record as recorded), and both say
+/// the outliers on stderr.
+#[test]
+fn plot_allan_all_grid_is_the_allan_figure() {
+    let d = tempfile::tempdir().unwrap();
+    let f = rate_file(d.path(), 5000);
+    let f = f.to_str().unwrap();
+    for policy in ["flag", "remove", "keep"] {
+        let a = d.path().join(format!("a-{policy}.svg"));
+        let b = d.path().join(format!("b-{policy}.svg"));
+        let common = ["--tau0", "0.1", "--taus", "all", "--outliers", policy];
+        let mut args = vec!["plot", "allan", f, "-o", a.to_str().unwrap()];
+        args.extend(common);
+        let (_, plot_err) = run(&args);
+        let mut args = vec!["allan", f, "--plot", b.to_str().unwrap()];
+        args.extend(common);
+        let (_, allan_err) = run(&args);
+        assert!(
+            std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap(),
+            "--outliers {policy}: the two figures differ"
+        );
+        assert_eq!(
+            plot_err.contains("outlier run"),
+            policy != "keep",
+            "{policy}: {plot_err}"
+        );
+        assert_eq!(
+            plot_err.contains("outlier run"),
+            allan_err.contains("outlier run"),
+            "{policy}"
+        );
+    }
+}

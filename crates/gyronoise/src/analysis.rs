@@ -205,19 +205,7 @@ pub(crate) fn run_staged(
     let (series, outliers) =
         crate::outliers::screen(series, req.outliers).map_err(Failure::Curve)?;
     let curve = curve_of(&series, req).map_err(Failure::Curve)?;
-    let mut warnings = Vec::new();
-    if series.n_missing() > 0 {
-        warnings.push(AnalysisWarning::Gaps {
-            n_missing: series.n_missing(),
-        });
-    }
-    if outliers.any() {
-        warnings.push(AnalysisWarning::Outliers {
-            policy: req.outliers,
-            n_runs: outliers.outliers.len(),
-            n_samples_flagged: outliers.n_samples_flagged,
-        });
-    }
+    let warnings = warnings_of(&series, &outliers, req.outliers);
     let fit = match &req.fit {
         None => None,
         Some(opts) => {
@@ -257,6 +245,128 @@ pub(crate) fn run_staged(
         fit,
         warnings,
     })
+}
+
+/// The analysis's warnings on `series` as screened: its gaps, then its outliers.
+fn warnings_of(
+    series: &Series,
+    outliers: &OutlierReport,
+    policy: OutlierPolicy,
+) -> Vec<AnalysisWarning> {
+    let mut warnings = Vec::new();
+    if series.n_missing() > 0 {
+        warnings.push(AnalysisWarning::Gaps {
+            n_missing: series.n_missing(),
+        });
+    }
+    if outliers.any() {
+        warnings.push(AnalysisWarning::Outliers {
+            policy,
+            n_runs: outliers.outliers.len(),
+            n_samples_flagged: outliers.n_samples_flagged,
+        });
+    }
+    warnings
+}
+
+/// What a streamed analysis ([`run_streamed`]) knows before its first point: the record,
+/// the screen's findings and the warnings. Its curve has no points.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StreamedHead {
+    /// Rate samples of the record as read (missing ones included).
+    pub n_samples: usize,
+    /// The curve's estimator, tau0, number of samples and unit, without its points.
+    pub curve: Curve,
+    /// What the outlier screen found.
+    pub outliers: OutlierReport,
+    /// The policy the screen applied.
+    pub outlier_policy: OutlierPolicy,
+    /// The analysis's own warnings, in the order they arose.
+    pub warnings: Vec<AnalysisWarning>,
+    /// Whether the points carry noise types, edf and intervals (not for a record with
+    /// gaps, nor for an estimator without an edf model).
+    pub intervals: bool,
+}
+
+/// [`run`] for a curve too dense to hold (the `all` grid): steps 2-5 of the chain, the
+/// points handed to `sink` a chunk at a time by increasing tau
+/// ([`crate::stream::compute_streamed`]), each chunk with the [`StreamedHead`]. They are
+/// the points of [`run`]'s curve bit for bit. `sink` is called only once every check has
+/// passed, so a sink that writes output writes nothing for a run that fails; a record
+/// with no point at all gives no call, and the head is returned in any case.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for a request with a fit (a fit needs the whole curve:
+/// use [`run`]); those of [`crate::outliers::screen`] and
+/// [`crate::stream::compute_streamed`]; whatever `sink` returns.
+///
+/// # Examples
+/// ```
+/// use gyronoise::analysis::{run, run_streamed, AnalysisRequest};
+/// use gyronoise::{Estimator, InputKind, RateUnit, Series, SeriesUnit, TauGrid};
+/// let y: Vec<f64> = (0..3000u64).map(|k| ((k * 7919) % 1000) as f64 / 1000.0).collect();
+/// let s = Series::from_rate(&y, 1.0, SeriesUnit::DegPerHour).unwrap();
+/// let req = AnalysisRequest::curve(Estimator::Oavar, TauGrid::All);
+/// let mut points = Vec::new();
+/// let head = run_streamed(s.clone(), &req, |_head, chunk| {
+///     points.extend_from_slice(chunk);
+///     Ok::<(), gyronoise::Error>(())
+/// })?;
+/// let whole = run(s, InputKind::Rate(RateUnit::DegPerHour), &req)?;
+/// assert_eq!(points, whole.curve.points);
+/// assert_eq!(head.outliers, whole.outliers);
+/// # Ok::<(), gyronoise::Error>(())
+/// ```
+pub fn run_streamed<E: From<Error>>(
+    series: Series,
+    req: &AnalysisRequest,
+    mut sink: impl FnMut(&StreamedHead, &[crate::CurvePoint]) -> std::result::Result<(), E>,
+) -> std::result::Result<StreamedHead, E> {
+    if req.fit.is_some() {
+        return Err(Error::invalid(
+            crate::error::Param::Named("fit"),
+            "requested",
+            "a fit needs the whole curve; a streamed analysis hands it over in chunks",
+        )
+        .into());
+    }
+    let n_samples = series.n_samples();
+    let (series, outliers) = crate::outliers::screen(series, req.outliers)?;
+    let annotate = (series.n_missing() == 0)
+        .then(|| req.estimator.edf_kind())
+        .flatten()
+        .map(|kind| {
+            (
+                kind,
+                crate::confidence::AnnotateOptions {
+                    confidence: req.confidence,
+                    ..Default::default()
+                },
+            )
+        });
+    let options = crate::stream::StreamOptions {
+        annotate,
+        bias_correction: req.bias_correction,
+        chunk_points: 0,
+    };
+    let head = StreamedHead {
+        n_samples,
+        curve: Curve {
+            estimator: req.estimator,
+            tau0_s: series.tau0_s(),
+            n_samples: series.n_samples(),
+            unit: series.unit(),
+            points: Vec::new(),
+        },
+        warnings: warnings_of(&series, &outliers, req.outliers),
+        outliers,
+        outlier_policy: req.outliers,
+        intervals: annotate.is_some(),
+    };
+    crate::stream::compute_streamed(&series, req.estimator, &req.grid, &options, |points| {
+        sink(&head, points)
+    })?;
+    Ok(head)
 }
 
 /// Steps 3-5 of the chain: the curve of `series`, with each point's edf and interval
@@ -406,5 +516,84 @@ mod outlier_effect_tests {
         // N's true value: 1 deg/h per sample at 0.01 s, sqrt(tau0_h) deg/sqrt(h).
         let n_true = (0.01f64 / 3600.0).sqrt();
         assert!((clean / n_true - 1.0).abs() < 0.02, "{clean} vs {n_true}");
+    }
+}
+
+#[cfg(test)]
+mod streamed_tests {
+    use super::*;
+    use crate::testutil::white;
+    use crate::{RateUnit, SeriesUnit};
+
+    /// The streamed analysis's points, head and warnings are the whole analysis's under
+    /// every policy, with outliers and with gaps, for an estimator with and without an
+    /// edf model, in chunks as the sink gets them.
+    #[test]
+    fn streamed_points_are_the_whole_analysis() {
+        let mut y = white(6000, 7);
+        y[1000] += 60.0;
+        y[4000] -= 60.0;
+        let spiked = Series::from_rate(&y, 0.1, SeriesUnit::DegPerHour).unwrap();
+        y[2500] = f64::NAN;
+        let gapped = Series::from_rate(&y, 0.1, SeriesUnit::DegPerHour).unwrap();
+        let input = InputKind::Rate(RateUnit::DegPerHour);
+        for series in [&spiked, &gapped] {
+            for policy in [
+                OutlierPolicy::Flag,
+                OutlierPolicy::Remove,
+                OutlierPolicy::Keep,
+            ] {
+                for estimator in [Estimator::Oavar, Estimator::Mtie] {
+                    let req = AnalysisRequest {
+                        outliers: policy,
+                        ..AnalysisRequest::curve(estimator, TauGrid::All)
+                    };
+                    let what = format!("{policy:?} {estimator:?} gaps={}", series.n_missing());
+                    let whole = run(series.clone(), input, &req);
+                    let (mut points, mut calls) = (Vec::new(), 0);
+                    let streamed = run_streamed(series.clone(), &req, |h, chunk| {
+                        assert!(h.curve.points.is_empty());
+                        calls += 1;
+                        points.extend_from_slice(chunk);
+                        Ok::<(), Error>(())
+                    });
+                    // An estimator without a gap-tolerant form is refused by both, alike
+                    // and before any point.
+                    let (whole, head) = match (whole, streamed) {
+                        (Ok(w), Ok(h)) => (w, h),
+                        (Err(a), Err(b)) => {
+                            assert_eq!(a.to_string(), b.to_string(), "{what}");
+                            assert_eq!(calls, 0, "{what}");
+                            continue;
+                        }
+                        (a, b) => panic!("{what}: {:?} vs {:?}", a.err(), b.err()),
+                    };
+                    assert!(calls > 0, "{what}");
+                    assert_eq!(points, whole.curve.points, "{what}");
+                    assert_eq!(head.outliers, whole.outliers, "{what}");
+                    assert_eq!(head.warnings, whole.warnings, "{what}");
+                    assert_eq!(head.n_samples, whole.n_samples, "{what}");
+                    let annotated = whole.curve.points.iter().any(|p| p.edf.is_some());
+                    assert_eq!(head.intervals, annotated, "{what}");
+                }
+            }
+        }
+    }
+
+    /// A fit needs the whole curve: refused before anything is computed.
+    #[test]
+    fn a_streamed_fit_is_refused() {
+        let s = Series::from_rate(&white(500, 1), 1.0, SeriesUnit::DegPerHour).unwrap();
+        let req = AnalysisRequest::fitted(
+            Estimator::Oavar,
+            TauGrid::All,
+            FitOptions::new(),
+            OutlierPolicy::Flag,
+        );
+        let e = run_streamed(s, &req, |_, _| -> Result<()> {
+            panic!("no point is handed over")
+        })
+        .unwrap_err();
+        assert!(matches!(e, Error::InvalidParameter { .. }), "{e}");
     }
 }
