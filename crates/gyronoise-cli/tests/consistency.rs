@@ -17,7 +17,10 @@
 //! (`a3 = 0 ≤ 0: no asymptote`) and its heading says nothing of resolution, where the
 //! fit marks it not resolved (the second documented difference).
 //!
-//! Not yet covered here: the Python package and the store.
+//! The store: `store add` of the same manifest keeps, for each run, the fit's coefficients
+//! and N, B, K with their errors and resolved flags (read back with `store show --json`).
+//! The Python package's side is in crates/gyronoise-py/tests (test_fit_matches_cli_json:
+//! `gyronoise.fit` against `fit --json` on the same records).
 
 mod common;
 
@@ -223,6 +226,7 @@ fn sweep_agrees(dir: &Path, fits: &[Value]) {
     let path = dir.join("manifest.toml");
     std::fs::write(&path, m).unwrap();
     let sweep = stdout_json(&["sweep", path.to_str().unwrap(), "--json"]);
+    store_agrees(dir, &path, fits);
     let runs = sweep["campaigns"][0]["runs"].as_array().unwrap();
     assert_eq!(runs.len(), 3);
     for (run, fit) in runs.iter().zip(fits) {
@@ -254,6 +258,70 @@ fn sweep_agrees(dir: &Path, fits: &[Value]) {
             let listed = unresolved.iter().any(|t| t.starts_with(prefix));
             let fit_resolved = fit["coefficients"][coef]["resolved"].as_bool().unwrap();
             assert_eq!(listed, !fit_resolved, "{what}: {coef} in {unresolved:?}");
+        }
+    }
+}
+
+/// `store add` of the manifest, read back with `store show --json`: each run's stored
+/// coefficient `a0`..`a4` and noise terms are the fit's values, errors and resolved flags.
+fn store_agrees(dir: &Path, manifest: &Path, fits: &[Value]) {
+    let db = dir.join("store.sqlite");
+    common::gyronoise()
+        .env_remove("GYRONOISE_STORE")
+        .args(["store", "--store"])
+        .arg(&db)
+        .arg("add")
+        .arg(manifest)
+        .args(["--gyro", "G1", "--date", "2026-12-01"])
+        .assert()
+        .success();
+    let out = common::gyronoise()
+        .env_remove("GYRONOISE_STORE")
+        .args(["store", "--store"])
+        .arg(&db)
+        .args(["show", "c", "--json"])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let shown: Value = serde_json::from_slice(&out).unwrap();
+    let runs = shown["analyses"][0]["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 3, "{shown}");
+    for (run, fit) in runs.iter().zip(fits) {
+        let what = run["file"]["path"].to_string();
+        let rows = run["terms"].as_array().unwrap();
+        let row = |name: &str| {
+            rows.iter()
+                .find(|t| t["name"] == name)
+                .unwrap_or_else(|| panic!("{what}: no stored {name} in {rows:?}"))
+        };
+        for a in 0..5 {
+            let (r, c) = (row(&format!("a{a}")), &fit["coefficients"][format!("a{a}")]);
+            close(&r["value"], &c["value"], &format!("{what} stored a{a}"));
+            close(
+                &r["stderr"],
+                &c["stderr"],
+                &format!("{what} stored a{a} stderr"),
+            );
+            assert_eq!(r["resolved"], c["resolved"], "{what}: stored a{a} resolved");
+        }
+        for (key, _) in TERMS {
+            let t = &fit["terms"][key];
+            if t["value"].is_null() {
+                continue;
+            }
+            let r = row(key);
+            close(&r["value"], &t["value"], &format!("{what} stored {key}"));
+            close(
+                &r["stderr"],
+                &t["stderr"],
+                &format!("{what} stored {key} stderr"),
+            );
+            assert_eq!(
+                r["resolved"], t["resolved"],
+                "{what}: stored {key} resolved"
+            );
         }
     }
 }

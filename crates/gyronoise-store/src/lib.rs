@@ -36,9 +36,9 @@
 //! [`gyronoise::model::Term::coefficient_unit`], curve variances in the run's rate unit squared.
 //! A non-finite number is stored as NULL.
 //!
-//! The term rows are read from the fit's JSON ([`record::term_rows`]): a term a future
-//! fit adds to its `terms` is stored without a schema change; the whole fit is kept as
-//! JSON beside them.
+//! The term rows come from the typed fit ([`record::term_rows`]): each coefficient and
+//! each IEEE term with its value, error and resolved flag (the term's one verdict, as
+//! `fit --json` gives it); the whole fit is kept as JSON beside them.
 //!
 //! **Content key**: SHA-256 of the tool version, the analysis options and, per run, the
 //! data file's SHA-256 with its read options (a manifest) or the run's values (a table).
@@ -1337,7 +1337,7 @@ fn insert_analysis(
             .fit
             .as_ref()
             .map(|f| serde_json::to_value(f).expect("a fit serializes"));
-        let terms = fit_json.as_ref().map(record::term_rows).unwrap_or_default();
+        let terms = r.fit.as_ref().map(record::term_rows).unwrap_or_default();
         let (adequacy, adequate, p_value) = fit_json
             .as_ref()
             .map(record::adequacy_columns)

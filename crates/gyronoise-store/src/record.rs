@@ -521,45 +521,44 @@ pub struct TermRow {
     pub unit: Option<String>,
 }
 
-/// The rows of the `term` table for one fit, read from the fit's JSON so that terms a
-/// later fit adds (every member of `terms` that has a `value`) are stored without a
-/// change here: the coefficients `a0..a4`, then each noise term.
-pub fn term_rows(fit_json: &Value) -> Vec<TermRow> {
-    let mut rows = Vec::new();
-    let f = |v: &Value, k: &str| v.get(k).and_then(Value::as_f64);
-    let b = |v: &Value, k: &str| v.get(k).and_then(Value::as_bool);
-    if let Some(cs) = fit_json.get("coefficients").and_then(Value::as_array) {
-        for (j, c) in cs.iter().enumerate() {
-            rows.push(TermRow {
-                name: Term::ALL
-                    .get(j)
-                    .map_or_else(|| format!("c{j}"), |t| t.coefficient_name().to_string()),
+/// The rows of the `term` table for one fit, from the typed fit: the coefficients
+/// `a0..a4` with their flags, then each IEEE noise term that has a value (by its JSON
+/// key, in that key's alphabetical order), `resolved` being the term's one verdict
+/// ([`ModelFit::verdict`]), as `fit --json`'s `terms.*.resolved` gives it.
+pub fn term_rows(f: &ModelFit) -> Vec<TermRow> {
+    let mut rows: Vec<TermRow> = Term::ALL
+        .iter()
+        .map(|&t| {
+            let c = f.coefficients[t.index()];
+            TermRow {
+                name: t.coefficient_name().to_string(),
                 kind: "coefficient".into(),
-                value: f(c, "value"),
-                stderr: f(c, "stderr"),
-                resolved: b(c, "resolved"),
-                at_bound: b(c, "at_bound"),
-                fixed: b(c, "fixed"),
-                unit: Term::ALL.get(j).map(|t| t.coefficient_unit().to_string()),
-            });
-        }
-    }
-    if let Some(ts) = fit_json.get("terms").and_then(Value::as_object) {
-        for (name, t) in ts {
-            if t.get("value").is_none() {
-                continue;
+                value: c.value,
+                stderr: c.stderr,
+                resolved: Some(c.resolved),
+                at_bound: Some(c.at_bound),
+                fixed: Some(c.fixed),
+                unit: Some(t.coefficient_unit().to_string()),
             }
-            rows.push(TermRow {
-                name: name.clone(),
-                kind: "noise_term".into(),
-                value: f(t, "value"),
-                stderr: f(t, "stderr"),
-                resolved: b(t, "resolved"),
-                at_bound: b(t, "at_bound"),
-                fixed: b(t, "fixed"),
-                unit: t.get("unit").and_then(Value::as_str).map(String::from),
-            });
+        })
+        .collect();
+    let mut terms: Vec<Term> = Term::ALL.to_vec();
+    terms.sort_by_key(|t| t.ieee_key());
+    for t in terms {
+        let n = f.terms.get(t);
+        if n.value.is_none() {
+            continue;
         }
+        rows.push(TermRow {
+            name: t.ieee_key().to_string(),
+            kind: "noise_term".into(),
+            value: n.value,
+            stderr: n.stderr,
+            resolved: Some(f.verdict(t).is_resolved()),
+            at_bound: None,
+            fixed: None,
+            unit: None,
+        });
     }
     rows
 }

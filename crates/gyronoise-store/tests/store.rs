@@ -272,27 +272,59 @@ fn check_finds_changed_and_missing_inputs() {
 }
 
 #[test]
-fn terms_a_later_fit_adds_are_stored() {
+fn term_rows_are_the_fit_s_terms_with_their_verdicts() {
+    use gyronoise::analysis::{run, AnalysisRequest};
+    use gyronoise::model::{FitOptions, Term, UncertaintyMethod};
+    use gyronoise::outliers::OutlierPolicy;
+    use gyronoise::{Estimator, InputKind, RateUnit, Series, SeriesUnit, TauGrid};
+    let mut x = 7u64;
+    let y: Vec<f64> = (0..20_000)
+        .map(|_| {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        })
+        .collect();
+    let s = Series::from_rate(&y, 1.0, SeriesUnit::DegPerHour).unwrap();
+    let opts = FitOptions {
+        uncertainty: UncertaintyMethod::Analytic,
+        ..FitOptions::new()
+    };
+    let req = AnalysisRequest::fitted(Estimator::Oavar, TauGrid::Octave, opts, OutlierPolicy::Flag);
+    let f = run(s, InputKind::Rate(RateUnit::DegPerHour), &req)
+        .unwrap()
+        .fit
+        .unwrap();
+    let rows = term_rows(&f);
+    for t in Term::ALL {
+        let r = &rows[t.index()];
+        let c = f.coefficients[t.index()];
+        assert_eq!(r.name, t.coefficient_name());
+        assert_eq!((r.value, r.stderr), (c.value, c.stderr), "{}", r.name);
+        assert_eq!(r.resolved, Some(c.resolved), "{}", r.name);
+    }
+    let noise = &rows[5..];
+    assert!(!noise.is_empty());
+    for r in noise {
+        let t = *Term::ALL.iter().find(|t| t.ieee_key() == r.name).unwrap();
+        assert_eq!(r.kind, "noise_term");
+        assert_eq!(r.value, f.terms.get(t).value, "{}", r.name);
+        assert_eq!(r.resolved, Some(f.verdict(t).is_resolved()), "{}", r.name);
+    }
+    // White rate noise: N is there and resolved.
+    let n = noise
+        .iter()
+        .find(|r| r.name == "arw_deg_per_sqrt_h")
+        .unwrap();
+    assert_eq!(n.resolved, Some(true));
+}
+
+#[test]
+fn adequacy_columns_read_the_member() {
     let fit = serde_json::json!({
-        "coefficients": [
-            {"value": 1e-7, "stderr": 1e-8, "resolved": true, "at_bound": false, "fixed": false},
-            {"value": 2e-7, "stderr": null, "resolved": false, "at_bound": true, "fixed": false}
-        ],
-        "terms": {
-            "arw_deg_per_sqrt_h": {"value": 4e-4, "stderr": 1e-5},
-            "markov_sigma_deg_per_h": {"value": 0.01, "stderr": 0.002, "resolved": true},
-            "not_a_term": 3
-        },
         "model_adequacy": {"adequate": false, "p_value": 0.001, "test": "chi2"}
     });
-    let rows = term_rows(&fit);
-    let names: Vec<&str> = rows.iter().map(|r| r.name.as_str()).collect();
-    assert_eq!(
-        names,
-        ["a0", "a1", "arw_deg_per_sqrt_h", "markov_sigma_deg_per_h"]
-    );
-    assert_eq!(rows[1].stderr, None);
-    assert_eq!(rows[3].resolved, Some(true));
     let (json, adequate, p) = gyronoise_store::record::adequacy_columns(&fit);
     assert!(json.unwrap().contains("chi2"));
     assert_eq!((adequate, p), (Some(false), Some(0.001)));
