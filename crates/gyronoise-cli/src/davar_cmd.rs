@@ -5,12 +5,12 @@
 
 use crate::args_shared::{OutputArgs, ReadArgs};
 use crate::output::{emit, style};
-use crate::render::{csv, json_string, table, Style, JSON_SCHEMA_VERSION};
+use crate::render::{csv, json_string, table, Style};
 use anyhow::Result;
 use clap::Args;
 use gyronoise::davar::{davar, Davar, DavarOptions, Stationarity, DEFAULT_LEVEL, DEFAULT_SEGMENTS};
 use gyronoise::{Error, Param};
-use serde_json::{json, Value};
+use serde_json::json;
 
 /// `gyronoise davar`.
 #[derive(Debug, Args)]
@@ -105,23 +105,6 @@ pub fn run(a: &DavarArgs) -> Result<()> {
     )
 }
 
-/// The verdict as JSON: the keys `fit --json`'s `stationarity` shares.
-pub fn stationarity_json(s: &Stationarity) -> Value {
-    json!({
-        "stationary": s.stationary,
-        "warmup_end_s": s.warmup_end_s,
-        "warmup_found": s.warmup_found,
-        "change_tau_s": s.change_tau_s,
-        "change_time_s": s.change_time_s,
-        "segments": s.test.segments,
-        "level": s.test.level,
-        "test": s.test.taus.iter().map(|t| json!({
-            "tau_s": t.tau_s, "statistic": t.statistic, "dof": t.dof,
-            "p_value": t.p_value, "worst_segment_start_s": t.worst_segment_start_s,
-        })).collect::<Vec<_>>(),
-    })
-}
-
 /// One sentence of the verdict.
 pub fn verdict_line(s: &Stationarity) -> String {
     if s.stationary {
@@ -144,26 +127,8 @@ fn render(d: &Davar, source: &str, unit: &str, style: Style) -> String {
     let st = &d.stationarity;
     match style {
         Style::Json => {
-            let mut v = json!({
-                "schema_version": JSON_SCHEMA_VERSION,
-                "source": source,
-                "tau0_s": d.tau0_s,
-                "window_s": d.window_s,
-                "step_s": d.step_s,
-                "tau_s": d.tau_s,
-                "windows": d.windows.iter().map(|w| json!({
-                    "start_s": w.start_s, "centre_s": w.centre_s,
-                    "adev": w.adev.iter().map(|x| if x.is_finite() { json!(x) } else { Value::Null }).collect::<Vec<_>>(),
-                })).collect::<Vec<_>>(),
-                "term_shifts": d.term_shifts.iter().map(|t| json!({
-                    "term": t.term.ieee_key(), "whole": t.whole, "after_warmup": t.after_warmup,
-                })).collect::<Vec<_>>(),
-                "units": {"adev": unit, "tau_s": "s", "window_s": "s", "warmup_end_s": "s"},
-                "reference": "Galleani & Tavella, IEEE Trans. UFFC 56(3), 2009 (dynamic Allan variance); Bartlett 1937 (test)",
-            });
-            if let (Value::Object(m), Value::Object(s)) = (&mut v, stationarity_json(st)) {
-                m.extend(s);
-            }
+            let mut v = gyronoise::json::davar(d, unit);
+            v["source"] = json!(source);
             json_string(&v)
         }
         Style::Csv => {

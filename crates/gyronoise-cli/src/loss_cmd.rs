@@ -3,13 +3,11 @@
 
 use crate::args_shared::OutputArgs;
 use crate::output::{emit, style};
-use crate::render::{csv, json_string, Style, JSON_SCHEMA_VERSION};
+use crate::render::{csv, json_string, Style};
 use anyhow::Result;
 use clap::Args;
-use gyronoise::theory::frequency_from_wavelength_nm;
-use gyronoise::theory::loss::{loss_from_b1, reach_target, LossCavity, LossEstimate, TargetReach};
+use gyronoise::theory::loss::{answer, cavity, LossAnswer, LossRequest};
 use gyronoise::{Error, Param};
-use serde_json::json;
 
 /// `gyronoise theory loss`.
 #[derive(Debug, Args)]
@@ -99,55 +97,27 @@ pub fn run(a: &LossArgs) -> Result<()> {
         )
         .into());
     }
-    let cavity = LossCavity {
-        modes: a.modes,
-        scale_factor_per_rad: a.k4,
-        path_length_m: a.length_m,
-        frequency_hz: frequency_from_wavelength_nm(a.wavelength_nm),
-    };
-    let loss = match a.b1 {
-        Some(b1) => Some(loss_from_b1(&cavity, b1, a.b1_stderr, a.confidence)?),
-        None => None,
-    };
-    let target = match a.target_arw {
-        Some(n) => Some(reach_target(&cavity, n, a.power_w, a.b1, a.b0)?),
-        None => None,
-    };
-    emit(
-        &a.out,
-        &render(a, &cavity, loss.as_ref(), target.as_ref(), style(&a.out)),
-    )
+    let answer = answer(&LossRequest {
+        cavity: cavity(a.modes, a.k4, a.length_m, a.wavelength_nm),
+        wavelength_nm: a.wavelength_nm,
+        b1_1e8_deg2_per_h_w: a.b1,
+        b1_stderr: a.b1_stderr,
+        confidence: a.confidence,
+        target_arw_deg_per_sqrt_h: a.target_arw,
+        power_w: a.power_w,
+        b0_1e8_deg2_per_h: a.b0,
+    })?;
+    emit(&a.out, &render(&answer, style(&a.out)))
 }
 
-fn render(
-    a: &LossArgs,
-    c: &LossCavity,
-    loss: Option<&LossEstimate>,
-    target: Option<&TargetReach>,
-    style: Style,
-) -> String {
-    let inputs = json!({"b1_1e8_deg2_per_h_w": a.b1, "b1_stderr": a.b1_stderr,
-        "k4_per_rad": a.k4, "length_m": a.length_m, "wavelength_nm": a.wavelength_nm,
-        "frequency_hz": c.frequency_hz, "modes": a.modes, "target_arw_deg_per_sqrt_h": a.target_arw,
-        "power_w": a.power_w, "b0_1e8_deg2_per_h": a.b0});
+fn render(answer: &LossAnswer, style: Style) -> String {
+    let (loss, target, r) = (
+        answer.loss.as_ref(),
+        answer.target.as_ref(),
+        &answer.request,
+    );
     match style {
-        Style::Json => json_string(&json!({
-            "schema_version": JSON_SCHEMA_VERSION,
-            "model": if a.modes == 2 { "round-trip loss from b1, two-mode gyro (eq. 6)" }
-                     else { "round-trip loss from b1, four-mode gyro (eqs. 8, 9)" },
-            "gamma": loss.map(|l| json!({"value": l.gamma, "low": l.low, "high": l.high,
-                                         "confidence": l.confidence})),
-            "q_factor": loss.map(|l| l.q_factor),
-            "target": target.map(|t| json!({
-                "target_arw_deg_per_sqrt_h": t.target_arw_deg_per_sqrt_h,
-                "loss_for_target": t.loss_for_target,
-                "intensity_quantum_only": t.intensity_quantum_only,
-                "intensity_with_b0": t.intensity_with_b0})),
-            "inputs": inputs,
-            "units": {"gamma": "fraction per round trip", "q_factor": "1",
-                      "intensity_quantum_only": "the unit of P in b1 (W for b1 in 1e-8 deg^2/h W)",
-                      "intensity_with_b0": "the unit of P in b1"},
-        })),
+        Style::Json => json_string(&gyronoise::json::loss(answer)),
         Style::Csv => {
             let f = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.6e}"));
             csv(
@@ -168,7 +138,7 @@ fn render(
                     f(loss.and_then(|l| l.high)),
                     loss.map_or(String::new(), |l| l.confidence.to_string()),
                     f(loss.map(|l| l.q_factor)),
-                    f(a.target_arw),
+                    f(r.target_arw_deg_per_sqrt_h),
                     f(target.and_then(|t| t.loss_for_target)),
                     f(target.and_then(|t| t.intensity_quantum_only)),
                     f(target.and_then(|t| t.intensity_with_b0)),
@@ -193,11 +163,11 @@ fn render(
                     "# to reach ARW N = {:.4e} deg/sqrt(h)\n",
                     t.target_arw_deg_per_sqrt_h
                 ));
-                if a.power_w.is_some() {
+                if r.power_w.is_some() {
                     match t.loss_for_target {
                         Some(g) => s.push_str(&format!(
                             "loss for N at P0 = {} W (quantum part alone): Gamma = {g:.4e}\n",
-                            a.power_w.unwrap_or_default()
+                            r.power_w.unwrap_or_default()
                         )),
                         None => s.push_str("no loss below 1 reaches N at this power\n"),
                     }
@@ -207,7 +177,7 @@ fn render(
                         "intensity for N, non-quantum part removed: P = {p:.4e}\n"
                     ));
                 }
-                if a.b0.is_some() {
+                if r.b0_1e8_deg2_per_h.is_some() {
                     match t.intensity_with_b0 {
                         Some(p) => s.push_str(&format!("intensity for N with b0: P = {p:.4e}\n")),
                         None => s.push_str("b0 alone is at or above N: no intensity reaches it\n"),

@@ -7,14 +7,12 @@
 use crate::args_shared::{OutputArgs, ReadArgs};
 use crate::choices::{FormatArg, InputArg, TimeUnitArg};
 use crate::output::{emit, style};
-use crate::render::{csv, json_string, table, Style, JSON_SCHEMA_VERSION};
-use anyhow::{Context, Result};
+use crate::render::{csv, json_string, table, Style};
+use anyhow::Result;
 use clap::Args;
-use gyronoise::analysis::AnalysisRequest;
-use gyronoise::model::{FitOptions, NoiseModel, Term, UncertaintyMethod};
-use gyronoise::outliers::OutlierPolicy;
+use gyronoise::model::{NoiseModel, Term};
 use gyronoise::plan::{plan, Plan, PlanRequest};
-use gyronoise::{Error, Estimator, Param, TauGrid};
+use gyronoise::{Error, Param};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 
@@ -275,25 +273,14 @@ pub fn run(a: &PlanArgs) -> Result<()> {
             crate::axes_cmd::warn_assumed_tau0(&read);
             let opts = read.options(false)?;
             let series = gyronoise::read::read_series(file, &opts)?;
-            let tau0 = series.tau0_s();
-            // The model's values are what the plan needs, not their errors: the analytic
-            // errors keep the fit fast.
-            let fit = FitOptions {
-                uncertainty: UncertaintyMethod::Analytic,
-                ..FitOptions::new()
-            };
-            let req = AnalysisRequest::fitted(
-                Estimator::Oavar,
-                TauGrid::Octave,
-                fit,
-                OutlierPolicy::Flag,
+            // The library's plan of a record: analysed as `fit` analyses it, then planned.
+            let (an, p) =
+                gyronoise::analysis::plan_record(series, opts.input, a.rel_error, a.confidence)?;
+            crate::say_warnings(&an.warnings, &an.outliers, true, None);
+            return emit(
+                &a.out,
+                &render(&p, &Source::File(file.clone()), style(&a.out)),
             );
-            let an = crate::analyse(series, opts.input, &req, None)?;
-            let f = an
-                .fit
-                .context("the analysis of a fit request returned no fit")?;
-            let model = NoiseModel::from_coefficients(f.model().coefficients);
-            (model, tau0, Source::File(file.clone()))
         }
         (None, Some(path), _) => {
             let (model, tau0) = model_from_fit_json(path)?;
@@ -353,36 +340,9 @@ fn hours(s: f64) -> String {
 fn render(p: &Plan, source: &Source, style: Style) -> String {
     match style {
         Style::Json => {
-            let mut terms = serde_json::Map::new();
-            for t in &p.terms {
-                terms.insert(
-                    t.term.ieee_key().into(),
-                    json!({
-                        "value": t.value,
-                        "record_length_s": t.record_length_s,
-                        "n_samples": t.n_samples,
-                        "tau_range_s": t.tau_range_s.map(|(a, b)| [a, b]),
-                        "reachable": t.record_length_s.is_some(),
-                    }),
-                );
-            }
-            json_string(&json!({
-                "schema_version": JSON_SCHEMA_VERSION,
-                "source": source_json(source),
-                "tau0_s": p.tau0_s,
-                "rel_error": p.rel_error,
-                "confidence": p.confidence,
-                "z": p.z,
-                "record_length_s": p.record_length_s,
-                "terms": terms,
-                "max_record_samples": gyronoise::plan::MAX_PLAN_SAMPLES,
-                "method": "GLS of the octave OAVAR points (m <= N/8) with their exact covariance at the model; \
-                           term resolved when z se / term <= rel_error (docs/plan.md)",
-                "units": {"record_length_s": "s", "tau_range_s": "s", "tau0_s": "s",
-                          "arw_deg_per_sqrt_h": "deg/sqrt(h)", "bias_instability_deg_per_h": "deg/h",
-                          "quantization_deg": "deg", "rate_random_walk_deg_per_h_per_sqrt_h": "deg/h/sqrt(h)",
-                          "rate_ramp_deg_per_h2": "deg/h^2"},
-            }))
+            let mut v = gyronoise::json::plan(p);
+            v["source"] = source_json(source);
+            json_string(&v)
         }
         Style::Csv => {
             let f = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.6e}"));

@@ -110,7 +110,7 @@ fn render_psd(spectra: &[(&str, Psd)], source: &str, style: Style) -> String {
         Style::Csv => {
             let mut rows = Vec::new();
             for (name, p) in spectra {
-                for i in 0..p.psd.len() {
+                for (i, density) in p.noise_density().enumerate() {
                     let mut r = if several {
                         vec![name.to_string()]
                     } else {
@@ -121,7 +121,7 @@ fn render_psd(spectra: &[(&str, Psd)], source: &str, style: Style) -> String {
                         format!("{}", p.psd[i]),
                         format!("{}", p.psd_low[i]),
                         format!("{}", p.psd_high[i]),
-                        format!("{}", (p.psd[i] / 2.0).sqrt()),
+                        format!("{density}"),
                     ]);
                     rows.push(r);
                 }
@@ -156,39 +156,9 @@ fn rate(p: &Psd) -> &'static str {
     p.unit.rate_label()
 }
 
-/// One spectrum as JSON: the arrays, the white level (`noise_density`) and the lines.
+/// One spectrum as JSON: the library's document ([`gyronoise::json::psd`]).
 fn psd_json(p: &Psd) -> Value {
-    let u = rate(p);
-    let white = p.white.map(|w| {
-        json!({
-            "value": w.density.value, "low": w.density.low, "high": w.density.high,
-            "unit": format!("{u}/sqrt(Hz)"),
-            "arw_deg_per_sqrt_h": w.arw_deg_per_sqrt_h,
-            "psd": w.psd,
-            "band_hz": [w.f_low_hz, w.f_high_hz],
-            "n_bins": w.n_bins, "dof": w.dof,
-        })
-    });
-    json!({
-        "schema_version": render::JSON_SCHEMA_VERSION,
-        "tau0_s": p.tau0_s,
-        "segment_len": p.segment_len,
-        "n_segments": p.n_segments,
-        "dof": p.dof,
-        "confidence": p.confidence,
-        "frequency_hz": p.frequency_hz,
-        "psd": p.psd,
-        "psd_low": p.psd_low,
-        "psd_high": p.psd_high,
-        "noise_density": white,
-        "lines": p.lines.iter().map(|l| json!({
-            "frequency_hz": l.frequency_hz, "amplitude": l.amplitude, "ratio": l.ratio,
-        })).collect::<Vec<_>>(),
-        "units": {
-            "frequency_hz": "Hz", "psd": format!("({u})^2/Hz (one-sided)"),
-            "noise_density": format!("{u}/sqrt(Hz)"), "amplitude": u,
-        },
-    })
+    gyronoise::json::psd(p)
 }
 
 /// The text view: the white level and the lines (the bins themselves are in CSV / JSON).

@@ -11,7 +11,7 @@ use serde_json::{json, Value};
 use std::fmt::Write;
 
 /// Version of the JSON layout; bumped on any incompatible change.
-pub const JSON_SCHEMA_VERSION: u32 = 3;
+pub const JSON_SCHEMA_VERSION: u32 = gyronoise::json::SCHEMA_VERSION;
 
 /// Output format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -947,7 +947,7 @@ pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
     v["stationarity"] = f
         .stationarity
         .as_ref()
-        .map_or(Value::Null, crate::davar_cmd::stationarity_json);
+        .map_or(Value::Null, gyronoise::json::stationarity);
     v
 }
 

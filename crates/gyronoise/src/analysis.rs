@@ -398,6 +398,49 @@ fn fit_stationarity(series: &Series) -> Option<crate::davar::Stationarity> {
     crate::davar::stationarity(series, &o).ok()
 }
 
+/// The test plan from a record (`gyronoise plan FILE`): the record analysed as `fit`
+/// analyses it, with the analytic errors (the plan needs the model's values, not their
+/// errors, and the analytic errors keep it fast), then planned at its sample interval to
+/// `rel_error` at `confidence` ([`crate::plan::plan`]). Returns the analysis (its
+/// warnings for the front end to say) and the plan.
+///
+/// # Errors
+/// Those of [`run`] and [`crate::plan::plan`]; [`Error::InvalidParameter`] when the fit
+/// leaves every term at zero (nothing to plan for).
+pub fn plan_record(
+    series: Series,
+    input: InputKind,
+    rel_error: f64,
+    confidence: f64,
+) -> Result<(Analysis, crate::plan::Plan)> {
+    let tau0_s = series.tau0_s();
+    let fit = FitOptions {
+        uncertainty: crate::model::UncertaintyMethod::Analytic,
+        ..FitOptions::new()
+    };
+    let req = AnalysisRequest::fitted(Estimator::Oavar, TauGrid::Octave, fit, OutlierPolicy::Flag);
+    let a = run(series, input, &req)?;
+    let f = a
+        .fit
+        .as_ref()
+        .ok_or_else(|| Error::Numerical("the analysis of a fit request returned no fit".into()))?;
+    let model = crate::model::NoiseModel::from_coefficients(f.model().coefficients);
+    if model.coefficients.iter().all(|c| *c == 0.0) {
+        return Err(Error::invalid(
+            crate::error::Param::Data,
+            "all terms zero",
+            "the record's fit has no term to plan for",
+        ));
+    }
+    let p = crate::plan::plan(&crate::plan::PlanRequest {
+        model,
+        tau0_s,
+        rel_error,
+        confidence,
+    })?;
+    Ok((a, p))
+}
+
 /// A manifest's analysis: its runs, each analysed, and each campaign's sweep fit.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepAnalysis {

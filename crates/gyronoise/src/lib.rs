@@ -44,6 +44,7 @@ pub mod davar;
 pub mod error;
 pub mod fit;
 pub mod fmt;
+pub mod json;
 pub mod manifest;
 pub mod model;
 pub mod outliers;

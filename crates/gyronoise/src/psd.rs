@@ -161,6 +161,15 @@ pub struct Psd {
     pub lines: Vec<Line>,
 }
 
+impl Psd {
+    /// Each bin's noise density `sqrt(psd / 2)`, rate unit/sqrt(Hz): the two-sided
+    /// amplitude density, which is the IEEE angle random walk coefficient where the
+    /// spectrum is white (the module's conventions).
+    pub fn noise_density(&self) -> impl Iterator<Item = f64> + '_ {
+        self.psd.iter().map(|s| (s / 2.0).sqrt())
+    }
+}
+
 /// The default segment length for `n` samples: the largest power of two with
 /// [`DEFAULT_MIN_SEGMENTS`] non-overlapping segments in the record, between
 /// [`MIN_SEGMENT_LEN`] and [`MAX_DEFAULT_SEGMENT_LEN`].

@@ -242,6 +242,96 @@ pub fn reach_target(
     })
 }
 
+/// One `theory loss` question, as every front end asks it: the cavity, and b1 (for the
+/// loss) and/or a target ARW (for what reaches it).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LossRequest {
+    /// The cavity.
+    pub cavity: LossCavity,
+    /// The laser's vacuum wavelength, nm (the cavity's frequency is `c / wavelength`).
+    pub wavelength_nm: f64,
+    /// The sweep's b1, 1e-8 deg^2/h W (P in watts per mode).
+    pub b1_1e8_deg2_per_h_w: Option<f64>,
+    /// Its standard error (same unit): gives Gamma's interval.
+    pub b1_stderr: Option<f64>,
+    /// Two-sided confidence of Gamma's interval.
+    pub confidence: f64,
+    /// A target ARW N, deg/sqrt(h).
+    pub target_arw_deg_per_sqrt_h: Option<f64>,
+    /// Power per mode P0, W (with the target: the loss that reaches it).
+    pub power_w: Option<f64>,
+    /// The sweep's b0, 1e-8 deg^2/h (with the target and b1).
+    pub b0_1e8_deg2_per_h: Option<f64>,
+}
+
+/// The answer to a [`LossRequest`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LossAnswer {
+    /// The question.
+    pub request: LossRequest,
+    /// The loss from b1, when b1 was given.
+    pub loss: Option<LossEstimate>,
+    /// What reaches the target, when one was given.
+    pub target: Option<TargetReach>,
+}
+
+/// The cavity of four or two modes at a wavelength.
+pub fn cavity(
+    modes: u32,
+    scale_factor_per_rad: f64,
+    path_length_m: f64,
+    wavelength_nm: f64,
+) -> LossCavity {
+    LossCavity {
+        modes,
+        scale_factor_per_rad,
+        path_length_m,
+        frequency_hz: super::frequency_from_wavelength_nm(wavelength_nm),
+    }
+}
+
+/// Answers `r`: [`loss_from_b1`] when b1 is given, [`reach_target`] when a target is.
+///
+/// # Errors
+/// Those of [`loss_from_b1`] and [`reach_target`]; [`Error::InvalidParameter`] when
+/// neither b1 nor a target is given, or a target has neither a power nor b1.
+pub fn answer(r: &LossRequest) -> Result<LossAnswer> {
+    let (b1, target) = (r.b1_1e8_deg2_per_h_w, r.target_arw_deg_per_sqrt_h);
+    if b1.is_none() && target.is_none() {
+        return Err(Error::invalid(
+            Param::B1,
+            "(none)",
+            "give b1 (the loss from it) or a target ARW (what reaches it)",
+        ));
+    }
+    if let (Some(n), None, None) = (target, r.power_w, b1) {
+        return Err(Error::invalid(
+            Param::Arw,
+            n,
+            "a target needs the power per mode (the loss that reaches it) or b1 (the intensity)",
+        ));
+    }
+    let loss = match b1 {
+        Some(b1) => Some(loss_from_b1(&r.cavity, b1, r.b1_stderr, r.confidence)?),
+        None => None,
+    };
+    let target = match target {
+        Some(n) => Some(reach_target(
+            &r.cavity,
+            n,
+            r.power_w,
+            b1,
+            r.b0_1e8_deg2_per_h,
+        )?),
+        None => None,
+    };
+    Ok(LossAnswer {
+        request: *r,
+        loss,
+        target,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
