@@ -743,6 +743,198 @@ fn predict<'py>(
 
 /// Panics inside [`guarded`], for the test that a panic reaches Python as `RuntimeError`
 /// (on the calling thread and on a rayon worker).
+/// The one-sided Welch spectrum of a series: `gyronoise psd --json`'s document
+/// ([`gyronoise::json::psd`]), as JSON text.
+#[pyfunction]
+#[pyo3(signature = (series, segment_len=None, confidence=DEFAULT_CONFIDENCE))]
+fn psd(
+    py: Python<'_>,
+    series: &PySeries,
+    segment_len: Option<usize>,
+    confidence: f64,
+) -> PyResult<String> {
+    let s = &series.inner;
+    guarded(py, || {
+        check_confidence(confidence)?;
+        let opts = gyronoise::psd::PsdOptions {
+            segment_len,
+            confidence,
+        };
+        Ok(gyronoise::json::psd(&gyronoise::psd::welch(s, &opts)?).to_string())
+    })
+}
+
+/// Seconds as whole samples of `tau0` (at least one), or `InvalidParameter` naming `key`.
+fn samples_of(
+    key: &'static str,
+    seconds: Option<f64>,
+    tau0: f64,
+) -> gyronoise::Result<Option<usize>> {
+    match seconds {
+        None => Ok(None),
+        Some(t) if t.is_finite() && t > 0.0 => Ok(Some(((t / tau0).round() as usize).max(1))),
+        Some(t) => Err(Error::invalid(
+            gyronoise::Param::Named(key),
+            t,
+            "must be a positive number of seconds",
+        )),
+    }
+}
+
+/// The dynamic Allan deviation, the stationarity test and the warm-up detector:
+/// `gyronoise davar --json`'s document ([`gyronoise::json::davar`]), as JSON text.
+#[pyfunction]
+#[pyo3(signature = (series, window=None, step=None, segments=gyronoise::davar::DEFAULT_SEGMENTS, level=gyronoise::davar::DEFAULT_LEVEL))]
+fn davar(
+    py: Python<'_>,
+    series: &PySeries,
+    window: Option<f64>,
+    step: Option<f64>,
+    segments: usize,
+    level: f64,
+) -> PyResult<String> {
+    let s = &series.inner;
+    guarded(py, || {
+        let tau0 = s.tau0_s();
+        if segments < 2 {
+            return Err(Error::invalid(
+                gyronoise::Param::Named("segments"),
+                segments,
+                "the test needs at least 2 segments",
+            ));
+        }
+        if !(level.is_finite() && level > 0.0 && level < 1.0) {
+            return Err(Error::invalid(
+                gyronoise::Param::Named("level"),
+                level,
+                "the level must be between 0 and 1 (0.05)",
+            ));
+        }
+        let o = gyronoise::davar::DavarOptions {
+            window_samples: samples_of("window", window, tau0)?,
+            step_samples: samples_of("step", step, tau0)?,
+            segments,
+            level,
+            ..Default::default()
+        };
+        let d = gyronoise::davar::davar(s, &o)?;
+        Ok(gyronoise::json::davar(&d, s.unit().rate_label()).to_string())
+    })
+}
+
+/// The test plan of a record, fitted as `gyronoise plan FILE` fits it
+/// ([`gyronoise::analysis::plan_record`]): `plan --json`'s document without `source`.
+#[pyfunction]
+#[pyo3(signature = (series, rel_error, confidence))]
+fn plan_series(
+    py: Python<'_>,
+    series: &PySeries,
+    rel_error: f64,
+    confidence: f64,
+) -> PyResult<String> {
+    let (s, input) = (&series.inner, series.input);
+    guarded(py, || {
+        let (_, p) = gyronoise::analysis::plan_record(s.clone(), input, rel_error, confidence)?;
+        Ok(gyronoise::json::plan(&p).to_string())
+    })
+}
+
+/// The test plan of a model: `ieee` the five terms in IEEE units in the fit's order
+/// (B, N, Q, K, R; 0 for a term not in the model) when `coefficients` is false, else the
+/// coefficients a0..a4 of eq. 1 (a fit's).
+#[pyfunction]
+#[pyo3(signature = (values, coefficients, tau0, rel_error, confidence))]
+fn plan_model(
+    py: Python<'_>,
+    values: [f64; 5],
+    coefficients: bool,
+    tau0: f64,
+    rel_error: f64,
+    confidence: f64,
+) -> PyResult<String> {
+    guarded(py, || {
+        for v in values {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::invalid(
+                    gyronoise::Param::Named("model"),
+                    v,
+                    "every term must be finite and >= 0",
+                ));
+            }
+        }
+        if values.iter().all(|v| *v == 0.0) {
+            return Err(Error::invalid(
+                gyronoise::Param::Named("model"),
+                "all terms zero",
+                "give at least one positive term to plan for",
+            ));
+        }
+        let model = if coefficients {
+            gyronoise::NoiseModel::from_coefficients(values)
+        } else {
+            gyronoise::NoiseModel::from_ieee(values)
+        };
+        let p = gyronoise::plan::plan(&gyronoise::plan::PlanRequest {
+            model,
+            tau0_s: tau0,
+            rel_error,
+            confidence,
+        })?;
+        Ok(gyronoise::json::plan(&p).to_string())
+    })
+}
+
+/// The cavity loss from b1 and what reaches a target ARW: `gyronoise theory loss
+/// --json`'s document ([`gyronoise::json::loss`]), as JSON text.
+#[pyfunction]
+#[pyo3(signature = (k4, length_m, wavelength_nm, b1=None, b1_stderr=None, confidence=0.95, modes=4, target_arw=None, power_w=None, b0=None))]
+#[allow(clippy::too_many_arguments)]
+fn loss(
+    py: Python<'_>,
+    k4: f64,
+    length_m: f64,
+    wavelength_nm: f64,
+    b1: Option<f64>,
+    b1_stderr: Option<f64>,
+    confidence: f64,
+    modes: u32,
+    target_arw: Option<f64>,
+    power_w: Option<f64>,
+    b0: Option<f64>,
+) -> PyResult<String> {
+    guarded(py, || {
+        use gyronoise::theory::loss::{answer, cavity, LossRequest};
+        // Checked here so that the message names this function's keywords.
+        let given = [
+            ("k4", Some(k4), "the scale factor"),
+            ("length_m", Some(length_m), "the path length"),
+            ("wavelength_nm", Some(wavelength_nm), "the wavelength"),
+            ("target_arw", target_arw, "the target ARW"),
+            ("power_w", power_w, "the power per mode"),
+        ];
+        for (key, v, what) in given {
+            if let Some(v) = v.filter(|v| !(v.is_finite() && *v > 0.0)) {
+                return Err(Error::invalid(
+                    gyronoise::Param::Named(key),
+                    v,
+                    &format!("{what} must be positive"),
+                ));
+            }
+        }
+        let a = answer(&LossRequest {
+            cavity: cavity(modes, k4, length_m, wavelength_nm),
+            wavelength_nm,
+            b1_1e8_deg2_per_h_w: b1,
+            b1_stderr,
+            confidence,
+            target_arw_deg_per_sqrt_h: target_arw,
+            power_w,
+            b0_1e8_deg2_per_h: b0,
+        })?;
+        Ok(gyronoise::json::loss(&a).to_string())
+    })
+}
+
 #[pyfunction]
 fn _panic_for_test(py: Python<'_>, on_worker: bool) -> PyResult<()> {
     guarded(py, || {
@@ -779,6 +971,11 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(freq_to_phase, m)?)?;
     m.add_function(wrap_pyfunction!(predict, m)?)?;
+    m.add_function(wrap_pyfunction!(psd, m)?)?;
+    m.add_function(wrap_pyfunction!(davar, m)?)?;
+    m.add_function(wrap_pyfunction!(plan_series, m)?)?;
+    m.add_function(wrap_pyfunction!(plan_model, m)?)?;
+    m.add_function(wrap_pyfunction!(loss, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     // The library's one table of the model's terms, a0..a4 in order.
     let terms: Vec<_> = Term::ALL

@@ -3,7 +3,9 @@
 - The Allan variance family with confidence intervals (:func:`allan`), the IEEE
   noise-model fit with a standard error and a resolved flag on every term (:func:`fit`),
   the a1 = b0 + b1/P split of a ring laser gyro sweep (:func:`sweep`), a seeded
-  simulator (:func:`simulate`) and the file reader (:func:`read`): the CLI's commands.
+  simulator (:func:`simulate`) and the file reader (:func:`read`); the spectrum
+  (:func:`psd`), the dynamic Allan deviation and stationarity (:func:`davar`), the test
+  planner (:func:`plan`) and the cavity loss (:func:`loss`): the CLI's commands.
 - allantools-compatible functions (``oadev``, ``adev``, ``mdev``, ``tdev``, ``hdev``,
   ``ohdev``, ``totdev``, ``mtotdev``, ``ttotdev``, ``htotdev``, ``theo1``, ``mtie``,
   ``tierms``): ``import gyronoise as allantools`` runs an allantools script unchanged for
@@ -22,7 +24,11 @@ from ._api import (
     FitResult,
     SweepResult,
     allan,
+    davar,
     fit,
+    loss,
+    plan,
+    psd,
     read,
     series,
     simulate,
@@ -57,6 +63,10 @@ __all__ = [
     "series",
     "simulate",
     "sweep",
+    "psd",
+    "davar",
+    "plan",
+    "loss",
     "adev",
     "oadev",
     "mdev",

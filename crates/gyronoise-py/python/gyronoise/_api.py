@@ -33,6 +33,10 @@ __all__ = [
     "fit",
     "sweep",
     "simulate",
+    "psd",
+    "davar",
+    "plan",
+    "loss",
 ]
 
 _MAX_ROWS = 40
@@ -674,4 +678,163 @@ def simulate(
         b0,
         b1,
         intensity,
+    )
+
+
+def psd(
+    data: Union[Series, ArrayLike],
+    tau0: float = 1.0,
+    input: str = "rate",
+    unit: Optional[str] = None,
+    *,
+    scale_factor: Optional[float] = None,
+    segment_len: Optional[int] = None,
+    confidence: float = DEFAULT_CONFIDENCE,
+) -> Dict[str, Any]:
+    """The one-sided Welch spectrum of the rate, its white level as a noise density and
+    its spectral lines: the dict of ``gyronoise psd --json`` (without ``source``).
+
+    Keys: ``frequency_hz``, ``psd``, ``psd_low``, ``psd_high`` (lists, the rate unit
+    squared per Hz), ``noise_density`` (``value``, ``low``, ``high``, ``unit``,
+    ``arw_deg_per_sqrt_h`` for a deg/h series, ..., or ``None`` without a white plateau),
+    ``lines`` (``frequency_hz``, ``amplitude``, ``ratio``), ``segment_len``,
+    ``n_segments``, ``dof``, ``confidence``, ``units``. ``segment_len`` defaults to the
+    largest power of two with 16 non-overlapping segments in the record (docs/psd.md).
+    """
+    s = _as_series(data, tau0, input, unit, scale_factor, False)
+    seg = None if segment_len is None else int(segment_len)
+    return json.loads(_native.psd(s, seg, float(confidence)))
+
+
+def davar(
+    data: Union[Series, ArrayLike],
+    tau0: float = 1.0,
+    input: str = "rate",
+    unit: Optional[str] = None,
+    *,
+    scale_factor: Optional[float] = None,
+    window: Optional[float] = None,
+    step: Optional[float] = None,
+    segments: int = 4,
+    level: float = 0.05,
+) -> Dict[str, Any]:
+    """The dynamic Allan deviation (Galleani & Tavella 2009), the segments' stationarity
+    test and the warm-up detector: the dict of ``gyronoise davar --json`` (without
+    ``source``).
+
+    ``window`` and ``step`` in seconds (default: a quarter of the record, a quarter of the
+    window); ``segments`` disjoint segments for Bartlett's test at each tau, at ``level``.
+    Keys: ``stationary`` (bool), ``warmup_end_s`` (``None`` when stationary or when no
+    end is found), ``change_tau_s``, ``change_time_s``, ``test``, ``tau_s``, ``windows``
+    (each ``start_s``, ``centre_s``, ``adev``), ``term_shifts``, ``units``.
+    """
+    s = _as_series(data, tau0, input, unit, scale_factor, False)
+    return json.loads(
+        _native.davar(
+            s,
+            None if window is None else float(window),
+            None if step is None else float(step),
+            int(segments),
+            float(level),
+        )
+    )
+
+
+def plan(
+    data: Union[Series, ArrayLike, None] = None,
+    tau0: Optional[float] = None,
+    input: str = "rate",
+    unit: Optional[str] = None,
+    *,
+    scale_factor: Optional[float] = None,
+    fit: Optional["FitResult"] = None,
+    arw: Optional[float] = None,
+    bias_instability: Optional[float] = None,
+    rrw: Optional[float] = None,
+    quantization: Optional[float] = None,
+    rate_ramp: Optional[float] = None,
+    rel_error: float = 0.1,
+    confidence: float = 0.95,
+) -> Dict[str, Any]:
+    """The test planner: the record length and tau range that resolve each noise term to
+    ``rel_error`` at ``confidence``, the dict of ``gyronoise plan --json`` (without
+    ``source``).
+
+    The model comes from one of: a record (``data``, fitted as ``gyronoise plan FILE``
+    fits it), a :class:`FitResult` (``fit=``; its coefficients, at its curve's tau0 unless
+    ``tau0`` is given) or datasheet values in IEEE units (``arw`` deg/sqrt(h),
+    ``bias_instability`` deg/h, ``rrw`` deg/h/sqrt(h), ``quantization`` deg, ``rate_ramp``
+    deg/h^2, with ``tau0`` in seconds). ``terms`` holds, per term key,
+    ``record_length_s``, ``n_samples``, ``tau_range_s`` and ``reachable``;
+    ``record_length_s`` at the top is the length that resolves every term.
+    """
+    if not (0.0 < float(rel_error) < 1.0):
+        raise ValueError(
+            f"invalid rel_error = {rel_error}: the relative error must be between 0 and 1 (0.1 for 10 %)"
+        )
+    if not (0.0 < float(confidence) < 1.0):
+        raise ValueError(
+            f"invalid confidence = {confidence}: the confidence must be between 0 and 1 (0.95 for 95 %)"
+        )
+    datasheet = [bias_instability, arw, quantization, rrw, rate_ramp]
+    sources = sum(x is not None for x in (data, fit)) + (any(v is not None for v in datasheet))
+    if sources != 1:
+        raise ValueError(
+            "invalid plan: give exactly one of a record (data), a fit (fit=) or datasheet "
+            "values (arw=, bias_instability=, rrw=, quantization=, rate_ramp= with tau0=)"
+        )
+    if data is not None:
+        s = _as_series(data, 1.0 if tau0 is None else tau0, input, unit, scale_factor, False)
+        return json.loads(_native.plan_series(s, float(rel_error), float(confidence)))
+    if fit is not None:
+        values = [max(c.value or 0.0, 0.0) for c in fit.coefficients.values()]
+        t0 = fit.curve.tau0 if tau0 is None else float(tau0)
+        return json.loads(
+            _native.plan_model(values, True, float(t0), float(rel_error), float(confidence))
+        )
+    if tau0 is None:
+        raise ValueError(
+            "invalid tau0 = None: a datasheet plan needs the sample interval tau0 in seconds"
+        )
+    values = [0.0 if v is None else float(v) for v in datasheet]
+    return json.loads(
+        _native.plan_model(values, False, float(tau0), float(rel_error), float(confidence))
+    )
+
+
+def loss(
+    b1: Optional[float] = None,
+    *,
+    k4: float,
+    length_m: float,
+    wavelength_nm: float,
+    b1_stderr: Optional[float] = None,
+    confidence: float = 0.95,
+    modes: int = 4,
+    target_arw: Optional[float] = None,
+    power_w: Optional[float] = None,
+    b0: Optional[float] = None,
+) -> Dict[str, Any]:
+    """The cavity's round-trip loss Gamma from the sweep's quantum coefficient b1 (eq. 9
+    turned around; b1 in 1e-8 deg^2/h W with P in watts per mode), and with ``target_arw``
+    (deg/sqrt(h)) the loss (``power_w``) or intensity (``b1``, ``b0``) that reaches it:
+    the dict of ``gyronoise theory loss --json`` (docs/theory-loss.md).
+
+    ``gamma`` has ``value``, ``low``, ``high`` (the interval at ``confidence`` when
+    ``b1_stderr`` is given) and ``confidence``; ``q_factor``; ``target`` has
+    ``loss_for_target``, ``intensity_quantum_only``, ``intensity_with_b0``.
+    """
+    return json.loads(
+        _native.loss(
+            float(k4),
+            float(length_m),
+            float(wavelength_nm),
+            None if b1 is None else float(b1),
+            None if b1_stderr is None else float(b1_stderr),
+            float(confidence),
+            int(modes),
+            None if target_arw is None else float(target_arw),
+            None if power_w is None else float(power_w),
+            None if b0 is None else float(b0),
+        )
     )

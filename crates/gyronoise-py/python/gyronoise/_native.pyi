@@ -17,6 +17,11 @@ __all__ = [
     "evaluate",
     "freq_to_phase",
     "predict",
+    "psd",
+    "davar",
+    "plan_series",
+    "plan_model",
+    "loss",
     "_panic_for_test",
     "TERMS",
     "DEFAULT_CONFIDENCE",
@@ -143,4 +148,28 @@ def evaluate(
 ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.uint64]]: ...
 def freq_to_phase(freq: npt.NDArray[np.float64], tau0: float) -> npt.NDArray[np.float64]: ...
 def predict(fit_json: str, tau: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
+def psd(series: Series, segment_len: Optional[int] = ..., confidence: float = ...) -> str: ...
+def davar(
+    series: Series,
+    window: Optional[float] = ...,
+    step: Optional[float] = ...,
+    segments: int = ...,
+    level: float = ...,
+) -> str: ...
+def plan_series(series: Series, rel_error: float, confidence: float) -> str: ...
+def plan_model(
+    values: List[float], coefficients: bool, tau0: float, rel_error: float, confidence: float
+) -> str: ...
+def loss(
+    k4: float,
+    length_m: float,
+    wavelength_nm: float,
+    b1: Optional[float] = ...,
+    b1_stderr: Optional[float] = ...,
+    confidence: float = ...,
+    modes: int = ...,
+    target_arw: Optional[float] = ...,
+    power_w: Optional[float] = ...,
+    b0: Optional[float] = ...,
+) -> str: ...
 def _panic_for_test(on_worker: bool) -> None: ...
