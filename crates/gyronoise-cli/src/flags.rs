@@ -75,7 +75,7 @@ pub fn flag(p: Param) -> &'static str {
 
 /// The CLI's spelling of the parameters the library's messages mention: flags, and a
 /// setting as the flag and its value (`--outliers remove`).
-struct Flags;
+pub(crate) struct Flags;
 
 impl gyronoise::error::Spelling for Flags {
     fn param(&self, p: Param) -> String {

@@ -1,8 +1,7 @@
 //! Renderers: each result as a readable table, CSV or JSON. Every renderer returns the
 //! bytes to write; nothing here prints.
 
-use gyronoise::model::readings::{Reading, Readings};
-use gyronoise::model::{FitWarning, ModelFit, NoiseTerm, Term};
+use gyronoise::model::{ModelFit, NoiseTerm, Term};
 use gyronoise::outliers::{OutlierPolicy, OutlierReport};
 use gyronoise::sweep::CampaignFit;
 use gyronoise::theory::Arw;
@@ -250,11 +249,7 @@ pub fn allan_outlier_note(screened: Screened) -> Option<String> {
 /// policy. Under `--outliers keep` the record is not screened, so the member is absent.
 fn outliers_json(screened: Screened) -> Option<Value> {
     let (r, policy) = screened?;
-    r.any().then(|| {
-        let mut v = json!(r);
-        v["policy"] = json!(policy.name());
-        v
-    })
+    gyronoise::json::outliers(r, policy)
 }
 
 /// The Allan curve; `outliers`, when some were found, is said in the table's header and
@@ -481,19 +476,10 @@ fn allan_json_head(curve: &Curve, outliers: Screened) -> Value {
     v
 }
 
-/// The IEEE terms in the order of the tables.
-const IEEE_ORDER: [Term; 5] = [
-    Term::AngleRandomWalk,
-    Term::BiasInstability,
-    Term::Quantization,
-    Term::RateRandomWalk,
-    Term::RateRamp,
-];
-
-/// The IEEE terms as the fit reports them (`ModelFit::terms`: N is the white level at
-/// tau >> T_c when a filter-like Markov term carries part of it).
+/// The IEEE terms as the fit reports them, in the tables' order
+/// ([`ModelFit::ieee_terms`]).
 fn term_list(f: &ModelFit) -> [(Term, NoiseTerm); 5] {
-    IEEE_ORDER.map(|t| (t, f.terms.get(t)))
+    f.ieee_terms()
 }
 
 /// Whether a term of the extra table is resolved, and if not why.
@@ -812,183 +798,10 @@ fn duration(s: f64) -> String {
     }
 }
 
-/// The model fit as a JSON value.
+/// The model fit as a JSON value: the library's document ([`gyronoise::json::fit`]),
+/// its warnings' parameters spelled as this CLI's flags.
 pub fn fit_json(f: &ModelFit, curve: &Curve) -> Value {
-    let mut coefficients = serde_json::Map::new();
-    for term in Term::ALL {
-        let c = f.coefficients[term.index()];
-        coefficients.insert(
-            term.coefficient_name().into(),
-            json!({"value": c.value, "stderr": c.stderr, "resolved": c.resolved,
-                   "verdict": f.verdict(term).name(),
-                   "at_bound": c.at_bound, "fixed": c.fixed,
-                   "fitted": c.value.is_some()}),
-        );
-    }
-    let mut terms = serde_json::Map::new();
-    for (term, t) in term_list(f) {
-        terms.insert(
-            term.ieee_key().into(),
-            // One verdict per physical term: `resolved` and `verdict` are the
-            // coefficient's (`ModelFit::verdict`); `upper_95` only when unresolved.
-            {
-                let mut e = json!({"value": t.value, "stderr": t.stderr,
-                                   "resolved": f.verdict(term).is_resolved(),
-                                   "verdict": f.verdict(term).name()});
-                if let Some(u) = f.upper_95(term) {
-                    e["upper_95"] = json!(u);
-                }
-                if let Some(l) = f.resolving_record_s[term.index()] {
-                    e["resolving_record_s"] = json!(l);
-                }
-                if let Some(x) = f.outlier_effect.iter().find(|x| x.term == term) {
-                    e["outlier_effect"] = json!({"value_recorded": x.value_recorded,
-                        "value_cleaned": x.value_cleaned, "shift": x.shift,
-                        "tolerance": x.tolerance, "moved": x.moved});
-                }
-                e
-            },
-        );
-    }
-    let (a1, a1se) = f.a1_paper_units();
-    let mut v = json!({
-        "schema_version": JSON_SCHEMA_VERSION,
-        "estimator": curve.estimator.name(),
-        "tau0_s": curve.tau0_s,
-        "n_samples": curve.n_samples,
-        "coefficients": coefficients,
-        "terms": terms,
-        "a1_1e8_deg2_per_h": {"value": a1, "stderr": a1se},
-        "tau_range_s": [f.tau_range_s.0, f.tau_range_s.1],
-        "n_points": f.n_points,
-        "weighting": f.weighting,
-        "nonneg": f.nonneg,
-        "reduced_chi2": f.reduced_chi2,
-        "model_adequacy": f.adequacy.map(|a| json!({
-            "statistic": a.statistic, "dof": a.dof, "p_value": a.p_value,
-            "verdict": a.verdict.name(), "reference": a.reference,
-            "level": gyronoise::model::ADEQUACY_LEVEL,
-            "residual_region": a.region,
-        })),
-        "uncertainty": f.uncertainty,
-        "counting_model": f.counting,
-        "uncertainty_method": gyronoise::uncertainty::describe(&f.uncertainty),
-        "warnings": f.warnings.iter().map(|w| crate::flags::respell(&w.to_string())).collect::<Vec<_>>(),
-        "units": {
-            "a0": Term::BiasInstability.coefficient_unit(),
-            "a1": Term::AngleRandomWalk.coefficient_unit(),
-            "a2": Term::Quantization.coefficient_unit(),
-            "a3": Term::RateRandomWalk.coefficient_unit(),
-            "a4": Term::RateRamp.coefficient_unit(),
-            "tau_in_model": "h", "tau_range_s": "s",
-            "arw_deg_per_sqrt_h": "deg/sqrt(h)", "bias_instability_deg_per_h": "deg/h",
-            "quantization_deg": "deg", "rate_random_walk_deg_per_h_per_sqrt_h": "deg/h/sqrt(h)",
-            "rate_ramp_deg_per_h2": "deg/h^2", "a1_1e8_deg2_per_h": "1e-8 deg^2/h",
-        },
-    });
-    // The Markov and sinusoidal terms (new keys; `terms.*` and `coefficients.aK.*` keep
-    // their meaning: N and B are the white and flicker levels of a1 and a0).
-    if let Some(k) = f.markov {
-        v["markov"] = json!(k);
-    }
-    if let Some(s) = f.sinusoid {
-        v["sinusoid"] = json!(s);
-    }
-    let added: Vec<&str> = f
-        .warnings
-        .iter()
-        .find_map(|w| match w {
-            FitWarning::TermsAdded { terms, .. } => Some(terms.iter().map(|t| t.name()).collect()),
-            _ => None,
-        })
-        .unwrap_or_default();
-    v["added_terms"] = json!(added);
-    v["units"]["markov"] = json!({"q_c_deg_per_h_per_sqrt_h": "deg/h/sqrt(h)", "t_c_s": "s",
-        "white_level_deg2_per_h": "deg^2/h"});
-    v["units"]["sinusoid"] = json!({"amplitude_deg_per_h": "deg/h", "f_hz": "Hz"});
-    // The typed outlier report, found by its variant (never by the warning's text).
-    let screened = f.warnings.iter().find_map(|w| match w {
-        FitWarning::Outliers { report, policy, .. } => Some((report, *policy)),
-        _ => None,
-    });
-    if let Some(o) = outliers_json(screened) {
-        v["outliers"] = o;
-    }
-    if let Some(r) = &f.readings {
-        v["readings"] = readings_json(r);
-    }
-    // The tau regions a rejected model was judged without (found by the variant).
-    let excluded = f.warnings.iter().find_map(|w| match w {
-        FitWarning::RegionsLeftOut { exclusion } => Some(exclusion),
-        _ => None,
-    });
-    if let Some(x) = excluded {
-        let a = x.full;
-        let shifts: serde_json::Map<String, Value> = x
-            .shifts
-            .iter()
-            .map(|s| {
-                (
-                    s.term.coefficient_name().to_string(),
-                    json!({"value_full": s.value_full, "value_kept": s.value_kept,
-                           "stderr_kept": s.stderr_kept}),
-                )
-            })
-            .collect();
-        v["excluded_regions"] = json!({
-            "regions": x.regions,
-            "full_range_adequacy": {"statistic": a.statistic, "dof": a.dof,
-                "p_value": a.p_value, "verdict": a.verdict.name(), "reference": a.reference},
-            "shifts": shifts,
-        });
-    }
-    // The davar verdict (`davar --json`'s keys); null for a record with gaps or too short
-    // for the test.
-    v["stationarity"] = f
-        .stationarity
-        .as_ref()
-        .map_or(Value::Null, gyronoise::json::stationarity);
-    v
-}
-
-/// The readings with their IEEE terms, in the tables' order.
-fn reading_list(r: &Readings) -> [(Term, &'static str, &Reading); 3] {
-    [
-        (Term::AngleRandomWalk, "arw", &r.arw),
-        (
-            Term::BiasInstability,
-            "bias_instability",
-            &r.bias_instability,
-        ),
-        (
-            Term::RateRandomWalk,
-            "rate_random_walk",
-            &r.rate_random_walk,
-        ),
-    ]
-}
-
-/// The datasheet readings as JSON (`readings.arw` ...), in the IEEE units of `terms`.
-fn readings_json(r: &Readings) -> Value {
-    let mut m = serde_json::Map::new();
-    for (term, key, x) in reading_list(r) {
-        m.insert(
-            key.into(),
-            json!({"value": x.value, "low": x.low, "high": x.high, "tau_s": x.tau_s,
-                   "resolved": x.resolved, "verdict": x.verdict.name(),
-                   "region_s": x.region_s.map(|(a, b)| [a, b]),
-                   "unit": term.ieee_unit()}),
-        );
-    }
-    m.insert(
-        "confidence".into(),
-        json!(gyronoise::model::readings::READING_CONFIDENCE),
-    );
-    m.insert(
-        "method".into(),
-        json!("IEEE Std 952-1997 Annex C slope method: N on the -1/2 line at tau = 1 s, K on the +1/2 line at tau = 3 s, B = min sigma / 0.664"),
-    );
-    Value::Object(m)
+    gyronoise::json::fit(f, curve, &crate::flags::Flags)
 }
 
 /// The readings as CSV rows (`reading_arw` ...), with their intervals, tau and verdict.
@@ -996,7 +809,7 @@ fn readings_csv_rows(f: &ModelFit) -> Vec<Vec<String>> {
     let Some(r) = &f.readings else {
         return Vec::new();
     };
-    reading_list(r)
+    r.list()
         .iter()
         .map(|(term, key, x)| {
             vec![
@@ -1019,7 +832,8 @@ fn readings_csv_rows(f: &ModelFit) -> Vec<Vec<String>> {
 /// bound ("B < 3.1 deg/h (95 %)").
 fn readings_table(f: &ModelFit, s: &mut String) {
     let Some(r) = &f.readings else { return };
-    let rows: Vec<Vec<String>> = reading_list(r)
+    let rows: Vec<Vec<String>> = r
+        .list()
         .iter()
         .map(|(term, _, x)| {
             let value = match x.value {

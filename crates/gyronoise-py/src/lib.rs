@@ -447,34 +447,12 @@ fn fit<'py>(
             }
         };
         let json = serde_json::to_string(&json!({
+            // The library's fit (coefficients as a list, the covariance, the typed
+            // warnings) for `raw`, `predict` and the coefficient objects.
             "fit": f,
-            // The messages as the CLI prints them; `fit.warnings` keeps the structured kinds.
-            "warnings": f.warnings.iter().map(|w| respell(&w.to_string())).collect::<Vec<_>>(),
-            "a1_1e8_deg2_per_h": f.a1_paper_units(),
-            "uncertainty_method": gyronoise::uncertainty::describe(&f.uncertainty),
-            // Whether each IEEE term is resolved, as the CLI's JSON gives it beside each
-            // term (N with a filter Markov is judged as the total white level).
-            // The outlier screen's report, as the CLI's JSON gives it (only when some were
-            // found).
-            "outliers": a.outliers.any().then(|| {
-                let mut v = json!(a.outliers);
-                v["policy"] = json!(req.outliers.name());
-                v
-            }),
-            "terms_resolved": Term::ALL
-                .iter()
-                .map(|&t| (t.ieee_key().to_string(), serde_json::Value::Bool(f.term_resolved(t))))
-                .collect::<serde_json::Map<_, _>>(),
-            // The one verdict per physical term (the CLI's `terms.*.verdict`) and, for an
-            // unresolved term, its 95 % upper bound in the term's IEEE unit.
-            "terms_verdict": Term::ALL
-                .iter()
-                .map(|&t| (t.ieee_key().to_string(), json!(f.verdict(t).name())))
-                .collect::<serde_json::Map<_, _>>(),
-            "terms_upper_95": Term::ALL
-                .iter()
-                .filter_map(|&t| f.upper_95(t).map(|u| (t.ieee_key().to_string(), json!(u))))
-                .collect::<serde_json::Map<_, _>>(),
+            // `gyronoise fit --json`'s document, built by the same function
+            // (gyronoise::json::fit), its warnings spelled with this module's keywords.
+            "document": gyronoise::json::fit(&f, &curve, &Keywords),
         }))
         .map_err(|e| Error::Numerical(format!("serialising the fit: {e}")))?;
         Ok((json, curve))

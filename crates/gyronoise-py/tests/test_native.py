@@ -84,6 +84,9 @@ def test_fit_matches_cli_json(cli):
         assert c.resolved == jc["resolved"] and c.at_bound == jc["at_bound"] and c.fixed == jc["fixed"]
     for key, t in j["terms"].items():
         assert f.terms[key] == t, key
+    # The whole document is the CLI's, but for the warnings' spelling (keywords here,
+    # flags there).
+    assert {k: v for k, v in f.json.items() if k != "warnings"} == {k: v for k, v in j.items() if k != "warnings"}
     assert f.reduced_chi2 == j["reduced_chi2"] and f.warnings == j["warnings"]
     assert f.n_points == j["n_points"] and list(f.tau_range_s) == j["tau_range_s"]
     assert list(f.a1_1e8_deg2_per_h) == [j["a1_1e8_deg2_per_h"]["value"], j["a1_1e8_deg2_per_h"]["stderr"]]

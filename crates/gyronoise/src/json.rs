@@ -1,14 +1,20 @@
-//! The JSON documents of the results that are not the Allan chain's: the spectrum
-//! ([`psd`]), the dynamic Allan deviation and its verdict ([`davar`], [`stationarity`]),
-//! the test plan ([`plan`]) and the cavity loss ([`loss`]). One builder per result: the
-//! CLI's `--json` prints it (adding the `source` it read), the Python package returns it
-//! as a dict, so a number cannot differ between the two. Keys carry their units; the
+//! The JSON documents of the results: the noise-model fit ([`fit`], with [`outliers`]
+//! and [`readings`]), the spectrum ([`psd`]), the dynamic Allan deviation and its
+//! verdict ([`davar`], [`stationarity`]), the test plan ([`plan`]) and the cavity loss
+//! ([`loss`]). One builder per result: the CLI's `--json` prints it (adding the `source`
+//! it read), the Python package returns it as a dict, so a number cannot differ between
+//! the two. Keys carry their units; the
 //! `units` member names the rest.
 
 use crate::davar::{Davar, Stationarity};
+use crate::error::{respell, Spelling};
+use crate::model::readings::Readings;
+use crate::model::{FitWarning, ModelFit, Term};
+use crate::outliers::{OutlierPolicy, OutlierReport};
 use crate::plan::Plan;
 use crate::psd::Psd;
 use crate::theory::loss::LossAnswer;
+use crate::Curve;
 use serde_json::{json, Value};
 
 /// The version of every `--json` document's layout (`schema_version`), raised when a key
@@ -152,4 +158,177 @@ pub fn loss(a: &LossAnswer) -> Value {
                   "intensity_quantum_only": "the unit of P in b1 (W for b1 in 1e-8 deg^2/h W)",
                   "intensity_with_b0": "the unit of P in b1"},
     })
+}
+
+/// The outlier screen's report with the policy applied, when it found outliers.
+pub fn outliers(r: &OutlierReport, policy: OutlierPolicy) -> Option<Value> {
+    r.any().then(|| {
+        let mut v = json!(r);
+        v["policy"] = json!(policy.name());
+        v
+    })
+}
+
+/// The noise-model fit of `curve` (`fit --json`): coefficients and IEEE terms, each with
+/// its one verdict, its 95 % upper bound when unresolved, the record length that would
+/// resolve a term the record is too short for and the outliers' effect; the adequacy,
+/// the regions left out, the readings, the stationarity verdict. The warnings are the
+/// library's messages with the parameters they mention spelled by `spelling` (the CLI's
+/// flags, the Python keywords); `FitWarning`s keep their typed form in the fit itself.
+pub fn fit(f: &ModelFit, curve: &Curve, spelling: &dyn Spelling) -> Value {
+    let mut coefficients = serde_json::Map::new();
+    for term in Term::ALL {
+        let c = f.coefficients[term.index()];
+        coefficients.insert(
+            term.coefficient_name().into(),
+            json!({"value": c.value, "stderr": c.stderr, "resolved": c.resolved,
+                   "verdict": f.verdict(term).name(),
+                   "at_bound": c.at_bound, "fixed": c.fixed,
+                   "fitted": c.value.is_some()}),
+        );
+    }
+    let mut terms = serde_json::Map::new();
+    for (term, t) in f.ieee_terms() {
+        terms.insert(
+            term.ieee_key().into(),
+            // One verdict per physical term: `resolved` and `verdict` are the
+            // coefficient's (`ModelFit::verdict`); `upper_95` only when unresolved.
+            {
+                let mut e = json!({"value": t.value, "stderr": t.stderr,
+                                   "resolved": f.verdict(term).is_resolved(),
+                                   "verdict": f.verdict(term).name()});
+                if let Some(u) = f.upper_95(term) {
+                    e["upper_95"] = json!(u);
+                }
+                if let Some(l) = f.resolving_record_s[term.index()] {
+                    e["resolving_record_s"] = json!(l);
+                }
+                if let Some(x) = f.outlier_effect.iter().find(|x| x.term == term) {
+                    e["outlier_effect"] = json!({"value_recorded": x.value_recorded,
+                        "value_cleaned": x.value_cleaned, "shift": x.shift,
+                        "tolerance": x.tolerance, "moved": x.moved});
+                }
+                e
+            },
+        );
+    }
+    let (a1, a1se) = f.a1_paper_units();
+    let mut v = json!({
+        "schema_version": SCHEMA_VERSION,
+        "estimator": curve.estimator.name(),
+        "tau0_s": curve.tau0_s,
+        "n_samples": curve.n_samples,
+        "coefficients": coefficients,
+        "terms": terms,
+        "a1_1e8_deg2_per_h": {"value": a1, "stderr": a1se},
+        "tau_range_s": [f.tau_range_s.0, f.tau_range_s.1],
+        "n_points": f.n_points,
+        "weighting": f.weighting,
+        "nonneg": f.nonneg,
+        "reduced_chi2": f.reduced_chi2,
+        "model_adequacy": f.adequacy.map(|a| json!({
+            "statistic": a.statistic, "dof": a.dof, "p_value": a.p_value,
+            "verdict": a.verdict.name(), "reference": a.reference,
+            "level": crate::model::ADEQUACY_LEVEL,
+            "residual_region": a.region,
+        })),
+        "uncertainty": f.uncertainty,
+        "counting_model": f.counting,
+        "uncertainty_method": crate::uncertainty::describe(&f.uncertainty),
+        "warnings": f.warnings.iter().map(|w| respell(&w.to_string(), spelling)).collect::<Vec<_>>(),
+        "units": {
+            "a0": Term::BiasInstability.coefficient_unit(),
+            "a1": Term::AngleRandomWalk.coefficient_unit(),
+            "a2": Term::Quantization.coefficient_unit(),
+            "a3": Term::RateRandomWalk.coefficient_unit(),
+            "a4": Term::RateRamp.coefficient_unit(),
+            "tau_in_model": "h", "tau_range_s": "s",
+            "arw_deg_per_sqrt_h": "deg/sqrt(h)", "bias_instability_deg_per_h": "deg/h",
+            "quantization_deg": "deg", "rate_random_walk_deg_per_h_per_sqrt_h": "deg/h/sqrt(h)",
+            "rate_ramp_deg_per_h2": "deg/h^2", "a1_1e8_deg2_per_h": "1e-8 deg^2/h",
+        },
+    });
+    // The Markov and sinusoidal terms (new keys; `terms.*` and `coefficients.aK.*` keep
+    // their meaning: N and B are the white and flicker levels of a1 and a0).
+    if let Some(k) = f.markov {
+        v["markov"] = json!(k);
+    }
+    if let Some(s) = f.sinusoid {
+        v["sinusoid"] = json!(s);
+    }
+    let added: Vec<&str> = f
+        .warnings
+        .iter()
+        .find_map(|w| match w {
+            FitWarning::TermsAdded { terms, .. } => Some(terms.iter().map(|t| t.name()).collect()),
+            _ => None,
+        })
+        .unwrap_or_default();
+    v["added_terms"] = json!(added);
+    v["units"]["markov"] = json!({"q_c_deg_per_h_per_sqrt_h": "deg/h/sqrt(h)", "t_c_s": "s",
+        "white_level_deg2_per_h": "deg^2/h"});
+    v["units"]["sinusoid"] = json!({"amplitude_deg_per_h": "deg/h", "f_hz": "Hz"});
+    // The typed outlier report, found by its variant (never by the warning's text).
+    let screened = f.warnings.iter().find_map(|w| match w {
+        FitWarning::Outliers { report, policy, .. } => Some((report, *policy)),
+        _ => None,
+    });
+    if let Some(o) = screened.and_then(|(r, p)| outliers(r, p)) {
+        v["outliers"] = o;
+    }
+    if let Some(r) = &f.readings {
+        v["readings"] = readings(r);
+    }
+    // The tau regions a rejected model was judged without (found by the variant).
+    let excluded = f.warnings.iter().find_map(|w| match w {
+        FitWarning::RegionsLeftOut { exclusion } => Some(exclusion),
+        _ => None,
+    });
+    if let Some(x) = excluded {
+        let a = x.full;
+        let shifts: serde_json::Map<String, Value> = x
+            .shifts
+            .iter()
+            .map(|s| {
+                (
+                    s.term.coefficient_name().to_string(),
+                    json!({"value_full": s.value_full, "value_kept": s.value_kept,
+                           "stderr_kept": s.stderr_kept}),
+                )
+            })
+            .collect();
+        v["excluded_regions"] = json!({
+            "regions": x.regions,
+            "full_range_adequacy": {"statistic": a.statistic, "dof": a.dof,
+                "p_value": a.p_value, "verdict": a.verdict.name(), "reference": a.reference},
+            "shifts": shifts,
+        });
+    }
+    // The davar verdict (`davar --json`'s keys); null for a record with gaps or too short
+    // for the test.
+    v["stationarity"] = f.stationarity.as_ref().map_or(Value::Null, stationarity);
+    v
+}
+
+/// The datasheet readings as JSON (`readings.arw` ...), in the IEEE units of `terms`.
+pub fn readings(r: &Readings) -> Value {
+    let mut m = serde_json::Map::new();
+    for (term, key, x) in r.list() {
+        m.insert(
+            key.into(),
+            json!({"value": x.value, "low": x.low, "high": x.high, "tau_s": x.tau_s,
+                   "resolved": x.resolved, "verdict": x.verdict.name(),
+                   "region_s": x.region_s.map(|(a, b)| [a, b]),
+                   "unit": term.ieee_unit()}),
+        );
+    }
+    m.insert(
+        "confidence".into(),
+        json!(crate::model::readings::READING_CONFIDENCE),
+    );
+    m.insert(
+        "method".into(),
+        json!("IEEE Std 952-1997 Annex C slope method: N on the -1/2 line at tau = 1 s, K on the +1/2 line at tau = 3 s, B = min sigma / 0.664"),
+    );
+    Value::Object(m)
 }

@@ -336,6 +336,8 @@ class FitResult:
         ``{"kind": ..., ...}``, for code that acts on them
     outliers : the outlier screen's report (``outliers``, ``n_samples_flagged``,
         ``threshold_sigma``, ``policy``, ...) when the record has outliers, else ``None``
+    json : the dict of ``gyronoise fit --json`` (the library builds both), its
+        warnings spelled with this package's keywords
     raw : the library's fit as a dict
     """
 
@@ -358,25 +360,17 @@ class FitResult:
             )
             for j, c in enumerate(f["coefficients"])
         }
+        # `gyronoise fit --json`'s document, from the same builder in the library.
+        doc: Dict[str, Any] = d["document"]
+        self.json: Dict[str, Any] = doc
         # Each term as the CLI's JSON `terms` gives it: value, stderr, its one verdict
-        # (`resolved`, `verdict`) and, when unresolved, its 95 % upper bound.
-        # and the record length that would resolve a term the record is too short for.
-        lengths = {
-            _native.TERMS[j][4]: length
-            for j, length in enumerate(f.get("resolving_record_s", [None] * 5))
-        }
-        self.terms: Dict[str, Dict[str, Any]] = {}
-        for k, v in f["terms"].items():
-            t = dict(v, resolved=bool(d["terms_resolved"][k]), verdict=d["terms_verdict"][k])
-            if k in d["terms_upper_95"]:
-                t["upper_95"] = d["terms_upper_95"][k]
-            if lengths.get(k) is not None:
-                t["resolving_record_s"] = lengths[k]
-            self.terms[k] = t
+        # (`resolved`, `verdict`), when unresolved its 95 % upper bound, and the record
+        # length that would resolve a term the record is too short for.
+        self.terms: Dict[str, Dict[str, Any]] = doc["terms"]
         self.resolved: Dict[str, bool] = {k: c.resolved for k, c in self.coefficients.items()}
         self.reduced_chi2: float = f["reduced_chi2"]
-        self.warnings: List[str] = list(d["warnings"])
-        self.outliers: Optional[Dict[str, Any]] = d.get("outliers")
+        self.warnings: List[str] = list(doc["warnings"])
+        self.outliers: Optional[Dict[str, Any]] = doc.get("outliers")
         self.adequacy: Dict[str, Any] = {
             "reduced_chi2": self.reduced_chi2,
             "warnings": self.warnings,
@@ -387,8 +381,9 @@ class FitResult:
         self.nonneg: bool = f["nonneg"]
         self.covariance = np.array(f["covariance"], dtype=np.float64)
         self.uncertainty: Dict[str, Any] = f["uncertainty"]
-        self.uncertainty_method: str = d["uncertainty_method"]
-        self.a1_1e8_deg2_per_h = tuple(d["a1_1e8_deg2_per_h"])
+        self.uncertainty_method: str = doc["uncertainty_method"]
+        a1 = doc["a1_1e8_deg2_per_h"]
+        self.a1_1e8_deg2_per_h = (a1["value"], a1["stderr"])
 
     def predict(self, tau: ArrayLike) -> np.ndarray:
         """The model variance at averaging times ``tau`` in seconds."""

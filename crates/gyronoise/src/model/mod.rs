@@ -531,6 +531,13 @@ pub struct ModelFit {
 }
 
 impl ModelFit {
+    /// The IEEE terms as the fit reports them, in [`Term::IEEE_ORDER`] ([`Self::terms`]:
+    /// N is the white level at tau >> T_c when a filter-like Markov term carries part of
+    /// it).
+    pub fn ieee_terms(&self) -> [(Term, NoiseTerm); 5] {
+        Term::IEEE_ORDER.map(|t| (t, self.terms.get(t)))
+    }
+
     /// The model variance at `tau_s` seconds, (deg/h)^2.
     pub fn predict(&self, tau_s: f64) -> f64 {
         self.model().avar(tau_s)

@@ -93,6 +93,24 @@ pub struct Readings {
 }
 
 impl Readings {
+    /// The three readings with their terms and JSON keys (`arw`, `bias_instability`,
+    /// `rate_random_walk`), in the tables' order.
+    pub fn list(&self) -> [(Term, &'static str, &Reading); 3] {
+        [
+            (Term::AngleRandomWalk, "arw", &self.arw),
+            (
+                Term::BiasInstability,
+                "bias_instability",
+                &self.bias_instability,
+            ),
+            (
+                Term::RateRandomWalk,
+                "rate_random_walk",
+                &self.rate_random_walk,
+            ),
+        ]
+    }
+
     /// The reading of an IEEE term, for N, B and K.
     pub fn get(&self, term: Term) -> Option<&Reading> {
         match term {

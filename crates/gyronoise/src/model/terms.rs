@@ -39,6 +39,16 @@ impl Term {
         Term::RateRamp,
     ];
 
+    /// The five terms in the order the tables and JSON documents list the IEEE terms:
+    /// N, B, Q, K, R.
+    pub const IEEE_ORDER: [Term; 5] = [
+        Term::AngleRandomWalk,
+        Term::BiasInstability,
+        Term::Quantization,
+        Term::RateRandomWalk,
+        Term::RateRamp,
+    ];
+
     /// The term of coefficient `a<j>`.
     ///
     /// # Panics
