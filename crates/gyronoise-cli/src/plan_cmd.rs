@@ -4,11 +4,11 @@
 //! ([`gyronoise::plan`]). Arguments, their checks (named by this command's flags) and the
 //! printers.
 
-use crate::args_shared::{OutputArgs, ReadArgs};
+use crate::args_shared::{OutputArgs, PlotFlags, ReadArgs};
 use crate::choices::{FormatArg, InputArg, TimeUnitArg};
 use crate::output::{emit, style};
 use crate::render::{csv, json_string, table, Style};
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::Args;
 use gyronoise::model::{NoiseModel, Term};
 use gyronoise::plan::{plan, Plan, PlanRequest};
@@ -22,7 +22,7 @@ pub const DEFAULT_REL_ERROR: f64 = 0.1;
 /// `gyronoise plan`.
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Examples:\n  gyronoise plan run.txt --tau0 0.01\n  gyronoise plan --fit fit.json --rel-error 0.05\n  gyronoise plan --arw 0.005 --bias-instability 0.01 --rrw 0.002 --tau0 0.01"
+    after_help = "Examples:\n  gyronoise plan run.txt --tau0 0.01 --plot plan.svg\n  gyronoise plan --fit fit.json --rel-error 0.05\n  gyronoise plan --arw 0.005 --bias-instability 0.01 --rrw 0.002 --tau0 0.01"
 )]
 pub struct PlanArgs {
     /// A record to fit (read with the reading flags below) and plan from; or use --fit,
@@ -57,6 +57,12 @@ pub struct PlanArgs {
     /// How to read FILE (and, for the datasheet values, the planned sample interval).
     #[command(flatten)]
     pub read: PlanRead,
+    /// The figure: each term's relative error against the record length.
+    #[command(flatten)]
+    pub fig: PlotFlags,
+    /// Figure title (default: none).
+    #[arg(long, requires = "plot")]
+    pub title: Option<String>,
     /// Output.
     #[command(flatten)]
     pub out: OutputArgs,
@@ -266,21 +272,24 @@ pub fn run(a: &PlanArgs) -> Result<()> {
             "the confidence must be between 0 and 1 (0.95 for 95 %)",
         ));
     }
+    let target = a.fig.target()?;
+    let inputs: Vec<&Path> = [a.file.as_deref(), a.fit.as_deref()]
+        .into_iter()
+        .flatten()
+        .collect();
+    crate::output::check_outputs(&a.out, target.as_ref(), &inputs)?;
     let datasheet = model_from_datasheet(a)?;
-    let (model, tau0_s, source) = match (&a.file, &a.fit, datasheet) {
+    let (request, p, source) = match (&a.file, &a.fit, datasheet) {
         (Some(file), _, _) => {
             let read = a.read.read_args(file);
             crate::axes_cmd::warn_assumed_tau0(&read);
             let opts = read.options(false)?;
             let series = gyronoise::read::read_series(file, &opts)?;
             // The library's plan of a record: analysed as `fit` analyses it, then planned.
-            let (an, p) =
+            let (an, request, p) =
                 gyronoise::analysis::plan_record(series, opts.input, a.rel_error, a.confidence)?;
             crate::say_warnings(&an.warnings, &an.outliers, true, None);
-            return emit(
-                &a.out,
-                &render(&p, &Source::File(file.clone()), style(&a.out)),
-            );
+            (request, p, Source::File(file.clone()))
         }
         (None, Some(path), _) => {
             let (model, tau0) = model_from_fit_json(path)?;
@@ -288,7 +297,9 @@ pub fn run(a: &PlanArgs) -> Result<()> {
                 Some(t) => t,
                 None => check_tau0("--fit", tau0)?,
             };
-            (model, tau0, Source::Fit(path.clone()))
+            let r = model_request(model, tau0, a)?;
+            let p = plan(&r)?;
+            (r, p, Source::Fit(path.clone()))
         }
         (None, None, Some(model)) => {
             let tau0 = flag_tau0(&a.read)?.ok_or_else(|| {
@@ -298,7 +309,9 @@ pub fn run(a: &PlanArgs) -> Result<()> {
                     "a datasheet plan needs the sample interval: give --tau0 S or --rate-hz F",
                 )
             })?;
-            (model, tau0, Source::Datasheet)
+            let r = model_request(model, tau0, a)?;
+            let p = plan(&r)?;
+            (r, p, Source::Datasheet)
         }
         (None, None, None) => {
             return Err(bad(
@@ -309,6 +322,23 @@ pub fn run(a: &PlanArgs) -> Result<()> {
             ))
         }
     };
+    crate::output::results_then_figure(emit(&a.out, &render(&p, &source, style(&a.out))), || {
+        match &target {
+            // The figure of relative error against record length (the library's curve).
+            Some(t) => {
+                let curve = gyronoise::plan::figure_curve(&request, &p)?;
+                let fig = gyronoise_report::figures::plan_figure(&p, &curve, a.title.clone());
+                let bytes = gyronoise_plot::render_plan(&fig, t.format, t.size)
+                    .with_context(|| format!("drawing {}", t.path.display()))?;
+                crate::output::write_atomic(&t.path, &bytes)
+            }
+            None => Ok(()),
+        }
+    })
+}
+
+/// The plan request of a model from a fit JSON or the datasheet flags.
+fn model_request(model: NoiseModel, tau0_s: f64, a: &PlanArgs) -> Result<PlanRequest> {
     if model.coefficients.iter().all(|c| *c == 0.0) {
         return Err(bad(
             "--fit",
@@ -316,13 +346,12 @@ pub fn run(a: &PlanArgs) -> Result<()> {
             "the model has no term to plan for",
         ));
     }
-    let p = plan(&PlanRequest {
+    Ok(PlanRequest {
         model,
         tau0_s,
         rel_error: a.rel_error,
         confidence: a.confidence,
-    })?;
-    emit(&a.out, &render(&p, &source, style(&a.out)))
+    })
 }
 
 fn source_json(s: &Source) -> Value {

@@ -119,6 +119,66 @@ fn plan_with_bias_instability() {
     );
 }
 
+/// `plan --plot`: the figure of each term's relative error against the record length,
+/// as SVG (its legend names the terms, their planned lengths and the request) and PNG;
+/// the results are printed as without it; a bad figure path is refused before anything
+/// is computed.
+#[test]
+fn plan_draws_its_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let base = [
+        "plan",
+        "--arw",
+        "0.01",
+        "--bias-instability",
+        "0.005",
+        "--tau0",
+        "1",
+        "--rel-error",
+        "0.2",
+    ];
+    let plain = gyronoise()
+        .args(base)
+        .assert()
+        .success()
+        .get_output()
+        .clone();
+    let mut args = base.to_vec();
+    args.extend(["--plot", "plan.svg", "--title", "datasheet"]);
+    let out = gyronoise()
+        .current_dir(d)
+        .args(&args)
+        .assert()
+        .success()
+        .get_output()
+        .clone();
+    assert_eq!(
+        out.stdout, plain.stdout,
+        "the results do not change with --plot"
+    );
+    let svg = std::fs::read_to_string(d.join("plan.svg")).unwrap();
+    assert!(svg.starts_with("<svg"), "{}", &svg[..100]);
+    for text in [
+        "N (angle random walk)",
+        "B (bias instability)",
+        "requested: 20 % at 95 %",
+        "planned: ",
+        "record length (s)",
+        "datasheet",
+    ] {
+        assert!(svg.contains(text), "no {text:?} in the figure");
+    }
+    let mut args = base.to_vec();
+    args.extend(["--plot", "plan.png", "--size", "600x400"]);
+    gyronoise().current_dir(d).args(&args).assert().success();
+    let png = std::fs::read(d.join("plan.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let mut args = base.to_vec();
+    args.extend(["--plot", "plan.pdf"]);
+    bad(&args, d, &["--plot", "plan.pdf"]);
+}
+
 /// `plan --fit` reads `fit --json`; `plan FILE` fits the record through the same
 /// analysis and gives the same plan.
 #[test]

@@ -57,6 +57,7 @@ mod allan;
 mod font;
 mod geom;
 mod legend;
+mod plan;
 mod style;
 mod sweep;
 mod trend;
@@ -67,6 +68,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 pub use allan::{AllanFigure, CurveData, ModelOverlay, PlotPoint};
+pub use plan::{PlanFigure, PlanSeries};
 pub use sweep::{CampaignData, SweepFigure};
 pub use trend::{TrendDatum, TrendFigure};
 
@@ -158,7 +160,7 @@ pub enum PlotError {
     /// inconsistent confidence interval).
     #[error("{figure} {series:?}, point {index}: {field} = {value} {problem}")]
     InvalidValue {
-        /// "curve" or "campaign".
+        /// "curve", "campaign" or "plan".
         figure: &'static str,
         /// The curve label or campaign name.
         series: String,
@@ -273,6 +275,24 @@ pub fn render_trend(
     size: (u32, u32),
 ) -> Result<Vec<u8>, PlotError> {
     let prepared = trend::Prepared::new(fig)?;
+    render(&prepared, format, size)
+}
+
+/// Render the test plan's figure: each term's relative error against the record length,
+/// the requested error dashed, each term's planned length marked on it.
+///
+/// # Errors
+///
+/// [`PlotError::InvalidSize`], [`PlotError::NoData`] (no point at all),
+/// [`PlotError::InvalidValue`] (a length or error not finite and positive),
+/// [`PlotError::InvalidParameter`] (requested error or confidence outside (0, 1)), and
+/// the rare [`PlotError::Backend`] / [`PlotError::PngEncode`] / [`PlotError::Font`].
+pub fn render_plan(
+    fig: &PlanFigure,
+    format: Format,
+    size: (u32, u32),
+) -> Result<Vec<u8>, PlotError> {
+    let prepared = plan::Prepared::new(fig)?;
     render(&prepared, format, size)
 }
 

@@ -812,7 +812,7 @@ fn plan_series(
 ) -> PyResult<String> {
     let (s, input) = (&series.inner, series.input);
     guarded(py, || {
-        let (_, p) = gyronoise::analysis::plan_record(s.clone(), input, rel_error, confidence)?;
+        let (_, _, p) = gyronoise::analysis::plan_record(s.clone(), input, rel_error, confidence)?;
         Ok(gyronoise::json::plan(&p).to_string())
     })
 }

@@ -17,8 +17,8 @@ use gyronoise::model::ModelFit;
 use gyronoise::sweep::CampaignFit;
 use gyronoise::{Curve, SeriesUnit};
 use gyronoise_plot::{
-    AllanFigure, CampaignData, CurveData, ModelOverlay, PlotPoint, SweepFigure, TrendDatum,
-    TrendFigure,
+    AllanFigure, CampaignData, CurveData, ModelOverlay, PlanFigure, PlanSeries, PlotPoint,
+    SweepFigure, TrendDatum, TrendFigure,
 };
 
 /// A figure ready to render, with what the conversion had to say about it.
@@ -195,6 +195,38 @@ pub fn sweep_figure(fits: &[CampaignFit], title: Option<String>) -> Prepared<Swe
     Prepared {
         figure: SweepFigure { title, campaigns },
         notes: Vec::new(),
+    }
+}
+
+/// The test plan's figure: each planned term's relative error against the record length
+/// (`curve`: [`gyronoise::plan::figure_curve`]), its planned length marked.
+pub fn plan_figure(
+    p: &gyronoise::plan::Plan,
+    curve: &[gyronoise::plan::ErrorRow],
+    title: Option<String>,
+) -> PlanFigure {
+    let series = p
+        .terms
+        .iter()
+        .map(|t| PlanSeries {
+            label: format!("{} ({})", t.term.symbol(), t.term.name()),
+            points: curve
+                .iter()
+                .filter_map(|(n, e)| {
+                    e[t.term.index()]
+                        .filter(|e| e.is_finite() && *e > 0.0)
+                        .map(|e| (*n as f64 * p.tau0_s, e))
+                })
+                .collect(),
+            planned_s: t.record_length_s,
+        })
+        .filter(|s| !s.points.is_empty())
+        .collect();
+    PlanFigure {
+        title,
+        series,
+        rel_error: p.rel_error,
+        confidence: p.confidence,
     }
 }
 

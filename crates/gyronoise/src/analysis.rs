@@ -402,7 +402,8 @@ fn fit_stationarity(series: &Series) -> Option<crate::davar::Stationarity> {
 /// analyses it, with the analytic errors (the plan needs the model's values, not their
 /// errors, and the analytic errors keep it fast), then planned at its sample interval to
 /// `rel_error` at `confidence` ([`crate::plan::plan`]). Returns the analysis (its
-/// warnings for the front end to say) and the plan.
+/// warnings for the front end to say), the plan's request (for its figure,
+/// [`crate::plan::figure_curve`]) and the plan.
 ///
 /// # Errors
 /// Those of [`run`] and [`crate::plan::plan`]; [`Error::InvalidParameter`] when the fit
@@ -412,7 +413,7 @@ pub fn plan_record(
     input: InputKind,
     rel_error: f64,
     confidence: f64,
-) -> Result<(Analysis, crate::plan::Plan)> {
+) -> Result<(Analysis, crate::plan::PlanRequest, crate::plan::Plan)> {
     let tau0_s = series.tau0_s();
     let fit = FitOptions {
         uncertainty: crate::model::UncertaintyMethod::Analytic,
@@ -432,13 +433,14 @@ pub fn plan_record(
             "the record's fit has no term to plan for",
         ));
     }
-    let p = crate::plan::plan(&crate::plan::PlanRequest {
+    let r = crate::plan::PlanRequest {
         model,
         tau0_s,
         rel_error,
         confidence,
-    })?;
-    Ok((a, p))
+    };
+    let p = crate::plan::plan(&r)?;
+    Ok((a, r, p))
 }
 
 /// A manifest's analysis: its runs, each analysed, and each campaign's sweep fit.

@@ -323,35 +323,58 @@ pub fn resolving_record_s(
 /// is bounded on every fit).
 pub const RESOLVING_REACH: usize = 1024;
 
+/// One record length of the error curve: its samples and each term's relative error
+/// `z se / term` in [`Term::ALL`] order (`None`: the term is not in the model).
+pub type ErrorRow = (usize, [Option<f64>; 5]);
+
 /// Relative error (`z se / term`) of each term at each record length, for the figure of
 /// relative error against record length: `(n_samples, [Option<f64>; 5])` rows at
 /// `per_octave` lengths per octave from [`MIN_PLAN_SAMPLES`] to `max_samples`.
 ///
 /// # Errors
 /// As [`plan`].
-pub fn error_curve(
-    r: &PlanRequest,
-    max_samples: usize,
-    per_octave: u32,
-) -> Result<Vec<(usize, [Option<f64>; 5])>> {
+pub fn error_curve(r: &PlanRequest, max_samples: usize, per_octave: u32) -> Result<Vec<ErrorRow>> {
     check(r)?;
     let z = Normal::standard().inverse_cdf(0.5 + r.confidence / 2.0);
-    let mut out = Vec::new();
     let steps = per_octave.max(1) as f64;
-    let mut k = 0.0;
-    loop {
-        let n = (MIN_PLAN_SAMPLES as f64 * 2f64.powf(k / steps)).round() as usize;
-        if n > max_samples.min(MAX_PLAN_SAMPLES) {
-            break;
-        }
-        match relative_errors(&r.model, r.tau0_s, n) {
-            Ok(e) => out.push((n, e.map(|e| e.map(|e| z * e)))),
-            Err(Error::TooFewSamples { .. }) => {}
-            Err(e) => return Err(e),
-        }
-        k += 1.0;
-    }
-    Ok(out)
+    let lengths: Vec<usize> = (0..)
+        .map(|k| (MIN_PLAN_SAMPLES as f64 * 2f64.powf(k as f64 / steps)).round() as usize)
+        .take_while(|&n| n <= max_samples.min(MAX_PLAN_SAMPLES))
+        .collect();
+    // Each length on its own (the covariance at one length does not help the next).
+    use rayon::prelude::*;
+    let rows: Vec<Result<Option<ErrorRow>>> = lengths
+        .par_iter()
+        .map(|&n| match relative_errors(&r.model, r.tau0_s, n) {
+            Ok(e) => Ok(Some((n, e.map(|e| e.map(|e| z * e))))),
+            Err(Error::TooFewSamples { .. }) => Ok(None),
+            Err(e) => Err(e),
+        })
+        .collect();
+    rows.into_iter().filter_map(Result::transpose).collect()
+}
+
+/// Lengths per octave of the plan's figure.
+pub const FIGURE_PER_OCTAVE: u32 = 3;
+
+/// The error curve the plan's figure draws ([`error_curve`] at
+/// [`FIGURE_PER_OCTAVE`]): from [`MIN_PLAN_SAMPLES`] to four times the longest planned
+/// record (every crossing of the requested line and a little beyond it), or to 2^30
+/// samples when some term is not reached.
+///
+/// # Errors
+/// As [`plan`].
+pub fn figure_curve(r: &PlanRequest, p: &Plan) -> Result<Vec<ErrorRow>> {
+    let longest = p
+        .terms
+        .iter()
+        .map(|t| t.n_samples)
+        .collect::<Option<Vec<_>>>();
+    let max = match longest.and_then(|n| n.into_iter().max()) {
+        Some(n) => n.saturating_mul(4).max(MIN_PLAN_SAMPLES * 64),
+        None => 1 << 30,
+    };
+    error_curve(r, max, FIGURE_PER_OCTAVE)
 }
 
 #[cfg(test)]
@@ -373,6 +396,36 @@ mod tests {
     }
 
     /// The plan's length meets the request and half of it does not.
+    #[test]
+    fn figure_curve_crosses_the_request_at_the_planned_lengths() {
+        let r = PlanRequest {
+            model: NoiseModel::from_ieee([0.005, 0.01, 0.0, 0.001, 0.0]),
+            tau0_s: 1.0,
+            rel_error: 0.2,
+            confidence: 0.95,
+        };
+        let p = plan(&r).unwrap();
+        let rows = figure_curve(&r, &p).unwrap();
+        assert!(rows.windows(2).all(|w| w[0].0 < w[1].0));
+        let longest = p.terms.iter().filter_map(|t| t.n_samples).max().unwrap();
+        assert!(rows.last().unwrap().0 >= 2 * longest);
+        for t in &p.terms {
+            let n = t.n_samples.unwrap();
+            for (m, e) in &rows {
+                let e = e[t.term.index()].unwrap();
+                if *m >= n {
+                    assert!(e <= 0.2 * (1.0 + 1e-9), "{:?} at {m}: {e}", t.term);
+                } else if *m <= n / 2 {
+                    assert!(e > 0.2, "{:?} at {m}: {e}", t.term);
+                }
+            }
+            // A term not in the model has no curve.
+            assert!(rows
+                .iter()
+                .all(|(_, e)| e[Term::Quantization.index()].is_none()));
+        }
+    }
+
     #[test]
     fn plan_meets_the_request_and_no_less() {
         let model = NoiseModel::from_ieee([0.005, 0.01, 0.0, 0.001, 0.0]);
