@@ -21,8 +21,9 @@
 //! `C = 1 + (sum 1/nu_k - 1/nu) / (3 (K - 1))`, `T ~ chi^2(K - 1)`.
 //!
 //! The record is judged stationary when no factor's p-value falls below
-//! `level / (number of factors)` (Bonferroni: the false-alarm rate of the whole test is
-//! at most `level`; measured in docs/davar.md).
+//! `level / (number of factors)` (Bonferroni: were each factor's chi-squared model exact,
+//! the false-alarm rate of the whole test would be at most `level`; measured in
+//! docs/davar.md, it is above it on a simulated record with flicker: 12 % at 5 %).
 //!
 //! **Warm-up.** A warm-up is a drift at the start (IEEE Std 952-1997 §10 asks for a
 //! stated warm-up before the record). The detector tries starts `s = j * N / 100`,
@@ -571,27 +572,89 @@ mod tests {
         assert!(davar(&short, &DavarOptions::default()).is_err());
     }
 
+    /// The warm-up detector's end against the transient's length, over seeds: the
+    /// exponential drift `a exp(-t / T_c)` of `finds_a_warmup_transient`, its length the
+    /// time it takes to fall to the white noise's one-sample deviation. Prints the
+    /// ratio's median, quartiles and the share within 10 % and 25 %; run with
+    /// `cargo test -p gyronoise --release --lib davar::tests::warmup_accuracy -- --ignored --nocapture`
+    /// (`DAVAR_STUDY_RUNS` seeds, default 100).
+    #[test]
+    #[ignore]
+    fn warmup_accuracy() {
+        let runs: u64 = std::env::var("DAVAR_STUDY_RUNS")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(100);
+        let n = 1 << 15;
+        let t_c = 600.0;
+        let mut ratios = Vec::new();
+        let mut missed = 0;
+        for seed in 0..runs {
+            let base = sim(n, 5000 + seed);
+            let flat = Series::from_rate(&base, 1.0, SeriesUnit::DegPerHour).unwrap();
+            let a = 2000.0 * adev_at(&flat, t_c as usize);
+            let len = t_c * (a / adev_at(&flat, 1)).ln();
+            let y: Vec<f64> = base
+                .iter()
+                .enumerate()
+                .map(|(k, y)| y + a * (-(k as f64) / t_c).exp())
+                .collect();
+            let s = Series::from_rate(&y, 1.0, SeriesUnit::DegPerHour).unwrap();
+            let st = stationarity(&s, &DavarOptions::default()).unwrap();
+            match st.warmup_end_s.filter(|_| !st.stationary) {
+                Some(end) => ratios.push(end / len),
+                None => missed += 1,
+            }
+        }
+        ratios.sort_by(f64::total_cmp);
+        let q = |p: f64| ratios[((ratios.len() - 1) as f64 * p).round() as usize];
+        let within = |r: f64| ratios.iter().filter(|x| (*x - 1.0).abs() <= r).count();
+        println!(
+            "warm-up end / length over {runs} seeds: median {:.3}, quartiles {:.3} .. {:.3}; \
+             within 10 %: {}, within 25 %: {}, not found: {missed}",
+            q(0.5),
+            q(0.25),
+            q(0.75),
+            within(0.1),
+            within(0.25)
+        );
+    }
+
     /// False alarms on stationary simulations: at most the test's level (Bonferroni makes
-    /// it conservative). 100 seeds; run with
+    /// it conservative). 400 seeds by default (`DAVAR_STUDY_RUNS` sets another count:
+    /// 400 tell a 5 % rate from a 10 % one by 4 standard errors); run with
     /// `cargo test -p gyronoise --release --lib davar::tests::false_alarms -- --ignored --nocapture`.
     #[test]
     #[ignore]
     fn false_alarms() {
-        let runs = 100;
+        let runs: u64 = std::env::var("DAVAR_STUDY_RUNS")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(400);
         let mut alarms = 0;
         for seed in 0..runs {
             let s =
                 Series::from_rate(&sim(1 << 15, 1000 + seed), 1.0, SeriesUnit::DegPerHour).unwrap();
-            if !stationarity(&s, &DavarOptions::default())
-                .unwrap()
-                .stationary
-            {
+            let st = stationarity(&s, &DavarOptions::default()).unwrap();
+            if !st.stationary {
                 alarms += 1;
+                // Which taus rejected, and how strongly.
+                let thr = st.test.level / st.test.taus.len() as f64;
+                let bad: Vec<String> = st
+                    .test
+                    .taus
+                    .iter()
+                    .filter(|t| t.p_value < thr)
+                    .map(|t| format!("tau {} s: p {:.1e}", t.tau_s, t.p_value))
+                    .collect();
+                println!("seed {seed}: {bad:?}");
             }
         }
         println!("false alarms: {alarms} of {runs} at level {DEFAULT_LEVEL}");
-        // Binomial(100, 0.05): 11 or more has probability below 1 %.
-        assert!(alarms <= 10, "{alarms}");
+        // At most the level, with three binomial standard errors of room.
+        let p = DEFAULT_LEVEL;
+        let bound = runs as f64 * p + 3.0 * (runs as f64 * p * (1.0 - p)).sqrt();
+        assert!(f64::from(alarms) <= bound, "{alarms} > {bound}");
     }
 }
 
