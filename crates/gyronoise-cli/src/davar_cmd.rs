@@ -3,10 +3,10 @@
 //! docs/davar.md). Arguments, their checks (named by this command's flags) and the
 //! printers.
 
-use crate::args_shared::{OutputArgs, ReadArgs};
+use crate::args_shared::{OutputArgs, PlotFlags, ReadArgs};
 use crate::output::{emit, style};
 use crate::render::{csv, json_string, table, Style};
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::Args;
 use gyronoise::davar::{davar, Davar, DavarOptions, Stationarity, DEFAULT_LEVEL, DEFAULT_SEGMENTS};
 use gyronoise::{Error, Param};
@@ -14,7 +14,9 @@ use serde_json::json;
 
 /// `gyronoise davar`.
 #[derive(Debug, Args)]
-#[command(after_help = "Example:\n  gyronoise davar run.txt --tau0 0.01 --json")]
+#[command(
+    after_help = "Examples:\n  gyronoise davar run.txt --tau0 0.01 --json\n  gyronoise davar run.txt --tau0 0.01 --plot davar.png"
+)]
 pub struct DavarArgs {
     /// How to read the run (no gaps: the test needs the whole record).
     #[command(flatten)]
@@ -31,6 +33,12 @@ pub struct DavarArgs {
     /// Level of the test (its false-alarm rate on a stationary record).
     #[arg(long, default_value_t = DEFAULT_LEVEL, allow_negative_numbers = true)]
     pub level: f64,
+    /// The heat map: window centre across, tau up, the deviation's colour.
+    #[command(flatten)]
+    pub fig: PlotFlags,
+    /// Figure title (default: none).
+    #[arg(long, requires = "plot")]
+    pub title: Option<String>,
     /// Output.
     #[command(flatten)]
     pub out: OutputArgs,
@@ -76,6 +84,8 @@ pub fn run(a: &DavarArgs) -> Result<()> {
         )
         .into());
     }
+    let target = a.fig.target()?;
+    crate::output::check_outputs(&a.out, target.as_ref(), &[&a.read.file])?;
     let opts = a.read.options(false)?;
     let series = gyronoise::read::read_series(&a.read.file, &opts)?;
     let tau0 = series.tau0_s();
@@ -99,10 +109,18 @@ pub fn run(a: &DavarArgs) -> Result<()> {
         e => e,
     })?;
     let src = a.read.file.display().to_string();
-    emit(
-        &a.out,
-        &render(&d, &src, series.unit().rate_label(), style(&a.out)),
-    )
+    let unit = series.unit().rate_label();
+    crate::output::results_then_figure(emit(&a.out, &render(&d, &src, unit, style(&a.out))), || {
+        match &target {
+            Some(t) => {
+                let fig = gyronoise_report::figures::davar_figure(&d, unit, a.title.clone());
+                let bytes = gyronoise_plot::render_davar(&fig, t.format, t.size)
+                    .with_context(|| format!("drawing {}", t.path.display()))?;
+                crate::output::write_atomic(&t.path, &bytes)
+            }
+            None => Ok(()),
+        }
+    })
 }
 
 /// One sentence of the verdict.

@@ -353,6 +353,53 @@ fn davar_finds_a_warmup() {
         text.contains("not stationary") && text.contains("warm-up"),
         "{text}"
     );
+    // The heat map marks the warm-up's end (the JSON's, to three digits).
+    let out = gyronoise()
+        .current_dir(dir.path())
+        .args(["davar", "warm.txt", "--tau0", "1", "--plot", "d.svg"])
+        .assert()
+        .success()
+        .get_output()
+        .clone();
+    assert!(String::from_utf8_lossy(&out.stdout).contains("warm-up"));
+    let svg = std::fs::read_to_string(dir.path().join("d.svg")).unwrap();
+    assert!(svg.starts_with("<svg"));
+    assert!(svg.contains("warm-up ends at"), "no warm-up line");
+    assert!(svg.contains("Allan deviation (1)") || svg.contains("Allan deviation ("));
+}
+
+/// `davar --plot`: the heat map of a white record has its colour bar, and a warm-up line
+/// only when the detector found one, as SVG and PNG; a bad figure path is refused before the record is read.
+#[test]
+fn davar_draws_its_heat_map() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    rate_file(d, "flat.txt", 0.01, 1 << 14, 4, |_| 0.0);
+    let base = ["davar", "flat.txt", "--tau0", "1", "--unit", "deg/h"];
+    let mut args = base.to_vec();
+    args.extend(["--plot", "flat.svg", "--title", "flat record"]);
+    gyronoise().current_dir(d).args(&args).assert().success();
+    let svg = std::fs::read_to_string(d.join("flat.svg")).unwrap();
+    for text in [
+        "Allan deviation (deg/h)",
+        "flat record",
+        "time along the record",
+    ] {
+        assert!(svg.contains(text), "no {text:?}");
+    }
+    // The line is there exactly when the detector found a warm-up (this white record
+    // may be a false alarm of the test's 5 % level: the figure says what the JSON says).
+    let v = json_of(d, &["davar", "flat.txt", "--tau0", "1", "--json"]);
+    let warm = v["stationary"] == false && v["warmup_end_s"].is_number();
+    assert_eq!(svg.contains("warm-up ends at"), warm, "{}", v["stationary"]);
+    let mut args = base.to_vec();
+    args.extend(["--plot", "flat.png", "--size", "800x500"]);
+    gyronoise().current_dir(d).args(&args).assert().success();
+    let png = std::fs::read(d.join("flat.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let mut args = base.to_vec();
+    args.extend(["--plot", "flat.gif"]);
+    bad(&args, d, &["--plot", "flat.gif"]);
 }
 
 /// The paper's gyro 1 both ways: Gamma = 0.001, P0 = 0.2 W, K4 = 1.38e5, L = 0.26 m,

@@ -54,6 +54,7 @@
 #![deny(missing_docs)]
 
 mod allan;
+mod davar;
 mod font;
 mod geom;
 mod legend;
@@ -68,6 +69,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 pub use allan::{AllanFigure, CurveData, ModelOverlay, PlotPoint};
+pub use davar::DavarFigure;
 pub use plan::{PlanFigure, PlanSeries};
 pub use sweep::{CampaignData, SweepFigure};
 pub use trend::{TrendDatum, TrendFigure};
@@ -160,7 +162,7 @@ pub enum PlotError {
     /// inconsistent confidence interval).
     #[error("{figure} {series:?}, point {index}: {field} = {value} {problem}")]
     InvalidValue {
-        /// "curve", "campaign" or "plan".
+        /// "curve", "campaign", "plan" or "davar".
         figure: &'static str,
         /// The curve label or campaign name.
         series: String,
@@ -293,6 +295,25 @@ pub fn render_plan(
     size: (u32, u32),
 ) -> Result<Vec<u8>, PlotError> {
     let prepared = plan::Prepared::new(fig)?;
+    render(&prepared, format, size)
+}
+
+/// Render the dynamic Allan deviation as a heat map: window centre across, tau up, the
+/// deviation's colour on a log scale with its colour bar, the warm-up's end dashed.
+///
+/// # Errors
+///
+/// [`PlotError::InvalidSize`], [`PlotError::NoData`] (no window, tau or value),
+/// [`PlotError::InvalidValue`] (taus or centres not increasing and finite, a deviation
+/// neither NaN nor finite and positive), [`PlotError::InvalidParameter`] (rows not one per
+/// window and tau), and the rare [`PlotError::Backend`] / [`PlotError::PngEncode`] /
+/// [`PlotError::Font`].
+pub fn render_davar(
+    fig: &DavarFigure,
+    format: Format,
+    size: (u32, u32),
+) -> Result<Vec<u8>, PlotError> {
+    let prepared = davar::Prepared::new(fig)?;
     render(&prepared, format, size)
 }
 

@@ -234,3 +234,52 @@ impl Figure for Prepared<'_> {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{render_plan, Format, DEFAULT_SIZE};
+
+    fn fig() -> PlanFigure {
+        PlanFigure {
+            title: None,
+            series: vec![PlanSeries {
+                label: "N (angle random walk)".into(),
+                points: vec![(64.0, 0.5), (128.0, 0.3), (256.0, 0.15)],
+                planned_s: Some(200.0),
+            }],
+            rel_error: 0.2,
+            confidence: 0.95,
+        }
+    }
+
+    #[test]
+    fn draws_and_refuses_what_it_cannot_draw() {
+        let svg =
+            String::from_utf8(render_plan(&fig(), Format::Svg, DEFAULT_SIZE).unwrap()).unwrap();
+        assert!(svg.contains("planned: 200 s") && svg.contains("requested: 20 % at 95 %"));
+        let mut f = fig();
+        f.series[0].points[1].1 = 0.0;
+        assert!(matches!(
+            render_plan(&f, Format::Svg, DEFAULT_SIZE),
+            Err(PlotError::InvalidValue {
+                index: 1,
+                field: "relative error",
+                ..
+            })
+        ));
+        let mut f = fig();
+        f.rel_error = 1.5;
+        assert!(matches!(
+            render_plan(&f, Format::Svg, DEFAULT_SIZE),
+            Err(PlotError::InvalidParameter { .. })
+        ));
+        let mut f = fig();
+        f.series.clear();
+        assert!(matches!(
+            render_plan(&f, Format::Svg, DEFAULT_SIZE),
+            Err(PlotError::NoData { .. })
+        ));
+        assert_eq!(duration(5400.0), "1.5 h");
+    }
+}

@@ -17,8 +17,8 @@ use gyronoise::model::ModelFit;
 use gyronoise::sweep::CampaignFit;
 use gyronoise::{Curve, SeriesUnit};
 use gyronoise_plot::{
-    AllanFigure, CampaignData, CurveData, ModelOverlay, PlanFigure, PlanSeries, PlotPoint,
-    SweepFigure, TrendDatum, TrendFigure,
+    AllanFigure, CampaignData, CurveData, DavarFigure, ModelOverlay, PlanFigure, PlanSeries,
+    PlotPoint, SweepFigure, TrendDatum, TrendFigure,
 };
 
 /// A figure ready to render, with what the conversion had to say about it.
@@ -227,6 +227,42 @@ pub fn plan_figure(
         series,
         rel_error: p.rel_error,
         confidence: p.confidence,
+    }
+}
+
+/// The dynamic Allan deviation's heat map (`rate_unit`: the deviation's unit), with the
+/// warm-up's end when the detector found one.
+pub fn davar_figure(
+    d: &gyronoise::davar::Davar,
+    rate_unit: &str,
+    title: Option<String>,
+) -> DavarFigure {
+    DavarFigure {
+        title,
+        rate_unit: rate_unit.to_string(),
+        tau_s: d.tau_s.clone(),
+        centre_s: d.windows.iter().map(|w| w.centre_s).collect(),
+        window_s: d.window_s,
+        adev: d
+            .windows
+            .iter()
+            .map(|w| {
+                w.adev
+                    .iter()
+                    .map(|&a| {
+                        if a.is_finite() && a > 0.0 {
+                            a
+                        } else {
+                            f64::NAN
+                        }
+                    })
+                    .collect()
+            })
+            .collect(),
+        warmup_end_s: d
+            .stationarity
+            .warmup_end_s
+            .filter(|_| !d.stationarity.stationary),
     }
 }
 
