@@ -5,10 +5,11 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use crate::chart;
 use crate::font::FAMILY;
-use crate::geom::{clip_polyline, log_range, Rect, TickedAxis};
+use crate::geom::{clip_polyline, log_range, Rect};
 use crate::legend::{self, Entry, Swatch};
-use crate::style::{compact, draw_marker, power_of_ten, series_color, series_marker, Scale};
+use crate::style::{compact, draw_marker, series_color, series_marker, Scale};
 use crate::{Figure, OrPlot, PlotError};
 
 /// One point of an Allan-deviation curve.
@@ -486,52 +487,16 @@ const FIT_SHADE: RGBAColor = RGBAColor(0xE6, 0x9F, 0x00, 0.16);
 const ASYMPTOTE: RGBColor = RGBColor(95, 95, 95);
 /// The curves of the resolved Markov and sinusoidal terms (Okabe–Ito blue).
 const EXTRA_TERM: RGBColor = RGBColor(0x00, 0x72, 0xB2);
-const GRID_BOLD: RGBColor = RGBColor(200, 200, 200);
-const GRID_LIGHT: RGBColor = RGBColor(232, 232, 232);
 
 impl Figure for Prepared<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), PlotError> {
         let scale = Scale::new(root.dim_in_pixel());
-        let mut area = root.clone();
-        if let Some(title) = &self.fig.title {
-            let size = scale.font(28.0);
-            let style = TextStyle::from((FAMILY, size)).color(&BLACK);
-            area = legend::titled(&area, title, style, size)?;
-        }
         let entries = self.legend_entries(scale);
-        let (w, _) = area.dim_in_pixel();
-        let w = i32::try_from(w).unwrap_or(i32::MAX);
-        let legend_w = legend::wanted_width(&area, &entries, scale)?.min(w * 2 / 5);
-        let (plot_area, legend_area) = area.split_horizontally(w - legend_w);
+        let (plot_area, legend_area) =
+            chart::title_and_legend(root, self.fig.title.as_deref(), &entries, scale)?;
         let r = self.frame;
-        let tick = TextStyle::from((FAMILY, scale.font(21.0))).color(&BLACK);
-        let desc = TextStyle::from((FAMILY, scale.font(23.0))).color(&BLACK);
-        let margin = scale.px(18.0);
-        let mut chart = ChartBuilder::on(&plot_area)
-            .margin(margin)
-            .margin_right(scale.px(8.0))
-            .x_label_area_size(scale.px(72.0))
-            .y_label_area_size(scale.px(108.0))
-            .build_cartesian_2d(
-                TickedAxis::log(r.x0, r.x1, 12),
-                TickedAxis::log(r.y0, r.y1, 10),
-            )
-            .plot()?;
-        let fmt = |v: &f64| power_of_ten(v.round() as i32);
-        chart
-            .configure_mesh()
-            .x_desc("τ (s)")
-            .y_desc(format!("Allan deviation ({})", self.fig.rate_unit))
-            .x_label_formatter(&fmt)
-            .y_label_formatter(&fmt)
-            .label_style(tick)
-            .axis_desc_style(desc)
-            .bold_line_style(GRID_BOLD.stroke_width(1))
-            .light_line_style(GRID_LIGHT.stroke_width(1))
-            .axis_style(BLACK.stroke_width(scale.stroke(1.5)))
-            .set_all_tick_mark_size(scale.px(8.0))
-            .draw()
-            .plot()?;
+        let y_desc = format!("Allan deviation ({})", self.fig.rate_unit);
+        let chart = chart::log_log(&plot_area, r, "τ (s)", &y_desc, scale)?;
         let pa = chart.plotting_area();
 
         if let Some(m) = &self.fig.model {
@@ -563,15 +528,8 @@ impl Figure for Prepared<'_> {
             let joined = self.fig.model.is_none();
             draw_curve(pa, c, (series_color(i), series_marker(i), joined), r, scale)?;
         }
-        // A frame on all four sides.
-        // (A path, not a rectangle: plotters' SVG rectangles ignore the stroke width.)
-        pa.draw(&PathElement::new(
-            crate::geom::frame(r),
-            BLACK.stroke_width(scale.stroke(1.5)),
-        ))
-        .plot()?;
-
-        legend::draw(&legend_area, &entries, scale, margin)?;
+        chart::frame(pa, r, scale)?;
+        legend::draw(&legend_area, &entries, scale, chart::margin(scale))?;
         Ok(())
     }
 }

@@ -273,11 +273,7 @@ impl Figure for Prepared<'_> {
             )
             .plot()?;
         }
-        pa.draw(&PathElement::new(
-            crate::geom::frame(r),
-            BLACK.stroke_width(scale.stroke(1.5)),
-        ))
-        .plot()?;
+        crate::chart::frame(pa, r, scale)?;
         self.colour_bar(&bar_area, scale, margin, tick)
     }
 }
@@ -328,16 +324,13 @@ impl Prepared<'_> {
             ))
             .plot()?;
         }
-        pa.draw(&PathElement::new(
-            crate::geom::frame(Rect {
-                x0: 0.0,
-                x1: 1.0,
-                y0: lo,
-                y1: hi,
-            }),
-            BLACK.stroke_width(scale.stroke(1.5)),
-        ))
-        .plot()?;
+        let bar = Rect {
+            x0: 0.0,
+            x1: 1.0,
+            y0: lo,
+            y1: hi,
+        };
+        crate::chart::frame(pa, bar, scale)?;
         Ok(())
     }
 }

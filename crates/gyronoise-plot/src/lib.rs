@@ -54,6 +54,7 @@
 #![deny(missing_docs)]
 
 mod allan;
+mod chart;
 mod davar;
 mod font;
 mod geom;

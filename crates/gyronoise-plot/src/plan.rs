@@ -6,10 +6,10 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
-use crate::font::FAMILY;
-use crate::geom::{log_range, Rect, TickedAxis};
+use crate::chart;
+use crate::geom::{log_range, Rect};
 use crate::legend::{self, Entry, Swatch};
-use crate::style::{compact, draw_marker, power_of_ten, series_color, series_marker, Scale};
+use crate::style::{compact, draw_marker, series_color, series_marker, Scale};
 use crate::{Figure, OrPlot, PlotError};
 
 /// One term's relative error against the record length.
@@ -145,46 +145,17 @@ fn trim(v: f64) -> String {
 impl Figure for Prepared<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), PlotError> {
         let scale = Scale::new(root.dim_in_pixel());
-        let mut area = root.clone();
-        if let Some(title) = &self.fig.title {
-            let size = scale.font(28.0);
-            let style = TextStyle::from((FAMILY, size)).color(&BLACK);
-            area = legend::titled(&area, title, style, size)?;
-        }
         let entries = self.entries(scale);
-        let (w, _) = area.dim_in_pixel();
-        let w = i32::try_from(w).unwrap_or(i32::MAX);
-        let legend_w = legend::wanted_width(&area, &entries, scale)?.min(w * 2 / 5);
-        let (plot_area, legend_area) = area.split_horizontally(w - legend_w);
+        let (plot_area, legend_area) =
+            chart::title_and_legend(root, self.fig.title.as_deref(), &entries, scale)?;
         let r = self.frame;
-        let tick = TextStyle::from((FAMILY, scale.font(21.0))).color(&BLACK);
-        let desc = TextStyle::from((FAMILY, scale.font(23.0))).color(&BLACK);
-        let margin = scale.px(18.0);
-        let mut chart = ChartBuilder::on(&plot_area)
-            .margin(margin)
-            .margin_right(scale.px(8.0))
-            .x_label_area_size(scale.px(72.0))
-            .y_label_area_size(scale.px(108.0))
-            .build_cartesian_2d(
-                TickedAxis::log(r.x0, r.x1, 12),
-                TickedAxis::log(r.y0, r.y1, 10),
-            )
-            .plot()?;
-        let fmt = |v: &f64| power_of_ten(v.round() as i32);
-        chart
-            .configure_mesh()
-            .x_desc("record length (s)")
-            .y_desc("relative error (z·se / term)")
-            .x_label_formatter(&fmt)
-            .y_label_formatter(&fmt)
-            .label_style(tick)
-            .axis_desc_style(desc)
-            .bold_line_style(RGBColor(200, 200, 200).stroke_width(1))
-            .light_line_style(RGBColor(232, 232, 232).stroke_width(1))
-            .axis_style(BLACK.stroke_width(scale.stroke(1.5)))
-            .set_all_tick_mark_size(scale.px(8.0))
-            .draw()
-            .plot()?;
+        let chart = chart::log_log(
+            &plot_area,
+            r,
+            "record length (s)",
+            "relative error (z·se / term)",
+            scale,
+        )?;
         let pa = chart.plotting_area();
         let req = self.fig.rel_error.log10();
         pa.draw(&DashedPathElement::new(
@@ -225,12 +196,8 @@ impl Figure for Prepared<'_> {
                 }
             }
         }
-        pa.draw(&PathElement::new(
-            crate::geom::frame(r),
-            BLACK.stroke_width(scale.stroke(1.5)),
-        ))
-        .plot()?;
-        legend::draw(&legend_area, &entries, scale, margin)?;
+        chart::frame(pa, r, scale)?;
+        legend::draw(&legend_area, &entries, scale, chart::margin(scale))?;
         Ok(())
     }
 }

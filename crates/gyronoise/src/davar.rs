@@ -513,17 +513,7 @@ mod tests {
         let st = stationarity(&flat, &DavarOptions::default()).unwrap();
         assert!(st.stationary, "{st:?}");
         assert_eq!(st.warmup_end_s, None);
-        let t_c = 600.0;
-        let sigma_t = adev_at(&flat, t_c as usize);
-        let a = 2000.0 * sigma_t;
-        let sigma_0 = adev_at(&flat, 1);
-        let len = t_c * (a / sigma_0).ln();
-        let y: Vec<f64> = base
-            .iter()
-            .enumerate()
-            .map(|(k, y)| y + a * (-(k as f64) / t_c).exp())
-            .collect();
-        let s = Series::from_rate(&y, 1.0, SeriesUnit::DegPerHour).unwrap();
+        let (s, len) = warmed(&base, &flat, 600.0);
         let d = davar(&s, &DavarOptions::default()).unwrap();
         assert!(!d.stationarity.stationary);
         let end = d.stationarity.warmup_end_s.expect("a warm-up is found");
@@ -572,6 +562,31 @@ mod tests {
         assert!(davar(&short, &DavarOptions::default()).is_err());
     }
 
+    /// `base` (whose series is `flat`) with the warm-up `a exp(-t / t_c)`, `a` 2000 times
+    /// the deviation at `t_c`, and the warm-up's length `t_c ln(a / sigma0)`: the time
+    /// the drift takes to fall to the one-sample deviation.
+    fn warmed(base: &[f64], flat: &Series, t_c: f64) -> (Series, f64) {
+        let a = 2000.0 * adev_at(flat, t_c as usize);
+        let len = t_c * (a / adev_at(flat, 1)).ln();
+        let y: Vec<f64> = base
+            .iter()
+            .enumerate()
+            .map(|(k, y)| y + a * (-(k as f64) / t_c).exp())
+            .collect();
+        (
+            Series::from_rate(&y, 1.0, SeriesUnit::DegPerHour).unwrap(),
+            len,
+        )
+    }
+
+    /// The seeds of a study: `DAVAR_STUDY_RUNS`, else `default`.
+    fn study_runs(default: u64) -> u64 {
+        std::env::var("DAVAR_STUDY_RUNS")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(default)
+    }
+
     /// The warm-up detector's end against the transient's length, over seeds: the
     /// exponential drift `a exp(-t / T_c)` of `finds_a_warmup_transient`, its length the
     /// time it takes to fall to the white noise's one-sample deviation. Prints the
@@ -581,10 +596,7 @@ mod tests {
     #[test]
     #[ignore]
     fn warmup_accuracy() {
-        let runs: u64 = std::env::var("DAVAR_STUDY_RUNS")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(100);
+        let runs = study_runs(100);
         let n = 1 << 15;
         let t_c = 600.0;
         let mut ratios = Vec::new();
@@ -592,14 +604,7 @@ mod tests {
         for seed in 0..runs {
             let base = sim(n, 5000 + seed);
             let flat = Series::from_rate(&base, 1.0, SeriesUnit::DegPerHour).unwrap();
-            let a = 2000.0 * adev_at(&flat, t_c as usize);
-            let len = t_c * (a / adev_at(&flat, 1)).ln();
-            let y: Vec<f64> = base
-                .iter()
-                .enumerate()
-                .map(|(k, y)| y + a * (-(k as f64) / t_c).exp())
-                .collect();
-            let s = Series::from_rate(&y, 1.0, SeriesUnit::DegPerHour).unwrap();
+            let (s, len) = warmed(&base, &flat, t_c);
             let st = stationarity(&s, &DavarOptions::default()).unwrap();
             match st.warmup_end_s.filter(|_| !st.stationary) {
                 Some(end) => ratios.push(end / len),
@@ -627,10 +632,7 @@ mod tests {
     #[test]
     #[ignore]
     fn false_alarms() {
-        let runs: u64 = std::env::var("DAVAR_STUDY_RUNS")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(400);
+        let runs = study_runs(400);
         let mut alarms = 0;
         for seed in 0..runs {
             let s =
