@@ -6,9 +6,11 @@
 use crate::args_shared::{OutputArgs, PlotFlags, ReadArgs};
 use crate::output::{emit, style};
 use crate::render::{csv, json_string, table, Style};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
-use gyronoise::davar::{davar, Davar, DavarOptions, Stationarity, DEFAULT_LEVEL, DEFAULT_SEGMENTS};
+use gyronoise::davar::{
+    davar, samples_of_seconds, Davar, DavarOptions, Stationarity, DEFAULT_LEVEL, DEFAULT_SEGMENTS,
+};
 use gyronoise::{Error, Param};
 use serde_json::json;
 
@@ -44,19 +46,6 @@ pub struct DavarArgs {
     pub out: OutputArgs,
 }
 
-fn samples(flag: &'static str, v: Option<f64>, tau0: f64) -> Result<Option<usize>> {
-    match v {
-        None => Ok(None),
-        Some(s) if s.is_finite() && s > 0.0 => Ok(Some(((s / tau0).round() as usize).max(1))),
-        Some(s) => Err(Error::invalid(
-            Param::Named(flag),
-            s,
-            "must be a positive number of seconds",
-        )
-        .into()),
-    }
-}
-
 /// Checks the flags, reads the run, computes.
 pub fn run(a: &DavarArgs) -> Result<()> {
     if a.segments < 2 {
@@ -90,8 +79,8 @@ pub fn run(a: &DavarArgs) -> Result<()> {
     let series = gyronoise::read::read_series(&a.read.file, &opts)?;
     let tau0 = series.tau0_s();
     let o = DavarOptions {
-        window_samples: samples("--window", a.window, tau0)?,
-        step_samples: samples("--step", a.step, tau0)?,
+        window_samples: samples_of_seconds(Param::Named("--window"), a.window, tau0)?,
+        step_samples: samples_of_seconds(Param::Named("--step"), a.step, tau0)?,
         segments: a.segments,
         level: a.level,
         ..DavarOptions::default()
@@ -114,9 +103,10 @@ pub fn run(a: &DavarArgs) -> Result<()> {
         match &target {
             Some(t) => {
                 let fig = gyronoise_report::figures::davar_figure(&d, unit, a.title.clone());
-                let bytes = gyronoise_plot::render_davar(&fig, t.format, t.size)
-                    .with_context(|| format!("drawing {}", t.path.display()))?;
-                crate::output::write_atomic(&t.path, &bytes)
+                crate::plot_cmd::write_figure(
+                    t,
+                    gyronoise_plot::render_davar(&fig, t.format, t.size),
+                )
             }
             None => Ok(()),
         }

@@ -8,7 +8,7 @@ use crate::args_shared::{OutputArgs, PlotFlags, ReadArgs};
 use crate::choices::{FormatArg, InputArg, TimeUnitArg};
 use crate::output::{emit, style};
 use crate::render::{csv, json_string, table, Style};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 use gyronoise::model::{NoiseModel, Term};
 use gyronoise::plan::{plan, Plan, PlanRequest};
@@ -297,8 +297,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
                 Some(t) => t,
                 None => check_tau0("--fit", tau0)?,
             };
-            let r = model_request(model, tau0, a)?;
-            let p = plan(&r)?;
+            let (r, p) = plan_model(model, tau0, a)?;
             (r, p, Source::Fit(path.clone()))
         }
         (None, None, Some(model)) => {
@@ -309,8 +308,7 @@ pub fn run(a: &PlanArgs) -> Result<()> {
                     "a datasheet plan needs the sample interval: give --tau0 S or --rate-hz F",
                 )
             })?;
-            let r = model_request(model, tau0, a)?;
-            let p = plan(&r)?;
+            let (r, p) = plan_model(model, tau0, a)?;
             (r, p, Source::Datasheet)
         }
         (None, None, None) => {
@@ -328,17 +326,18 @@ pub fn run(a: &PlanArgs) -> Result<()> {
             Some(t) => {
                 let curve = gyronoise::plan::figure_curve(&request, &p)?;
                 let fig = gyronoise_report::figures::plan_figure(&p, &curve, a.title.clone());
-                let bytes = gyronoise_plot::render_plan(&fig, t.format, t.size)
-                    .with_context(|| format!("drawing {}", t.path.display()))?;
-                crate::output::write_atomic(&t.path, &bytes)
+                crate::plot_cmd::write_figure(
+                    t,
+                    gyronoise_plot::render_plan(&fig, t.format, t.size),
+                )
             }
             None => Ok(()),
         }
     })
 }
 
-/// The plan request of a model from a fit JSON or the datasheet flags.
-fn model_request(model: NoiseModel, tau0_s: f64, a: &PlanArgs) -> Result<PlanRequest> {
+/// The plan of a model from a fit JSON or the datasheet flags, with its request.
+fn plan_model(model: NoiseModel, tau0_s: f64, a: &PlanArgs) -> Result<(PlanRequest, Plan)> {
     if model.coefficients.iter().all(|c| *c == 0.0) {
         return Err(bad(
             "--fit",
@@ -346,12 +345,14 @@ fn model_request(model: NoiseModel, tau0_s: f64, a: &PlanArgs) -> Result<PlanReq
             "the model has no term to plan for",
         ));
     }
-    Ok(PlanRequest {
+    let r = PlanRequest {
         model,
         tau0_s,
         rel_error: a.rel_error,
         confidence: a.confidence,
-    })
+    };
+    let p = plan(&r)?;
+    Ok((r, p))
 }
 
 fn source_json(s: &Source) -> Value {

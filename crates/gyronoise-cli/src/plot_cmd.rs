@@ -48,7 +48,8 @@ fn notes<F>(p: &Prepared<F>) {
     }
 }
 
-fn write_figure(t: &PlotTarget, bytes: Result<Vec<u8>, PlotError>) -> Result<()> {
+/// Writes a rendered figure to its target, or says which file could not be drawn.
+pub(crate) fn write_figure(t: &PlotTarget, bytes: Result<Vec<u8>, PlotError>) -> Result<()> {
     let bytes = bytes.with_context(|| format!("drawing {}", t.path.display()))?;
     write_atomic(&t.path, &bytes)
 }
@@ -141,12 +142,12 @@ pub fn run_plot(cmd: PlotCommand) -> Result<()> {
             let mut fits = Vec::new();
             for (name, s) in series {
                 let req = &o.request;
+                let axis = several.then_some(name.as_str());
                 let curve = if req.grid == gyronoise::TauGrid::All && req.fit.is_none() {
                     // Every tau: only the points a figure can show are held.
-                    crate::stream::figure_curve(s, req)?
+                    crate::stream::figure_curve(s, req, axis)?
                 } else {
                     // The analysis of `allan` (without --fit) or `fit` (with it).
-                    let axis = several.then_some(name.as_str());
                     let analysis = crate::analyse(s, o.read.input, req, axis)?;
                     fits.extend(analysis.fit);
                     analysis.curve

@@ -106,11 +106,12 @@ pub fn allan_streamed(series: Series, o: &Allan, out: &OutputArgs, source: &Path
 
 /// The points of the streamed analysis of `series` as `req` asks (see the module
 /// documentation) that a figure shows: `plot allan --taus all` in the memory of
-/// `allan --taus all`, its outliers screened as `allan`'s are.
+/// `allan --taus all`, its outliers screened as `allan`'s are; its warnings said as
+/// [`crate::analyse`] says them (prefixed by `axis` for one of several axes).
 ///
 /// # Errors
 /// Those of the analysis.
-pub fn figure_curve(series: Series, req: &AnalysisRequest) -> Result<Curve> {
+pub fn figure_curve(series: Series, req: &AnalysisRequest, axis: Option<&str>) -> Result<Curve> {
     return_large_blocks();
     let mut d: Option<Decimated> = None;
     let head = run_streamed(series, req, |head, points| {
@@ -118,7 +119,7 @@ pub fn figure_curve(series: Series, req: &AnalysisRequest) -> Result<Curve> {
             .keep(points);
         Ok::<(), anyhow::Error>(())
     })?;
-    crate::say_warnings(&head.warnings, &head.outliers, false, None);
+    crate::say_warnings(&head.warnings, &head.outliers, false, axis);
     Ok(d.unwrap_or_else(|| Decimated::new(head.curve)).finish())
 }
 

@@ -65,6 +65,9 @@ pub(crate) struct Prepared<'a> {
     colour: (f64, f64),
     /// Half the width of a cell in time, s.
     half_step: f64,
+    /// Each tau's cell, bottom and top in log10 s: half-way to its neighbours, half an
+    /// octave beyond the first and the last.
+    tau_cells: Vec<(f64, f64)>,
 }
 
 impl<'a> Prepared<'a> {
@@ -152,7 +155,22 @@ impl<'a> Prepared<'a> {
             0.5 * fig.centre_s[0].abs().max(1.0)
         };
         let half_oct = 0.5 * 2f64.log10();
-        let t = |k: usize| fig.tau_s[k].log10();
+        let t: Vec<f64> = fig.tau_s.iter().map(|t| t.log10()).collect();
+        let tau_cells = (0..t.len())
+            .map(|k| {
+                let lo = if k == 0 {
+                    t[0] - half_oct
+                } else {
+                    0.5 * (t[k - 1] + t[k])
+                };
+                let hi = if k + 1 == t.len() {
+                    t[k] + half_oct
+                } else {
+                    0.5 * (t[k] + t[k + 1])
+                };
+                (lo, hi)
+            })
+            .collect::<Vec<_>>();
         if !(fig.window_s.is_finite() && fig.window_s > 0.0) {
             return Err(PlotError::InvalidParameter {
                 what: "window length (s)".into(),
@@ -164,37 +182,21 @@ impl<'a> Prepared<'a> {
         let frame = Rect {
             x0: fig.centre_s[0] - half_window,
             x1: fig.centre_s[n - 1] + half_window,
-            y0: t(0) - half_oct,
-            y1: t(fig.tau_s.len() - 1) + half_oct,
+            y0: tau_cells[0].0,
+            y1: tau_cells[tau_cells.len() - 1].1,
         };
         Ok(Prepared {
             fig,
             frame,
             colour: (lo, hi),
             half_step,
+            tau_cells,
         })
     }
 
     fn shade(&self, d: f64) -> RGBColor {
         let (lo, hi) = self.colour;
         viridis((d.log10() - lo) / (hi - lo))
-    }
-
-    /// The tau cell `k`'s bottom and top, log10 s: half-way to its neighbours.
-    fn tau_cell(&self, k: usize) -> (f64, f64) {
-        let t: Vec<f64> = self.fig.tau_s.iter().map(|t| t.log10()).collect();
-        let half_oct = 0.5 * 2f64.log10();
-        let lo = if k == 0 {
-            t[0] - half_oct
-        } else {
-            0.5 * (t[k - 1] + t[k])
-        };
-        let hi = if k + 1 == t.len() {
-            t[k] + half_oct
-        } else {
-            0.5 * (t[k] + t[k + 1])
-        };
-        (lo, hi)
     }
 }
 
@@ -244,7 +246,7 @@ impl Figure for Prepared<'_> {
                 if d.is_nan() {
                     continue;
                 }
-                let (y0, y1) = self.tau_cell(k);
+                let (y0, y1) = self.tau_cells[k];
                 pa.draw(&Rectangle::new(
                     [(c - self.half_step, y0), (c + self.half_step, y1)],
                     self.shade(d).filled(),

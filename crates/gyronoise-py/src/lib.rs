@@ -719,8 +719,6 @@ fn predict<'py>(
     Ok(v.into_pyarray(py))
 }
 
-/// Panics inside [`guarded`], for the test that a panic reaches Python as `RuntimeError`
-/// (on the calling thread and on a rayon worker).
 /// The one-sided Welch spectrum of a series: `gyronoise psd --json`'s document
 /// ([`gyronoise::json::psd`]), as JSON text.
 #[pyfunction]
@@ -742,23 +740,6 @@ fn psd(
     })
 }
 
-/// Seconds as whole samples of `tau0` (at least one), or `InvalidParameter` naming `key`.
-fn samples_of(
-    key: &'static str,
-    seconds: Option<f64>,
-    tau0: f64,
-) -> gyronoise::Result<Option<usize>> {
-    match seconds {
-        None => Ok(None),
-        Some(t) if t.is_finite() && t > 0.0 => Ok(Some(((t / tau0).round() as usize).max(1))),
-        Some(t) => Err(Error::invalid(
-            gyronoise::Param::Named(key),
-            t,
-            "must be a positive number of seconds",
-        )),
-    }
-}
-
 /// The dynamic Allan deviation, the stationarity test and the warm-up detector:
 /// `gyronoise davar --json`'s document ([`gyronoise::json::davar`]), as JSON text.
 #[pyfunction]
@@ -773,24 +754,13 @@ fn davar(
 ) -> PyResult<String> {
     let s = &series.inner;
     guarded(py, || {
+        use gyronoise::davar::samples_of_seconds;
+        use gyronoise::Param::Named;
         let tau0 = s.tau0_s();
-        if segments < 2 {
-            return Err(Error::invalid(
-                gyronoise::Param::Named("segments"),
-                segments,
-                "the test needs at least 2 segments",
-            ));
-        }
-        if !(level.is_finite() && level > 0.0 && level < 1.0) {
-            return Err(Error::invalid(
-                gyronoise::Param::Named("level"),
-                level,
-                "the level must be between 0 and 1 (0.05)",
-            ));
-        }
+        // segments and level are checked by the library, named as these keywords are.
         let o = gyronoise::davar::DavarOptions {
-            window_samples: samples_of("window", window, tau0)?,
-            step_samples: samples_of("step", step, tau0)?,
+            window_samples: samples_of_seconds(Named("window"), window, tau0)?,
+            step_samples: samples_of_seconds(Named("step"), step, tau0)?,
             segments,
             level,
             ..Default::default()
@@ -913,6 +883,8 @@ fn loss(
     })
 }
 
+/// Panics inside [`guarded`], for the test that a panic reaches Python as `RuntimeError`
+/// (on the calling thread and on a rayon worker).
 #[pyfunction]
 fn _panic_for_test(py: Python<'_>, on_worker: bool) -> PyResult<()> {
     guarded(py, || {

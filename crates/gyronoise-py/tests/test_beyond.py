@@ -105,3 +105,13 @@ def test_loss_matches_cli_json_and_the_paper(cli):
         gyronoise.loss(1.3, k4=-1.0, length_m=0.26, wavelength_nm=632.5)
     with pytest.raises(ValueError, match="b1"):
         gyronoise.loss(**kw)
+
+
+def test_davar_refuses_bad_options_by_keyword():
+    y = np.random.default_rng(1).normal(size=4000)
+    with pytest.raises(ValueError, match="invalid segments = 1"):
+        gyronoise.davar(y, segments=1)
+    with pytest.raises(ValueError, match="invalid level = 1.5"):
+        gyronoise.davar(y, level=1.5)
+    with pytest.raises(ValueError, match="invalid window = -3"):
+        gyronoise.davar(y, window=-3.0)

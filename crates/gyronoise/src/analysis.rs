@@ -332,18 +332,7 @@ pub fn run_streamed<E: From<Error>>(
     }
     let n_samples = series.n_samples();
     let (series, outliers) = crate::outliers::screen(series, req.outliers)?;
-    let annotate = (series.n_missing() == 0)
-        .then(|| req.estimator.edf_kind())
-        .flatten()
-        .map(|kind| {
-            (
-                kind,
-                crate::confidence::AnnotateOptions {
-                    confidence: req.confidence,
-                    ..Default::default()
-                },
-            )
-        });
+    let annotate = intervals_of(&series, req);
     let options = crate::stream::StreamOptions {
         annotate,
         bias_correction: req.bias_correction,
@@ -374,15 +363,33 @@ pub fn run_streamed<E: From<Error>>(
 /// bias correction when asked.
 fn curve_of(series: &Series, req: &AnalysisRequest) -> Result<Curve> {
     let mut curve = crate::compute(series, req.estimator, &req.grid)?;
-    if series.n_missing() == 0 {
-        if let Some(kind) = curve.estimator.edf_kind() {
-            crate::confidence::annotate(&mut curve, series, kind, req.confidence)?;
-        }
+    if let Some((kind, o)) = intervals_of(series, req) {
+        crate::confidence::annotate_with(&mut curve, series, kind, &o)?;
     }
     if req.bias_correction {
         crate::variance::apply_bias_correction(&mut curve);
     }
     Ok(curve)
+}
+
+/// Whether the points get noise types, edf and intervals, and how (step 4): not for a
+/// record with gaps (the gap-tolerant OAVAR has no edf model for them), nor for an
+/// estimator without an edf model; at the request's confidence.
+fn intervals_of(
+    series: &Series,
+    req: &AnalysisRequest,
+) -> Option<(crate::EdfKind, crate::confidence::AnnotateOptions)> {
+    if series.n_missing() > 0 {
+        return None;
+    }
+    let kind = req.estimator.edf_kind()?;
+    Some((
+        kind,
+        crate::confidence::AnnotateOptions {
+            confidence: req.confidence,
+            ..Default::default()
+        },
+    ))
 }
 
 /// The stationarity verdict a fit carries ([`crate::davar::stationarity`], default
@@ -425,7 +432,7 @@ pub fn plan_record(
         .fit
         .as_ref()
         .ok_or_else(|| Error::Numerical("the analysis of a fit request returned no fit".into()))?;
-    let model = crate::model::NoiseModel::from_coefficients(f.model().coefficients);
+    let model = f.planning_model();
     if model.coefficients.iter().all(|c| *c == 0.0) {
         return Err(Error::invalid(
             crate::error::Param::Data,

@@ -208,7 +208,7 @@ fn check(series: &Series, o: &DavarOptions) -> Result<()> {
         return Err(Error::invalid(
             Param::Named("level"),
             o.level,
-            "the level must be between 0 and 1",
+            "the level must be between 0 and 1 (0.05)",
         ));
     }
     if !(o.max_warmup_fraction.is_finite() && (0.0..1.0).contains(&o.max_warmup_fraction)) {
@@ -383,6 +383,28 @@ fn fitted_terms(series: &Series, start: usize) -> Option<[Option<f64>; 5]> {
     let f = crate::fit::fit(&c, &o).ok()?;
     let t = f.terms;
     Some(Term::ALL.map(|term| t.get(term).value))
+}
+
+/// A window or step given in seconds as whole samples of `tau0_s` (at least one): what
+/// [`DavarOptions::window_samples`] and [`DavarOptions::step_samples`] take. `param`
+/// names the value in the caller's words (a flag, a keyword).
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `param` for a value not positive and finite.
+pub fn samples_of_seconds(
+    param: Param,
+    seconds: Option<f64>,
+    tau0_s: f64,
+) -> Result<Option<usize>> {
+    match seconds {
+        None => Ok(None),
+        Some(t) if t.is_finite() && t > 0.0 => Ok(Some(((t / tau0_s).round() as usize).max(1))),
+        Some(t) => Err(Error::invalid(
+            param,
+            t,
+            "must be a positive number of seconds",
+        )),
+    }
 }
 
 /// The dynamic Allan deviation of `series` with the test and the warm-up detector.

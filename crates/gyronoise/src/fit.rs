@@ -118,15 +118,12 @@ fn attach_record_lengths(curve: &Curve, f: &mut ModelFit) {
     if curve.estimator != crate::Estimator::Oavar || f.counting.is_some() {
         return;
     }
-    let model = crate::model::NoiseModel::from_coefficients(
-        f.coefficients.map(|c| c.value.unwrap_or(0.0).max(0.0)),
-    );
-    let length_s = curve.n_samples as f64 * curve.tau0_s;
+    let model = f.planning_model();
+    let (n, length_s) = (curve.n_samples, curve.n_samples as f64 * curve.tau0_s);
     for term in Term::ALL {
         if f.verdict(term) != crate::model::verdict::TermVerdict::Zero {
             continue;
         }
-        let n = curve.n_samples;
         if let Ok(Some(l)) = crate::plan::resolving_record_s(&model, curve.tau0_s, n, term) {
             if l > length_s {
                 f.resolving_record_s[term.index()] = Some(l);

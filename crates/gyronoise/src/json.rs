@@ -194,9 +194,10 @@ pub fn fit(f: &ModelFit, curve: &Curve, spelling: &dyn Spelling) -> Value {
             // One verdict per physical term: `resolved` and `verdict` are the
             // coefficient's (`ModelFit::verdict`); `upper_95` only when unresolved.
             {
+                let verdict = f.verdict(term);
                 let mut e = json!({"value": t.value, "stderr": t.stderr,
-                                   "resolved": f.verdict(term).is_resolved(),
-                                   "verdict": f.verdict(term).name()});
+                                   "resolved": verdict.is_resolved(),
+                                   "verdict": verdict.name()});
                 if let Some(u) = f.upper_95(term) {
                     e["upper_95"] = json!(u);
                 }
@@ -226,12 +227,12 @@ pub fn fit(f: &ModelFit, curve: &Curve, spelling: &dyn Spelling) -> Value {
         "weighting": f.weighting,
         "nonneg": f.nonneg,
         "reduced_chi2": f.reduced_chi2,
-        "model_adequacy": f.adequacy.map(|a| json!({
-            "statistic": a.statistic, "dof": a.dof, "p_value": a.p_value,
-            "verdict": a.verdict.name(), "reference": a.reference,
-            "level": crate::model::ADEQUACY_LEVEL,
-            "residual_region": a.region,
-        })),
+        "model_adequacy": f.adequacy.map(|a| {
+            let mut v = adequacy(&a);
+            v["level"] = json!(crate::model::ADEQUACY_LEVEL);
+            v["residual_region"] = json!(a.region);
+            v
+        }),
         "uncertainty": f.uncertainty,
         "counting_model": f.counting,
         "uncertainty_method": crate::uncertainty::describe(&f.uncertainty),
@@ -299,8 +300,7 @@ pub fn fit(f: &ModelFit, curve: &Curve, spelling: &dyn Spelling) -> Value {
             .collect();
         v["excluded_regions"] = json!({
             "regions": x.regions,
-            "full_range_adequacy": {"statistic": a.statistic, "dof": a.dof,
-                "p_value": a.p_value, "verdict": a.verdict.name(), "reference": a.reference},
+            "full_range_adequacy": adequacy(&a),
             "shifts": shifts,
         });
     }
@@ -308,6 +308,12 @@ pub fn fit(f: &ModelFit, curve: &Curve, spelling: &dyn Spelling) -> Value {
     // for the test.
     v["stationarity"] = f.stationarity.as_ref().map_or(Value::Null, stationarity);
     v
+}
+
+/// An adequacy test's statistic, degrees of freedom, p-value, verdict and reference.
+fn adequacy(a: &crate::model::adequacy::Adequacy) -> Value {
+    json!({"statistic": a.statistic, "dof": a.dof, "p_value": a.p_value,
+           "verdict": a.verdict.name(), "reference": a.reference})
 }
 
 /// The datasheet readings as JSON (`readings.arw` ...), in the IEEE units of `terms`.

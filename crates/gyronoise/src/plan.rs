@@ -395,7 +395,8 @@ mod tests {
         }
     }
 
-    /// The plan's length meets the request and half of it does not.
+    /// The figure's error curve meets the request from each planned length on and misses
+    /// it at half of it; a term not in the model has no curve.
     #[test]
     fn figure_curve_crosses_the_request_at_the_planned_lengths() {
         let r = PlanRequest {
@@ -419,13 +420,13 @@ mod tests {
                     assert!(e > 0.2, "{:?} at {m}: {e}", t.term);
                 }
             }
-            // A term not in the model has no curve.
-            assert!(rows
-                .iter()
-                .all(|(_, e)| e[Term::Quantization.index()].is_none()));
         }
+        assert!(rows
+            .iter()
+            .all(|(_, e)| e[Term::Quantization.index()].is_none()));
     }
 
+    /// The plan's length meets the request and half of it does not.
     #[test]
     fn plan_meets_the_request_and_no_less() {
         let model = NoiseModel::from_ieee([0.005, 0.01, 0.0, 0.001, 0.0]);

@@ -538,6 +538,13 @@ impl ModelFit {
         Term::IEEE_ORDER.map(|t| (t, self.terms.get(t)))
     }
 
+    /// The model the test planner takes from this fit ([`crate::plan`]): the
+    /// coefficients of eq. 1, a term not fitted or below zero at zero (the planner plans
+    /// the power-law terms only, so no Markov or sinusoidal term).
+    pub fn planning_model(&self) -> NoiseModel {
+        NoiseModel::from_coefficients(self.coefficients.map(|c| c.value.unwrap_or(0.0).max(0.0)))
+    }
+
     /// The model variance at `tau_s` seconds, (deg/h)^2.
     pub fn predict(&self, tau_s: f64) -> f64 {
         self.model().avar(tau_s)

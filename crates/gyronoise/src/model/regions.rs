@@ -118,24 +118,25 @@ pub(crate) fn leave_out_rejected(
     let min_kept = o.terms.n_parameters() + MIN_DOF;
     // Which of the points `pts0` are kept.
     let mut keep = vec![true; n0];
+    let subset = |keep: &[bool]| Curve {
+        points: pts0
+            .iter()
+            .zip(keep)
+            .filter(|(_, k)| **k)
+            .map(|(p, _)| (*p).clone())
+            .collect(),
+        ..curve.clone()
+    };
     let fit_kept = |keep: &[bool]| -> Option<(ModelFit, Adequacy)> {
-        let sub = Curve {
-            points: pts0
-                .iter()
-                .zip(keep)
-                .filter(|(_, k)| **k)
-                .map(|(p, _)| (*p).clone())
-                .collect(),
-            ..curve.clone()
-        };
-        let f = fit_least_squares(&sub, &quick).ok()?;
+        let f = fit_least_squares(&subset(keep), &quick).ok()?;
         let a = f.adequacy?;
         Some((f, a))
     };
-    loop {
-        let (_, a) = fit_kept(&keep)?;
+    // The quick fit of the points left once it is adequate.
+    let adequate = loop {
+        let (f, a) = fit_kept(&keep)?;
         if a.verdict == Verdict::Adequate {
-            break;
+            break f;
         }
         let n_kept = keep.iter().filter(|k| **k).count();
         // Backward elimination: of every run of up to MAX_RUN neighbouring kept points,
@@ -160,22 +161,12 @@ pub(crate) fn leave_out_rejected(
             }
         }
         keep = best?.1;
-    }
-    let regions = runs_left_out(&pts0, &keep, &fit_kept(&keep)?.0);
+    };
+    let regions = runs_left_out(&pts0, &keep, &adequate);
     if regions.is_empty() {
         return None;
     }
-    let kept: Vec<_> = pts0
-        .iter()
-        .zip(&keep)
-        .filter(|(_, k)| **k)
-        .map(|(p, _)| (*p).clone())
-        .collect();
-    let sub = Curve {
-        points: kept,
-        ..curve.clone()
-    };
-    let mut g = fit_calibrated(&sub, &o).ok()?;
+    let mut g = fit_calibrated(&subset(&keep), &o).ok()?;
     if g.adequacy.is_none_or(|a| a.verdict != Verdict::Adequate) {
         return None;
     }
