@@ -15,7 +15,7 @@
 //! `z = Phi^-1((1 + C) / 2)`. The record length is the smallest `N` that reaches it,
 //! found by doubling then bisection in `N`.
 //!
-//! For white rate noise alone the bound is `var(a1) >= 2 a1^2 / N` (SPEC §10), so the
+//! For white rate noise alone the bound is `var(a1) >= 2 a1^2 / N` (docs/plan.md), so the
 //! relative error of N falls no faster than `1 / sqrt(2 N)`: the test `white_noise_bound` holds the
 //! planner to it. Longer-tau terms (B, K) need records many times the tau where they
 //! dominate.

@@ -27,7 +27,7 @@
 //! - **Bands** at confidence `c`: `S nu / chi^2_nu((1+c)/2) <= S_true <= S nu /
 //!   chi^2_nu((1-c)/2)`.
 //! - **Noise density** of white rate noise: `N = sqrt(S / 2)` in rate unit / sqrt(Hz) (the
-//!   two-sided density, which is the IEEE angle random walk coefficient: SPEC §10, IEEE Std
+//!   two-sided density, which is the IEEE angle random walk coefficient: docs/psd.md, IEEE Std
 //!   952-1997 Annex C); for a deg/h series also in deg/sqrt(h) (`/ 60`).
 
 use crate::error::{Error, Param, Result};

@@ -1,6 +1,6 @@
 //! Datasheet readings beside the fit: the model-free slope method of IEEE Std 952-1997
 //! Annex C (C.1, Fig. C.10), which datasheets, MATLAB's allanvar example and the ROS tools
-//! quote (SPEC §10; docs/fit.md "Datasheet readings").
+//! quote (docs/fit.md, "Datasheet readings").
 //!
 //! - **N** from the -1/2 line: the region of the curve where the local slope of
 //!   `ln sigma` against `ln tau` agrees with -1/2 within its scatter; on it
