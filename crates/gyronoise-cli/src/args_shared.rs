@@ -264,6 +264,8 @@ impl FitFlags {
             counting: None,
             quantization: self.quantization.into(),
             range: self.range.into(),
+            // Found in the record by the analysis (gyronoise::analysis::run).
+            spectral_lines: None,
         })
     }
 

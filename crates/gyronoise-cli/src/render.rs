@@ -240,7 +240,7 @@ pub fn allan_outlier_note(screened: Screened) -> Option<String> {
             "{r}; the curve is computed with them replaced by the line between their neighbours"
         ),
         _ => format!(
-            "{r}; the curve includes them (--outliers remove computes it without them, and a fit of a record with them resolves no coefficient unless --outliers keep)"
+            "{r}; the curve includes them (--outliers remove computes it without them; a fit judges them by their effect, docs/fit.md)"
         ),
     })
 }

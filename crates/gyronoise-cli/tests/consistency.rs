@@ -152,7 +152,7 @@ fn figure_terms(dir: &Path, name: &str) -> Vec<(bool, Option<f64>)> {
 #[test]
 fn fit_imu_plot_and_sweep_give_one_result() {
     let dir = tempfile::tempdir().unwrap();
-    let mut fits = Vec::new();
+    let mut fits: Vec<Value> = Vec::new();
     let n = 20_000;
     let white = common::normals(n, 5);
     let mut spiked = white.clone();
@@ -197,11 +197,24 @@ fn fit_imu_plot_and_sweep_give_one_result() {
             assert_eq!(fit["terms"]["arw_deg_per_sqrt_h"]["resolved"], true);
         }
         if name == "spiked" {
-            // The screen found the spikes, so the fit resolves nothing, in both.
+            // The screen found the spikes; they move N (3 x 40^2 / 2e4 = 24 % of the
+            // white variance) and are few (0.015 % of the samples), so every front end
+            // reports the fit of the record with them replaced, N resolved.
             assert!(fit.get("outliers").is_some(), "{fit}");
-            for (key, _) in TERMS {
-                assert_eq!(fit["terms"][key]["resolved"], false, "spiked {key}");
-            }
+            assert_eq!(
+                fit["terms"]["arw_deg_per_sqrt_h"]["resolved"], true,
+                "{fit}"
+            );
+            let n = fit["terms"]["arw_deg_per_sqrt_h"]["value"]
+                .as_f64()
+                .unwrap();
+            let n_white = fits[0]["terms"]["arw_deg_per_sqrt_h"]["value"]
+                .as_f64()
+                .unwrap();
+            assert!(
+                (n / n_white - 1.0).abs() < 0.01,
+                "spiked N {n} vs white {n_white}"
+            );
         }
         fits.push(fit);
     }

@@ -1,9 +1,12 @@
-//! Issue 22, item 1, end to end: a record like the third real MEMS record of the issue
-//! (filtered white noise, 0.01 deg/s output steps, a 0.19 Hz periodic disturbance that
-//! lifts the Allan deviation into a plateau at 0.3 .. 2.6 s, narrow lines at 5.8 ..
-//! 23.9 Hz, a flicker floor; 0.9 h at 100 Hz). The model is rejected over the whole
-//! range; the default fit leaves the plateau out and resolves N with the value the
-//! -1/2 region gives, and withholds B with an upper bound.
+//! Issue 22, items 1 and 3, end to end: a record like the third real MEMS record of the
+//! issue (filtered white noise, 0.01 deg/s output steps, a 0.19 Hz periodic disturbance
+//! that lifts the Allan deviation into a plateau at 0.3 .. 2.6 s, narrow lines at 5.8 ..
+//! 23.9 Hz, a flicker floor; 0.9 h at 100 Hz). The lines above the fitted band are taken
+//! out of the points, the automatic model choice finds the sinusoid at 0.19 Hz, the model
+//! is adequate over the whole range, N is resolved with the value the -1/2 region gives,
+//! and B is withheld with an upper bound. (Before the lines were taken out the model was
+//! rejected over the whole range and the region step left the plateau out: N's error
+//! was three times larger.)
 
 mod common;
 
@@ -11,7 +14,7 @@ use common::gyronoise;
 use serde_json::Value;
 
 #[test]
-fn a_periodic_plateau_withholds_only_what_it_determines() {
+fn a_periodic_plateau_and_lines_are_modelled_and_n_is_resolved() {
     let dir = tempfile::tempdir().unwrap();
     let n_true = 0.3;
     let rec = dir.path().join("h.txt");
@@ -61,13 +64,26 @@ fn a_periodic_plateau_withholds_only_what_it_determines() {
         .get_output()
         .clone();
     let f: Value = serde_json::from_slice(&out.stdout).unwrap();
-    let x = &f["excluded_regions"];
-    assert_eq!(x["full_range_adequacy"]["verdict"], "rejected", "{x}");
-    let plateau = x["regions"].as_array().unwrap().iter().any(|r| {
-        r["tau_from_s"].as_f64().unwrap() <= 1.28 && r["tau_to_s"].as_f64().unwrap() >= 1.28
-    });
-    assert!(plateau, "the plateau is left out: {x}");
+    assert!(f.get("excluded_regions").is_none(), "{f}");
     assert_eq!(f["model_adequacy"]["verdict"], "adequate");
+    let warnings: Vec<&str> = f["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap())
+        .collect();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w
+                .starts_with("4 spectral line(s) above the fitted band (the lowest at 5.80 Hz)")),
+        "{warnings:?}"
+    );
+    let sine = &f["sinusoid"];
+    let f0 = sine["f_hz"].as_f64().unwrap_or(f64::NAN);
+    assert!((f0 - 0.19).abs() < 0.005, "{sine}");
+    let a = sine["amplitude_deg_per_h"].as_f64().unwrap();
+    assert!((a / 40.0 - 1.0).abs() < 0.05, "{sine}");
     let n = &f["terms"]["arw_deg_per_sqrt_h"];
     assert_eq!(n["verdict"], "resolved", "{n}");
     let (v, se) = (n["value"].as_f64().unwrap(), n["stderr"].as_f64().unwrap());

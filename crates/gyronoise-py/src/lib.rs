@@ -392,6 +392,8 @@ impl FitArgs<'_> {
             counting: None,
             quantization: self.quantization.parse()?,
             range: Default::default(),
+            // Found in the record by the analysis (gyronoise::analysis::run).
+            spectral_lines: None,
         })
     }
 }

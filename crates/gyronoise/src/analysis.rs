@@ -214,6 +214,12 @@ pub(crate) fn run_staged(
                 // A counts record's readout: the bootstrap simulates its counting error.
                 opts.counting = crate::uncertainty::Counting::of_input(input, &series);
             }
+            // The record's own lines, unless the caller gave them (each record of a
+            // comparison, recorded and cleaned, is scanned for its own).
+            let scan_lines = opts.spectral_lines.is_none() && opts.tau_min_s.is_none();
+            if scan_lines {
+                opts.spectral_lines = crate::psd::record_lines(&series);
+            }
             let mut f = crate::fit::fit(&curve, &opts).map_err(Failure::Fit)?;
             // Outliers judged by their effect (flag): the same chain on the record with
             // them replaced, run only when some were found. A failure there leaves the
@@ -222,7 +228,11 @@ pub(crate) fn run_staged(
                 .then(|| {
                     let clean = crate::outliers::remove(&series, &outliers).ok()?;
                     let c = curve_of(&clean, req).ok()?;
-                    crate::fit::fit(&c, &opts).ok()
+                    let mut o = opts.clone();
+                    if scan_lines {
+                        o.spectral_lines = crate::psd::record_lines(&clean);
+                    }
+                    crate::fit::fit(&c, &o).ok()
                 })
                 .flatten();
             crate::fit::apply_outliers(&mut f, &outliers, req.outliers, cleaned.as_ref());
@@ -499,12 +509,17 @@ mod outlier_effect_tests {
     use crate::{RateUnit, SeriesUnit};
 
     /// 1e6 samples of white rate noise (1 deg/h per sample at 100 Hz) with spikes of
-    /// `size` deg/h at every `every`-th sample from 1000 on (`n_spikes` of them), fitted by
+    /// `size` deg/h about every `every`-th sample from 1000 on (`n_spikes` of them), fitted by
     /// the default chain (outliers flagged, i.e. judged by their effect).
     fn spiked(n_spikes: usize, every: usize, size: f64) -> Analysis {
         let mut y = crate::testutil::white(1_000_000, 31);
+        // Each at a pseudo-random place in its stretch of `every` samples: a regular
+        // train would be a comb of spectral lines (which the fit takes out as such), and
+        // a jitter uniform over the whole spacing leaves none.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(99);
         for k in 0..n_spikes {
-            y[1000 + k * every] += size;
+            y[1000 + k * every + rng.gen_range(0..every - 1)] += size;
         }
         let s = Series::from_rate(&y, 0.01, SeriesUnit::DegPerHour).unwrap();
         let mut fit = FitOptions::new();
@@ -519,9 +534,9 @@ mod outlier_effect_tests {
     }
 
     /// Three isolated spikes in 1e6 samples: found, reported with their effect on each
-    /// term, and N, which they move by far less than its error (3 x 30^2 / 1e6 = 0.3 %
-    /// of the white variance, 0.14 % of N, against a standard error of about 0.2 %), is
-    /// resolved under the default policy.
+    /// term, and N, which they move by less than its error (3 x 30^2 / 1e6 = 0.3 % of the
+    /// white variance, 0.14 % of N, against a standard error of about 0.2 %), is resolved
+    /// under the default policy, from the record with them replaced.
     #[test]
     fn three_isolated_spikes_leave_n_resolved_under_the_default() {
         let a = spiked(3, 300_000, 30.0);
@@ -539,15 +554,54 @@ mod outlier_effect_tests {
         // The typed warning carries the same effect, and says where the spikes are.
         assert!(f.warnings.iter().any(|w| matches!(
             w,
-            FitWarning::Outliers { report, policy: OutlierPolicy::Flag, effect }
+            FitWarning::Outliers { report, policy: OutlierPolicy::Flag, effect, cleaned: true }
                 if report.outliers.len() == 3 && effect == &f.outlier_effect
         )));
     }
 
-    /// 2000 spikes of 30 deg/h (0.2 % of the samples) add 2000 x 900 / 1e6 = 1.8 times
-    /// the white variance: N moves from 1 to about 1.67 (in its unit), hundreds of
-    /// standard errors; N is not resolved, with verdict `outliers`, and the cleaned value
-    /// (near the true N) is given beside it, not in its place.
+    /// 300 spikes of 30 deg/h (0.03 % of the samples, the second real record of issue
+    /// 22) add 300 x 900 / 1e6 = 27 % to the white variance: N moves by tens of its
+    /// errors. They are few enough to replace (`MAX_CLEANED_SHARE`), so the fit reported
+    /// is the cleaned one: N resolved, near the true N, and the warning gives both values.
+    #[test]
+    fn a_few_spikes_that_move_n_report_the_cleaned_fit() {
+        let a = spiked(300, 3000, 30.0);
+        assert_eq!(a.outliers.outliers.len(), 300);
+        let f = a.fit.unwrap();
+        assert_eq!(f.verdict(Term::AngleRandomWalk), TermVerdict::Resolved);
+        let e = f
+            .outlier_effect
+            .iter()
+            .find(|e| e.term == Term::AngleRandomWalk)
+            .expect("N's effect");
+        assert!(e.moved, "{e:?}");
+        let clean = e.value_cleaned.unwrap();
+        assert_eq!(f.terms.arw_deg_per_sqrt_h.value, Some(clean));
+        assert!(e.value_recorded > 1.1 * clean, "{e:?}");
+        let n_true = (0.01f64 / 3600.0).sqrt();
+        let se = f.terms.arw_deg_per_sqrt_h.stderr.unwrap();
+        assert!(
+            (clean - n_true).abs() <= 3.0 * se,
+            "{clean} ± {se} vs {n_true}"
+        );
+        assert!(f.warnings.iter().any(|w| matches!(
+            w,
+            FitWarning::Outliers { cleaned: true, effect, .. } if effect == &f.outlier_effect
+        )));
+        assert!(!f.warnings.iter().any(|w| matches!(
+            w,
+            FitWarning::Unresolved {
+                why: crate::model::Unresolved::Outliers,
+                ..
+            }
+        )));
+    }
+
+    /// 2000 spikes of 30 deg/h (0.2 % of the samples, more than `MAX_CLEANED_SHARE`) add
+    /// 2000 x 900 / 1e6 = 1.8 times the white variance: N moves from 1 to about 1.67 (in
+    /// its unit), hundreds of standard errors; N is not resolved, with verdict
+    /// `outliers`, and the cleaned value (near the true N) is given beside it, not in its
+    /// place.
     #[test]
     fn many_large_spikes_that_move_n_leave_it_unresolved_with_verdict_outliers() {
         let a = spiked(2000, 499, 30.0);

@@ -98,11 +98,21 @@ fn check_points(n_points: usize, grid: impl std::fmt::Display) -> Result<()> {
 /// ```
 pub fn fit(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
     check_points(curve.points.len(), format!("{} points", curve.points.len()))?;
+    let readings_curve = curve;
+    // Lines above the fitted band are taken out of the points (model/lines.rs).
+    let lines = crate::model::lines::corrected(curve, opts);
+    let curve = lines.as_ref().map_or(curve, |(c, _)| c);
     let full = fit_calibrated(curve, opts)?;
     // A rejection that sits in a tau region withholds only the terms it determines.
     let mut f = crate::model::regions::leave_out_rejected(curve, opts, &full, &fit_calibrated)
         .unwrap_or(full);
-    attach_readings(curve, &mut f);
+    if let Some((_, correction)) = lines {
+        f.warnings
+            .insert(0, crate::model::FitWarning::LinesTakenOut { correction });
+    }
+    // The datasheet readings are model-free and choose their own taus from the whole
+    // curve.
+    attach_readings(readings_curve, &mut f);
     attach_record_lengths(curve, &mut f);
     Ok(f)
 }
@@ -372,17 +382,36 @@ fn apply_bootstrap(curve: &Curve, opts: &FitOptions, f: &mut ModelFit) {
     }
 }
 
+/// The largest share of a record's samples that [`apply_outliers`] replaces to report
+/// the cleaned fit. Replacing an isolated sample by the line between its neighbours
+/// takes out its own white noise and doubles its neighbours' weight: a window sum of `m`
+/// white samples gains about `1.5 sigma^2` per replaced sample, so a share `p` replaced
+/// raises the white level by about `1.5 p` of itself: 0.15 % at this limit, under half
+/// the standard error of N from a 1e6-sample record (about 0.35 % of a1, regime d of the
+/// calibration study). A record with more flagged samples than this holds a noise of
+/// its own (bursts, popcorn noise), not outliers to replace.
+pub const MAX_CLEANED_SHARE: f64 = 1e-3;
+
 /// Applies `policy` to a fit of a record screened into `report`: with outliers, adds
 /// [`FitWarning::Outliers`]. Under [`OutlierPolicy::Flag`] (the default) the outliers are
 /// judged by their effect (issue 22, item 2): `cleaned` is the fit of the same record with
 /// them replaced ([`crate::outliers::remove`]), and each fitted IEEE term that they move
 /// beyond its error ([`OutlierEffect`]: `|recorded - cleaned| > sqrt(se_recorded^2 +
-/// se_cleaned^2)`) is marked not resolved ([`Unresolved::Outliers`], verdict
-/// `outliers`): a number the outliers made is never resolved, and the cleaned one is not
-/// put in its place (the user asks for it with `--outliers remove`). A term they do not
-/// move keeps its verdict. The Markov and sinusoidal terms lose theirs when any term is
-/// moved. Without `cleaned` (its fit failed) every coefficient is marked not resolved,
-/// since the outliers could not be judged. `keep` and `remove` only add the warning.
+/// se_cleaned^2)`) is a number the outliers made, so it is never reported resolved:
+///
+/// - when the flagged samples are at most [`MAX_CLEANED_SHARE`] of the record, the fit
+///   reported is the cleaned one (its terms are estimated together, so all of them),
+///   each term with its own verdict, and the warning lists every term's value as
+///   recorded and cleaned. Even a shift within the error is a bias the outliers add:
+///   three 30-sigma spikes in 1e6 samples move N by about half its error, and keeping
+///   the recorded value covered the truth in 92.5 % of runs where the cleaned one covers
+///   it as often as on a record without spikes (docs/calibration.md, regimes i and j);
+/// - with more flagged samples the moved terms keep the recorded value and are marked
+///   not resolved ([`Unresolved::Outliers`], verdict `outliers`); the others keep their
+///   verdict.
+///
+/// Without `cleaned` (its fit failed) every coefficient is marked not resolved, since
+/// the outliers could not be judged. `keep` and `remove` only add the warning.
 pub fn apply_outliers(
     fit: &mut ModelFit,
     report: &OutlierReport,
@@ -392,16 +421,25 @@ pub fn apply_outliers(
     if !report.any() {
         return;
     }
+    let mut reported_cleaned = false;
     if policy == OutlierPolicy::Flag {
-        fit.outlier_effect = match cleaned {
+        let effect: Vec<OutlierEffect> = match cleaned {
             Some(c) => Term::ALL
                 .iter()
                 .filter_map(|&t| OutlierEffect::of(t, fit, c))
                 .collect(),
             None => Vec::new(),
         };
+        let share = report.n_samples_flagged as f64 / report.n_samples.max(1) as f64;
+        if let Some(c) = cleaned.filter(|_| share <= MAX_CLEANED_SHARE) {
+            *fit = c.clone();
+            reported_cleaned = true;
+        }
+        fit.outlier_effect = effect;
         let moved = |t: Term| match cleaned {
-            Some(_) => fit.outlier_effect.iter().any(|e| e.term == t && e.moved),
+            Some(_) => {
+                !reported_cleaned && fit.outlier_effect.iter().any(|e| e.term == t && e.moved)
+            }
             None => true,
         };
         let marked: Vec<Term> = Term::ALL
@@ -431,6 +469,7 @@ pub fn apply_outliers(
         report: report.clone(),
         policy,
         effect: fit.outlier_effect.clone(),
+        cleaned: reported_cleaned,
     });
     crate::model::settle_verdicts(fit);
 }

@@ -248,14 +248,20 @@ fn chi2_factors(nu: f64, confidence: f64) -> Result<(f64, f64)> {
 /// assert_eq!(p.frequency_hz.len(), 127);
 /// ```
 pub fn welch(series: &Series, opts: &PsdOptions) -> Result<Psd> {
-    crate::confidence::check_confidence(opts.confidence)?;
     if series.n_missing() > 0 {
         return Err(Error::GapsNotSupported {
             estimator: "the Welch spectrum (psd)".into(),
             n_missing: series.n_missing(),
         });
     }
-    let n = series.n_samples();
+    let rate: Vec<f64> = series.rates().collect();
+    welch_of_rates(&rate, series.tau0_s(), series.unit(), opts)
+}
+
+/// [`welch`] of the rate samples `rate` (no gaps) at `tau0`, in `unit`.
+fn welch_of_rates(rate: &[f64], tau0: f64, unit: SeriesUnit, opts: &PsdOptions) -> Result<Psd> {
+    crate::confidence::check_confidence(opts.confidence)?;
+    let n = rate.len();
     let l = match opts.segment_len {
         Some(l) => l,
         None => default_segment_len(n),
@@ -276,10 +282,8 @@ pub fn welch(series: &Series, opts: &PsdOptions) -> Result<Psd> {
         });
     }
     let k = (n - l) / s + 1;
-    let rate: Vec<f64> = series.rates().collect();
     let w = hann(l);
     let ww: f64 = w.iter().map(|x| x * x).sum();
-    let tau0 = series.tau0_s();
     let n_bins = (l - 1) / 2;
     let mut acc = vec![0.0; n_bins];
     let mut planner = RealFftPlanner::<f64>::new();
@@ -323,11 +327,11 @@ pub fn welch(series: &Series, opts: &PsdOptions) -> Result<Psd> {
         dof,
         &corr,
         opts.confidence,
-        series.unit(),
+        unit,
     )?;
     Ok(Psd {
         tau0_s: tau0,
-        unit: series.unit(),
+        unit,
         segment_len: l,
         n_segments: k,
         dof,
@@ -338,6 +342,46 @@ pub fn welch(series: &Series, opts: &PsdOptions) -> Result<Psd> {
         psd,
         white,
         lines,
+    })
+}
+
+/// Samples the fit's line scan ([`record_lines`]) reads at most: its cost stays a small
+/// share of the Allan pass at any record length.
+pub const LINE_SCAN_MAX_SAMPLES: usize = 1 << 20;
+/// Segment length of the line scan, at most: bins of `1 / (4096 tau0)` (0.024 Hz at
+/// 100 Hz) separate the lines of a MEMS record, and 511 segments of 2^20 samples give
+/// each bin about 970 degrees of freedom, so a line a fifth above the background is found.
+pub const LINE_SCAN_SEGMENT_LEN: usize = 4096;
+
+/// The spectral lines of a record as the noise-model fit sees them
+/// ([`crate::model::FitOptions::spectral_lines`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RecordLines {
+    /// The lines found.
+    pub lines: Vec<Line>,
+    /// The bin width of the scan, Hz (the lines' frequencies are known to about half of it).
+    pub bin_hz: f64,
+}
+
+/// The lines of `series` for the fit: a Welch spectrum of its first
+/// [`LINE_SCAN_MAX_SAMPLES`] samples in segments of at most [`LINE_SCAN_SEGMENT_LEN`]
+/// (a periodic disturbance is in every stretch of a record). `None` for a record with
+/// gaps or too short for a spectrum (the fit then knows of no lines).
+pub fn record_lines(series: &Series) -> Option<RecordLines> {
+    if series.n_missing() > 0 {
+        return None;
+    }
+    let n = series.n_samples().min(LINE_SCAN_MAX_SAMPLES);
+    let rate: Vec<f64> = series.rates().take(n).collect();
+    let l = default_segment_len(n).min(LINE_SCAN_SEGMENT_LEN);
+    let opts = PsdOptions {
+        segment_len: Some(l),
+        ..PsdOptions::default()
+    };
+    let p = welch_of_rates(&rate, series.tau0_s(), series.unit(), &opts).ok()?;
+    Some(RecordLines {
+        lines: p.lines,
+        bin_hz: 1.0 / (l as f64 * series.tau0_s()),
     })
 }
 

@@ -81,6 +81,7 @@ pub mod adequacy;
 mod counting;
 pub mod extra;
 mod gls;
+pub mod lines;
 mod lsq;
 mod method;
 pub mod range;
@@ -356,6 +357,10 @@ pub struct FitOptions {
     pub quantization: Quantization,
     /// How the fit range is chosen (default: automatically, [`range`]).
     pub range: RangeChoice,
+    /// The record's spectral lines ([`crate::psd::record_lines`], filled by
+    /// [`crate::analysis::run`]): with the automatic range, the short-tau points that
+    /// lines above the fitted band shape are left out ([`lines`]).
+    pub spectral_lines: Option<crate::psd::RecordLines>,
 }
 
 /// How the quantization coefficient a2 is obtained.

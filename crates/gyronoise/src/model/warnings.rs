@@ -158,6 +158,12 @@ pub enum FitWarning {
         /// The p-value over the whole range.
         p_value_full: f64,
     },
+    /// Spectral lines above the fitted band were taken out of the Allan points before
+    /// the fit ([`super::lines`]).
+    LinesTakenOut {
+        /// The lines and how much they held.
+        correction: super::lines::LineCorrection,
+    },
     /// The model is rejected over the whole range and adequate without the tau regions
     /// listed, which the fit left out ([`super::regions`]).
     RegionsLeftOut {
@@ -187,6 +193,10 @@ pub enum FitWarning {
         /// cleaned record failed, and then nothing is resolved).
         #[serde(default)]
         effect: Vec<super::OutlierEffect>,
+        /// Under flag: the fit reported is that of the record with them replaced (they
+        /// are few enough to replace, [`crate::fit::apply_outliers`]).
+        #[serde(default)]
+        cleaned: bool,
     },
     /// The automatic model choice added Markov and/or sinusoidal terms to eq. 1
     /// (`extra::choose`).
@@ -425,6 +435,14 @@ impl fmt::Display for InUnit<'_> {
                 Param::TauMin.mention(),
                 Param::Range.mention_setting(RangeChoice::Full.name()),
             ),
+            FitWarning::LinesTakenOut { correction } => write!(
+                f,
+                "{} spectral line(s) above the fitted band (the lowest at {} Hz) were taken out of the Allan variance before the fit (at most {} % of a point, at {} s); `gyronoise psd` shows them",
+                correction.n_lines,
+                sig3(correction.lowest_frequency_hz),
+                sig3(100.0 * correction.max_share),
+                sig3(correction.at_tau_s),
+            ),
             FitWarning::NotStationary {
                 change_tau_s,
                 change_time_s,
@@ -497,6 +515,7 @@ impl fmt::Display for InUnit<'_> {
                 report,
                 policy,
                 effect,
+                cleaned,
             } => {
                 write!(f, "{report}; ")?;
                 match policy {
@@ -514,7 +533,11 @@ impl fmt::Display for InUnit<'_> {
                                         t.ieee_unit(),
                                         if e.moved { "beyond" } else { "within" },
                                         sig3(tol),
-                                        if e.moved { ", not resolved" } else { "" }
+                                        match (e.moved, *cleaned) {
+                                            (false, _) => "",
+                                            (true, true) => ", reported from the record with them replaced",
+                                            (true, false) => ", not resolved",
+                                        }
                                     ),
                                     _ => format!(
                                         "{} cannot be compared (no standard error), not resolved",
@@ -523,6 +546,11 @@ impl fmt::Display for InUnit<'_> {
                                 }
                             })
                             .collect();
+                        if *cleaned {
+                            write!(f, "every term is reported from the record with them replaced (they are at most {} % of the samples); ", sig3(100.0 * crate::fit::MAX_CLEANED_SHARE))?;
+                        } else if effect.iter().any(|e| e.moved) {
+                            write!(f, "they are more than {} % of the samples, too many to replace without changing the noise; ", sig3(100.0 * crate::fit::MAX_CLEANED_SHARE))?;
+                        }
                         write!(
                             f,
                             "{}; {} fits the record without them, {} as it is",
