@@ -3,7 +3,8 @@
 //!
 //! ```text
 //! cargo run --release -p gyronoise --example calibration -- --runs 200 --sweeps 100
-//!     [--seed S] [--regimes a,b1,b4,b16,c,short,d,e,f] [--replicates B] [--samples N]
+//!     [--seed S] [--regimes a,b1,b4,b16,c,short,d,e,f,g,h,i,j] [--replicates B] [--samples N]
+//!     [--no-lines]
 //!     [--weighting gls|uncertainty|none] [--terms a0,a1,...] [--dump]
 //!     [--uncertainty bootstrap|analytic|independent]
 //! ```
@@ -34,27 +35,38 @@
 //!   coverage at large N; above 2^22 samples `fit` skips the bootstrap, so this regime
 //!   measures the fit's non-bootstrap errors (run it alone: `--regimes f --sweeps 0`).
 //!
-//! Sensor-like regimes (issue 11), in a second table (`sensor_study`): records the eq. 1
-//! simulator cannot make, through [`gyronoise::sim::SensorStages`]:
+//! Sensor-like regimes (issues 11, 22), in a second table (`sensor_study`): records the
+//! eq. 1 simulator cannot make, through [`gyronoise::sim::SensorStages`], analysed by the
+//! one pipeline `gyronoise fit` runs ([`gyronoise::analysis::run`]: the outlier screen
+//! judging outliers by their effect, the line scan, the curve, the default fit):
 //!
 //! - `d`: MEMS-like, 1e6 samples at 100 Hz (2.8 h): N = 0.3 deg/sqrt(h), B = 5 deg/h,
 //!   K = 10 deg/h/sqrt(h), simulated at 400 Hz, first-order low-pass at 25 Hz (a quarter
 //!   of the output rate), a boxcar of 4 and decimation by 4, LSB 0.15 of the output's
-//!   per-sample noise (11.9 deg/h); read as a rate. The true a1 is the white level seen
-//!   at tau well above the filter, N^2 plus the rounding's q^2 tau0 / 12 (0.03 %).
+//!   per-sample noise (11.9 deg/h); read as a rate. The true N is the white level seen
+//!   at tau well above the filter: N^2 plus the rounding's q^2 tau0 / 12 (0.03 %).
 //! - `e`: regime c plus a Gauss–Markov bump (q_c = 0.046 deg/h/sqrt(h), T_c = 100 s)
 //!   and a 10-minute sinusoid (3e-3 deg/h), each about the level of c's curve where it
 //!   peaks; read as counts.
+//! - `h`: the third real record of issue 22 as a simulation: 0.9 h at 100 Hz, d's filter
+//!   chain, 0.01 deg/s output steps (LSB 36 deg/h), a 0.19 Hz sinusoid of 50 deg/h (a
+//!   temperature control cycle: a plateau in the Allan deviation near 2 s), lines of
+//!   15 deg/h at 5.8, 8.8, 19.5 and 23.9 Hz, N = 0.3, B = 3 deg/h (a floor near 2 deg/h),
+//!   no rate random walk.
+//! - `i`: regime d with isolated spikes of 30 sigma of the output's per-sample noise,
+//!   either sign, 3 per 1e6 samples on average (the first real record of issue 22).
+//! - `j`: regime d with such spikes in 0.03 % of the samples (the second real record).
 //!
-//! Its columns: for N (a1) and B (a0), coverage of the 95 % interval (an unresolved term
-//! counts as `[0, inf)`), the share resolved, the share resolved **and** wrong (truth
-//! outside the interval), the mean of the estimate over the truth; median se over the
-//! spread of a1, var(a1) over `2 a1^2 / N` (a scale, not a bound, here), the share of
-//! fits whose GLS chi-squared is above its 95 % point (the current fit has no adequacy
-//! test: it resolves terms regardless), the median start of the fit range, and the share
-//! of records the outlier screening flags (`outl%`; these records have no outliers, so
-//! each is a false alarm, and the fit then resolves nothing, as `gyronoise fit` does), and
-//! the share whose model the fit's adequacy test rejects (`rej%`, `ModelFit::adequacy`).
+//! Its columns, for each of N, B, K in their IEEE units: the share of runs resolved
+//! (`res%`), the coverage of the 95 % interval among the resolved (`cov|r%`), the share of
+//! all runs resolved with the truth outside the interval (`wrong%`, the failure that
+//! matters), the share whose reading covers the truth (`read%`: the interval of a
+//! resolved term, `[0, upper_95]` of an unresolved one), the mean resolved value over the
+//! truth (`/tru`); then the share of records in which outliers were found (`outl%`), in
+//! which they moved N beyond its error (`moved%`), whose model the adequacy test rejects
+//! (`rej%`), the median start of the fit range and the median seconds per run (with the
+//! runs in parallel on every core). `--no-lines` gives the fit no spectral lines (the
+//! comparison of docs/fit.md). The table and its command are in docs/calibration.md.
 //!
 //! Columns: coverage of the nominal 95 % interval a1 ± 1.96 se with the fit under test
 //! (`cov`, the bootstrap se by default), with the least-squares se of the `uncertainty`
@@ -101,16 +113,20 @@
 //! so 95.0 % and 94.0 % over the 200 sweeps of both.
 //!
 
+use gyronoise::analysis::{run, AnalysisRequest};
 use gyronoise::fit::fit;
-use gyronoise::model::{FitOptions, FitWarning, ModelFit, Quantization, Term, TermSet, Weighting};
+use gyronoise::model::{
+    FitOptions, FitWarning, ModelFit, Quantization, Term, TermSet, TermVerdict, Weighting,
+};
+use gyronoise::outliers::OutlierPolicy;
 use gyronoise::sim::{
     run_seed, GyroParams, MarkovComponent, OutputKind, SensorStages, Simulator, SineComponent,
-    WhiteRate,
+    Spikes, WhiteRate,
 };
 use gyronoise::sweep::{fit_sweep, SweepOptions, SweepRun};
 use gyronoise::uncertainty::{Counting, UncertaintyMethod};
 use gyronoise::units::A1_PAPER_UNIT_DEG2_PER_H;
-use gyronoise::{compute, Curve, Estimator, TauGrid};
+use gyronoise::{compute, Curve, Estimator, InputKind, RateUnit, TauGrid};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -416,6 +432,8 @@ struct Config {
     /// `--uncertainty`: the method of the fit under test (default: the library's).
     uncertainty: Option<UncertaintyMethod>,
     dump: bool,
+    /// `--no-lines`: the fit knows of no spectral lines (the sensor study's comparison).
+    no_lines: bool,
 }
 
 fn main() {
@@ -428,11 +446,14 @@ fn main() {
         terms: None,
         uncertainty: None,
         dump: false,
+        no_lines: false,
     };
     let mut samples: Option<u64> = None;
-    let mut names: Vec<String> = ["a", "b1", "b4", "b16", "c", "short", "d", "e"]
-        .map(String::from)
-        .to_vec();
+    let mut names: Vec<String> = [
+        "a", "b1", "b4", "b16", "c", "short", "d", "e", "h", "i", "j",
+    ]
+    .map(String::from)
+    .to_vec();
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut i = 0;
     while i < args.len() {
@@ -445,6 +466,11 @@ fn main() {
             "--weighting" => cfg.weighting = Some(v.parse().expect("--weighting W")),
             "--dump" => {
                 cfg.dump = true;
+                i += 1;
+                continue;
+            }
+            "--no-lines" => {
+                cfg.no_lines = true;
                 i += 1;
                 continue;
             }
@@ -565,11 +591,12 @@ fn main() {
     sensor_study(&names, samples, runs, seed, &cfg);
 }
 
-// ---- Sensor-like regimes (issue 11): filters, output steps, correlated and periodic noise.
+// ---- Sensor-like regimes (issues 11, 22): filters, output steps, correlated and periodic
+// noise, outliers, through the one pipeline `gyronoise fit` runs (analysis::run).
 
 /// A sensor-like regime: eq. 1 parameters, the sensor stages, what the record holds and
-/// the true coefficients the fit should report (a1 the white level seen at tau well
-/// above the filters, a0 the flicker floor).
+/// the true IEEE terms the fit should report (N the white level seen at tau well above
+/// the filters, B the flicker floor, K the rate random walk).
 #[derive(Clone)]
 struct SensorRegime {
     name: &'static str,
@@ -577,14 +604,16 @@ struct SensorRegime {
     base: GyroParams,
     stages: SensorStages,
     output: OutputKind,
-    true_a1: f64,
-    true_a0: f64,
+    /// True N, B, K in their IEEE units.
+    truth: [f64; 3],
 }
 
-/// `(2 ln 2 / pi) B^2`.
-fn a0_of_b(b: f64) -> f64 {
-    2.0 * std::f64::consts::LN_2 / std::f64::consts::PI * b * b
-}
+/// The IEEE terms the sensor study judges, in the order of `SensorRegime::truth`.
+const SENSOR_TERMS: [Term; 3] = [
+    Term::AngleRandomWalk,
+    Term::BiasInstability,
+    Term::RateRandomWalk,
+];
 
 /// The MEMS-like part of regime d: N = 0.3 deg/sqrt(h), B = 5 deg/h, K = 10
 /// deg/h/sqrt(h) at 100 Hz, 1e6 samples (2.8 h).
@@ -602,22 +631,31 @@ fn mems_params(samples: Option<u64>) -> GyroParams {
 }
 
 /// A MEMS part's output chain for `p`: internal rate 4 / tau0, first-order low-pass at a
-/// quarter of the output rate, a boxcar of the 4 internal samples per output sample,
-/// and an LSB of 0.15 of the output's per-sample white noise.
-fn mems_stages(p: &GyroParams) -> SensorStages {
+/// quarter of the output rate, a boxcar of the 4 internal samples per output sample.
+fn mems_chain(p: &GyroParams) -> gyronoise::sim::analytic::WhiteChain {
     let bandwidth = 0.25 / p.tau0_s;
-    let decimation = 4;
-    let chain = gyronoise::sim::analytic::WhiteChain {
+    gyronoise::sim::analytic::WhiteChain {
         arw_deg_per_sqrt_h: p.white.arw_deg_per_sqrt_h(),
         tau0_s: p.tau0_s,
         lowpass_tc_s: Some(1.0 / (2.0 * std::f64::consts::PI * bandwidth)),
-        taps: decimation,
-        decimation,
-    };
+        taps: 4,
+        decimation: 4,
+    }
+}
+
+/// The output's per-sample white noise of `p` through [`mems_chain`], deg/h.
+fn mems_sigma(p: &GyroParams) -> f64 {
+    mems_chain(p).autocov(0).sqrt()
+}
+
+/// [`mems_chain`]'s stages with an LSB of `lsb` deg/h (regime d: 0.15 of the output's
+/// per-sample white noise).
+fn mems_stages(p: &GyroParams, lsb: f64) -> SensorStages {
+    let chain = mems_chain(p);
     SensorStages {
-        lowpass_bandwidth_hz: Some(bandwidth),
-        decimation,
-        lsb_deg_per_h: Some(0.15 * chain.autocov(0).sqrt()),
+        lowpass_bandwidth_hz: Some(0.25 / p.tau0_s),
+        decimation: chain.decimation,
+        lsb_deg_per_h: Some(lsb),
         ..SensorStages::none()
     }
 }
@@ -639,12 +677,59 @@ fn bump_and_sine() -> SensorStages {
     }
 }
 
+/// A sine of random phase.
+fn sine(amplitude_deg_per_h: f64, frequency_hz: f64) -> SineComponent {
+    SineComponent {
+        amplitude_deg_per_h,
+        frequency_hz,
+        phase_deg: None,
+    }
+}
+
+/// The white level a MEMS record of `p` with LSB `q` holds at tau well above the filter:
+/// N^2 plus the rounding's white noise, q^2 / 12 per sample (deg/sqrt(h)).
+fn mems_true_n(p: &GyroParams, q: f64) -> f64 {
+    (p.white.a1_deg2_per_h() + q * q / 12.0 * p.tau0_s / 3600.0).sqrt()
+}
+
 fn sensor_regimes(samples: Option<u64>) -> Vec<SensorRegime> {
     let d = mems_params(samples);
-    let d_stages = mems_stages(&d);
-    // The rounding adds white noise of q^2 / 12 per sample: part of the white level.
-    let q = d_stages.lsb_deg_per_h.unwrap_or(0.0);
-    let d_a1 = d.white.a1_deg2_per_h() + q * q / 12.0 * d.tau0_s / 3600.0;
+    let d_lsb = 0.15 * mems_sigma(&d);
+    let d_stages = mems_stages(&d, d_lsb);
+    let d_truth = [
+        mems_true_n(&d, d_lsb),
+        d.bias_instability_deg_per_h,
+        d.rrw_deg_per_h_per_sqrt_h,
+    ];
+    // Isolated spikes of 30 sigma of the output's per-sample noise, either sign.
+    let spike_deg_per_h = 30.0 * mems_sigma(&d);
+    let spiked = |probability: f64| SensorStages {
+        spikes: Some(Spikes {
+            size_deg_per_h: spike_deg_per_h,
+            probability,
+        }),
+        ..d_stages.clone()
+    };
+    // Regime h: the third real record of issue 22 (0.9 h at 100 Hz, 0.01 deg/s steps,
+    // a 0.19 Hz temperature-control cycle making a plateau near 2 s, narrow lines at
+    // 5.8-23.9 Hz, a flicker floor near 2 deg/h and no rate random walk).
+    let h = GyroParams {
+        bias_instability_deg_per_h: 3.0,
+        rrw_deg_per_h_per_sqrt_h: 0.0,
+        n_samples: samples.unwrap_or(324_000),
+        ..mems_params(None)
+    };
+    let h_lsb = 0.01 * 3600.0;
+    let h_stages = SensorStages {
+        sines: vec![
+            sine(50.0, 0.19),
+            sine(15.0, 5.8),
+            sine(15.0, 8.8),
+            sine(15.0, 19.5),
+            sine(15.0, 23.9),
+        ],
+        ..mems_stages(&h, h_lsb)
+    };
     let c = regimes(samples)
         .into_iter()
         .find(|r| r.name == "c")
@@ -654,38 +739,94 @@ fn sensor_regimes(samples: Option<u64>) -> Vec<SensorRegime> {
         SensorRegime {
             name: "d",
             what: "MEMS-like: 100 Hz, 25 Hz low-pass, decimation 4, LSB 0.15 sigma",
-            true_a1: d_a1,
-            true_a0: a0_of_b(d.bias_instability_deg_per_h),
-            base: d,
-            stages: d_stages,
+            truth: d_truth,
+            base: d.clone(),
+            stages: d_stages.clone(),
             output: OutputKind::IdealRate,
         },
         SensorRegime {
             name: "e",
             what: "regime c + Markov bump (T_c 100 s) + 10 min sinusoid",
-            true_a1: c.white.a1_deg2_per_h(),
-            true_a0: a0_of_b(c.bias_instability_deg_per_h),
+            truth: [
+                c.white.arw_deg_per_sqrt_h(),
+                c.bias_instability_deg_per_h,
+                c.rrw_deg_per_h_per_sqrt_h,
+            ],
             base: c,
             stages: bump_and_sine(),
             output: OutputKind::Counts,
         },
+        SensorRegime {
+            name: "h",
+            what: "0.9 h MEMS: 0.01 deg/s LSB, 0.19 Hz sine, lines 5.8-23.9 Hz, B 3, no K",
+            truth: [mems_true_n(&h, h_lsb), h.bias_instability_deg_per_h, 0.0],
+            base: h,
+            stages: h_stages,
+            output: OutputKind::IdealRate,
+        },
+        SensorRegime {
+            name: "i",
+            what: "regime d + isolated 30-sigma spikes, 3 per 1e6 samples",
+            truth: d_truth,
+            base: d.clone(),
+            stages: spiked(3e-6),
+            output: OutputKind::IdealRate,
+        },
+        SensorRegime {
+            name: "j",
+            what: "regime d + 30-sigma spikes in 0.03 % of samples",
+            truth: d_truth,
+            base: d,
+            stages: spiked(3e-4),
+            output: OutputKind::IdealRate,
+        },
     ]
 }
 
+/// One term of one run as the fit reports it, in its IEEE unit.
+#[derive(Clone, Copy)]
+struct TermRun {
+    value: f64,
+    se: f64,
+    verdict: TermVerdict,
+    upper_95: Option<f64>,
+}
+
+impl TermRun {
+    fn resolved(&self) -> bool {
+        self.verdict.is_resolved()
+    }
+
+    /// Resolved with `truth` inside `value ± 1.96 se`.
+    fn covers(&self, truth: f64) -> bool {
+        self.resolved() && (self.value - truth).abs() <= Z95 * self.se
+    }
+
+    /// What the user reads covers `truth`: the interval of a resolved term, `[0, upper
+    /// 95 %]` of an unresolved one (`[0, inf)` without a bound).
+    fn honest(&self, truth: f64) -> bool {
+        if self.resolved() {
+            self.covers(truth)
+        } else {
+            self.upper_95.is_none_or(|u| truth <= u)
+        }
+    }
+}
+
 struct SensorResult {
-    a1: (f64, f64, bool),
-    a0: (f64, f64, bool),
-    a3: (f64, bool),
-    reduced_chi2: f64,
-    dof: usize,
+    terms: [TermRun; 3],
     tau_min_s: f64,
     seconds: f64,
-    /// The outlier screening flagged the record (a false alarm: these records have none).
+    /// The screen found outliers.
     outliers: bool,
+    /// The outliers moved N beyond its error.
+    n_moved: bool,
     /// The model adequacy test's verdict (`None` when the fit made none).
     rejected: Option<bool>,
 }
 
+/// One run of `r` through `gyronoise fit`'s default chain ([`gyronoise::analysis::run`]:
+/// the outlier screen judging outliers by their effect, the curve, the fit).
 fn analyse_sensor(r: &SensorRegime, seed: u64, cfg: &Config) -> SensorResult {
     let t0 = Instant::now();
     let p = GyroParams {
@@ -696,16 +837,12 @@ fn analyse_sensor(r: &SensorRegime, seed: u64, cfg: &Config) -> SensorResult {
         .expect("valid parameters")
         .into_series(r.output)
         .expect("series");
-    let c = compute(&s, Estimator::Oavar, &TauGrid::Octave).expect("curve");
     let mut o = FitOptions::new();
     if let Some(w) = cfg.weighting {
         o.weighting = w;
     }
     if let Some(t) = cfg.terms {
         o.terms = t;
-    }
-    if r.output == OutputKind::Counts {
-        o.counting = Some(Counting::of_series(&s, p.counts_per_rad()));
     }
     o.bootstrap.replicates = cfg.replicates;
     o.bootstrap.seed = seed ^ 0x5eed;
@@ -715,62 +852,53 @@ fn analyse_sensor(r: &SensorRegime, seed: u64, cfg: &Config) -> SensorResult {
     if let Some(u) = cfg.uncertainty {
         o.uncertainty = u;
     }
-    let mut f = fit(&c, &o).expect("fit");
-    // As `gyronoise fit` does by default: screen for outliers, resolve nothing if found.
-    let screened = gyronoise::outliers::detect(&s);
-    gyronoise::fit::apply_outliers(
-        &mut f,
-        &screened,
-        gyronoise::outliers::OutlierPolicy::Flag,
-        None,
-    );
-    let coef = |j: usize| {
-        let k = f.coefficients[j];
-        (
-            k.value.unwrap_or(0.0),
-            k.stderr.unwrap_or(f64::INFINITY),
-            k.resolved,
-        )
+    if cfg.no_lines {
+        o.spectral_lines = Some(gyronoise::psd::RecordLines {
+            lines: Vec::new(),
+            bin_hz: 0.0,
+        });
+    }
+    let input = match r.output {
+        OutputKind::Counts => InputKind::Counts {
+            scale_factor_per_rad: p.counts_per_rad(),
+        },
+        _ => InputKind::Rate(RateUnit::DegPerHour),
     };
-    let free = f
-        .coefficients
-        .iter()
-        .filter(|k| !k.fixed && k.value.is_some())
-        .count();
-    // N as reported: sqrt(a1), or with a sensor-filter Markov term the white level at
-    // tau >> T_c; compared in a1's units (N^2, se 2 N se(N)).
-    let n = f.terms.arw_deg_per_sqrt_h;
-    let white = match (n.value, n.stderr) {
-        (Some(v), Some(se)) => (v * v, 2.0 * v * se, f.arw_resolved()),
-        _ => coef(1),
-    };
+    let req = AnalysisRequest::fitted(Estimator::Oavar, TauGrid::Octave, o, OutlierPolicy::Flag);
+    let a = run(s, input, &req).expect("analysis");
+    let f = a.fit.expect("fit");
+    let terms = SENSOR_TERMS.map(|t| {
+        let k = f.terms.get(t);
+        TermRun {
+            value: k.value.unwrap_or(0.0),
+            se: k.stderr.unwrap_or(f64::INFINITY),
+            verdict: f.verdict(t),
+            upper_95: f.upper_95(t),
+        }
+    });
     SensorResult {
-        a1: white,
-        a0: coef(0),
-        a3: (coef(3).0, coef(3).2),
-        reduced_chi2: f.reduced_chi2,
-        dof: f.n_points.saturating_sub(free),
+        terms,
         tau_min_s: f.tau_range_s.0,
         seconds: t0.elapsed().as_secs_f64(),
-        outliers: screened.any(),
+        outliers: a.outliers.any(),
+        n_moved: f
+            .outlier_effect
+            .iter()
+            .any(|e| e.term == Term::AngleRandomWalk && e.moved),
         rejected: f
             .adequacy
             .map(|a| a.verdict == gyronoise::model::Verdict::Rejected),
     }
 }
 
-/// Inside the 95 % interval: `value ± 1.96 se`, or `[0, inf)` for an unresolved term.
-fn inside95(v: (f64, f64, bool), truth: f64) -> bool {
-    !v.2 || (v.0 - truth).abs() <= Z95 * v.1
-}
-
-/// The sensor-like regimes' table: per coefficient (a1 as N, a0 as B) the coverage of
-/// the 95 % interval (unresolved terms count as `[0, inf)`), the share resolved, the
-/// share resolved with the truth outside the interval (`wrong%`, the failure that
-/// matters), the mean estimate over the truth; var/CRB of a1 (the bound `2 a1^2 / N` of
-/// white noise alone: a common scale here, not a bound); the share of fits whose GLS
-/// chi-squared exceeds the 95 % point of chi-squared with `n_points - free` degrees of
-/// freedom (the current fit reports it and resolves terms regardless).
+/// The sensor-like regimes' table. Per IEEE term (N, B, K): the share of runs resolved
+/// (`res`), the coverage of the 95 % interval among the resolved (`cov|r`), the share
+/// resolved with the truth outside the interval (`wrong`, the failure that matters, over
+/// all runs), the share whose reading covers the truth (`read`: the interval of a resolved
+/// term, `[0, upper_95]` of an unresolved one), and the mean resolved value over the
+/// truth (`/tru`). Then the share of records with outliers found (`outl%`), with N moved
+/// by them (`moved%`), with the model rejected (`rej%`), the median start of the fit
+/// range and the median seconds per run.
 fn sensor_study(names: &[String], samples: Option<u64>, runs: usize, seed: u64, cfg: &Config) {
     let chosen: Vec<SensorRegime> = sensor_regimes(samples)
         .into_iter()
@@ -780,25 +908,15 @@ fn sensor_study(names: &[String], samples: Option<u64>, runs: usize, seed: u64, 
         return;
     }
     println!();
+    print!("{:<6} {:>8}", "regime", "samples");
+    for t in ["N", "B", "K"] {
+        for c in ["res%", "cov|r%", "wrong%", "read%", "/tru"] {
+            print!(" {:>8}", format!("{t}{c}"));
+        }
+    }
     println!(
-        "{:<6} {:>8} {:>6} {:>6} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>7} {:>6} {:>8} {:>8} {:>8} {:>6} {:>6}",
-        "regime",
-        "N",
-        "Ncov%",
-        "Nres%",
-        "Nwrong%",
-        "N/tru",
-        "se/sd",
-        "Bcov%",
-        "Bres%",
-        "Bwrong%",
-        "B/tru",
-        "Kres%",
-        "var/CRB",
-        "chi2rej%",
-        "tau_min",
-        "outl%",
-        "rej%"
+        " {:>6} {:>7} {:>6} {:>8} {:>6}",
+        "outl%", "moved%", "rej%", "tau_min", "s/run"
     );
     for r in chosen {
         let t0 = Instant::now();
@@ -813,73 +931,85 @@ fn sensor_study(names: &[String], samples: Option<u64>, runs: usize, seed: u64, 
             })
             .collect();
         let n = rs.len();
-        let chi2_rejected = rs
-            .iter()
-            .filter(|x| {
-                x.dof > 0
-                    && statrs::distribution::ContinuousCDF::cdf(
-                        &statrs::distribution::ChiSquared::new(x.dof as f64).expect("dof"),
-                        x.reduced_chi2 * x.dof as f64,
-                    ) > 0.95
-            })
-            .count();
         let count = |f: &dyn Fn(&SensorResult) -> bool| rs.iter().filter(|x| f(x)).count();
-        let (ta1, ta0) = (r.true_a1, r.true_a0);
-        let a1s: Vec<f64> = rs.iter().map(|x| x.a1.0).collect();
-        let m = mean(&a1s);
-        let v = var(&a1s, m);
-        let se_med = median(rs.iter().map(|x| x.a1.1).collect());
-        let crb = 2.0 * ta1 * ta1 / r.base.n_samples as f64;
-        let n_ratio = mean(
-            &rs.iter()
-                .map(|x| x.a1.0.max(0.0).sqrt())
-                .collect::<Vec<_>>(),
-        ) / ta1.sqrt();
-        let b_ratio = mean(
-            &rs.iter()
-                .map(|x| x.a0.0.max(0.0).sqrt())
-                .collect::<Vec<_>>(),
-        ) / ta0.sqrt();
+        print!("{:<6} {:>8}", r.name, r.base.n_samples);
+        for (j, &truth) in r.truth.iter().enumerate() {
+            let resolved = count(&|x| x.terms[j].resolved());
+            let covered = count(&|x| x.terms[j].covers(truth));
+            let values: Vec<f64> = rs
+                .iter()
+                .filter(|x| x.terms[j].resolved())
+                .map(|x| x.terms[j].value)
+                .collect();
+            let ratio = if truth > 0.0 && !values.is_empty() {
+                format!("{:.3}", mean(&values) / truth)
+            } else {
+                "-".into()
+            };
+            print!(
+                " {:>8.1} {:>8} {:>8.1} {:>8.1} {:>8}",
+                pct(resolved, n),
+                if resolved > 0 {
+                    format!("{:.1}", pct(covered, resolved))
+                } else {
+                    "-".into()
+                },
+                pct(resolved - covered, n),
+                pct(count(&|x| x.terms[j].honest(truth)), n),
+                ratio
+            );
+        }
         println!(
-            "{:<6} {:>8} {:>6.1} {:>6.1} {:>7.1} {:>7.3} {:>6.2} {:>6.1} {:>6.1} {:>7.1} {:>7.3} {:>6.1} {:>8.2} {:>8.1} {:>8.3} {:>6.1} {:>6.1}",
-            r.name,
-            r.base.n_samples,
-            pct(count(&|x| inside95(x.a1, ta1)), n),
-            pct(count(&|x| x.a1.2), n),
-            pct(count(&|x| x.a1.2 && !inside95(x.a1, ta1)), n),
-            n_ratio,
-            se_med / v.sqrt(),
-            pct(count(&|x| inside95(x.a0, ta0)), n),
-            pct(count(&|x| x.a0.2), n),
-            pct(count(&|x| x.a0.2 && !inside95(x.a0, ta0)), n),
-            b_ratio,
-            pct(count(&|x| x.a3.1), n),
-            v / crb,
-            pct(chi2_rejected, n),
-            median(rs.iter().map(|x| x.tau_min_s).collect()),
+            " {:>6.1} {:>7.1} {:>6.1} {:>8.3} {:>6.2}",
             pct(count(&|x| x.outliers), n),
+            pct(count(&|x| x.n_moved), n),
             pct(count(&|x| x.rejected == Some(true)), n),
+            median(rs.iter().map(|x| x.tau_min_s).collect()),
+            median(rs.iter().map(|x| x.seconds).collect()),
         );
+        // Why N was not resolved, by verdict.
+        let mut why: Vec<(&str, usize)> = Vec::new();
+        for x in rs.iter().filter(|x| !x.terms[0].resolved()) {
+            let w = x.terms[0].verdict.name();
+            match why.iter_mut().find(|(k, _)| *k == w) {
+                Some(e) => e.1 += 1,
+                None => why.push((w, 1)),
+            }
+        }
         if cfg.dump {
             for x in &rs {
-                let b = |a0: f64| (a0.max(0.0) / a0_of_b(1.0)).sqrt();
+                let t = |j: usize| {
+                    let k = x.terms[j];
+                    format!(
+                        "{:.4} ± {:.4} {} (ub {:?})",
+                        k.value,
+                        k.se,
+                        k.verdict.name(),
+                        k.upper_95
+                    )
+                };
                 eprintln!(
-                    "    N {:.4} (a1 {:.4e} ± {:.2e} res {}) B {:.3} (a0 {:.4e} ± {:.2e} res {}) K {:.3} res {} chi2/dof {:.2} dof {} tau_min {} rejected {:?} outliers {} ({:.1} s)",
-                    x.a1.0.max(0.0).sqrt(), x.a1.0, x.a1.1, x.a1.2,
-                    b(x.a0.0), x.a0.0, x.a0.1, x.a0.2,
-                    (3.0 * x.a3.0.max(0.0)).sqrt(), x.a3.1,
-                    x.reduced_chi2, x.dof, x.tau_min_s, x.rejected, x.outliers, x.seconds
+                    "    N {}  B {}  K {}  tau_min {} rejected {:?} outliers {} moved {} ({:.1} s)",
+                    t(0),
+                    t(1),
+                    t(2),
+                    x.tau_min_s,
+                    x.rejected,
+                    x.outliers,
+                    x.n_moved,
+                    x.seconds
                 );
             }
         }
         eprintln!(
-            "  [{} ({}): {:.1} s; true N {:.4} deg/sqrt(h), B {:.4} deg/h; stages {:?}]",
+            "  [{} ({}): {:.1} s; true N {:.4} deg/sqrt(h), B {:.4} deg/h, K {:.4} deg/h/sqrt(h); N unresolved by verdict {:?}]",
             r.name,
             r.what,
             t0.elapsed().as_secs_f64(),
-            ta1.sqrt(),
-            (ta0 / a0_of_b(1.0)).sqrt(),
-            r.stages
+            r.truth[0],
+            r.truth[1],
+            r.truth[2],
+            why,
         );
     }
 }
