@@ -413,7 +413,13 @@ impl Profile<'_> {
         } else {
             idx
         };
-        let vals: Vec<f64> = idx.iter().map(|&k| at(s.grid[k])).collect();
+        // The grid points are independent fits (the sinusoid's grid is dense: about 360
+        // points for 15 octaves), evaluated in parallel; the values, and so the result,
+        // do not depend on the order.
+        let vals: Vec<f64> = {
+            use rayon::prelude::*;
+            idx.par_iter().map(|&k| at(s.grid[k])).collect()
+        };
         let best = (0..idx.len())
             .min_by(|&a, &b| vals[a].total_cmp(&vals[b]))
             .unwrap_or(0);
