@@ -64,7 +64,8 @@
 //! resolved term, `[0, upper_95]` of an unresolved one), the mean resolved value over the
 //! truth (`/tru`); then the share of records in which outliers were found (`outl%`), in
 //! which they moved N beyond its error (`moved%`), whose model the adequacy test rejects
-//! (`rej%`), the median start of the fit range and the median seconds per run (with the
+//! (`rej%`), which the fit's stationarity check calls not stationary (`nst%`, false
+//! alarms: every record here is stationary), the median start of the fit range and the median seconds per run (with the
 //! runs in parallel on every core). `--no-lines` gives the fit no spectral lines (the
 //! comparison of docs/fit.md). The table and its command are in docs/calibration.md.
 //!
@@ -823,6 +824,9 @@ struct SensorResult {
     n_moved: bool,
     /// The model adequacy test's verdict (`None` when the fit made none).
     rejected: Option<bool>,
+    /// The fit's stationarity check called the record not stationary (a false alarm:
+    /// these records are stationary).
+    not_stationary: bool,
 }
 
 /// One run of `r` through `gyronoise fit`'s default chain ([`gyronoise::analysis::run`]:
@@ -888,6 +892,7 @@ fn analyse_sensor(r: &SensorRegime, seed: u64, cfg: &Config) -> SensorResult {
         rejected: f
             .adequacy
             .map(|a| a.verdict == gyronoise::model::Verdict::Rejected),
+        not_stationary: f.stationarity.is_some_and(|s| !s.stationary),
     }
 }
 
@@ -897,8 +902,9 @@ fn analyse_sensor(r: &SensorRegime, seed: u64, cfg: &Config) -> SensorResult {
 /// all runs), the share whose reading covers the truth (`read`: the interval of a resolved
 /// term, `[0, upper_95]` of an unresolved one), and the mean resolved value over the
 /// truth (`/tru`). Then the share of records with outliers found (`outl%`), with N moved
-/// by them (`moved%`), with the model rejected (`rej%`), the median start of the fit
-/// range and the median seconds per run.
+/// by them (`moved%`), with the model rejected (`rej%`), called not stationary by the
+/// fit's check (`nst%`, a false alarm here), the median start of the fit range and the
+/// median seconds per run.
 fn sensor_study(names: &[String], samples: Option<u64>, runs: usize, seed: u64, cfg: &Config) {
     let chosen: Vec<SensorRegime> = sensor_regimes(samples)
         .into_iter()
@@ -915,8 +921,8 @@ fn sensor_study(names: &[String], samples: Option<u64>, runs: usize, seed: u64, 
         }
     }
     println!(
-        " {:>6} {:>7} {:>6} {:>8} {:>6}",
-        "outl%", "moved%", "rej%", "tau_min", "s/run"
+        " {:>6} {:>7} {:>6} {:>6} {:>8} {:>6}",
+        "outl%", "moved%", "rej%", "nst%", "tau_min", "s/run"
     );
     for r in chosen {
         let t0 = Instant::now();
@@ -960,10 +966,11 @@ fn sensor_study(names: &[String], samples: Option<u64>, runs: usize, seed: u64, 
             );
         }
         println!(
-            " {:>6.1} {:>7.1} {:>6.1} {:>8.3} {:>6.2}",
+            " {:>6.1} {:>7.1} {:>6.1} {:>6.1} {:>8.3} {:>6.2}",
             pct(count(&|x| x.outliers), n),
             pct(count(&|x| x.n_moved), n),
             pct(count(&|x| x.rejected == Some(true)), n),
+            pct(count(&|x| x.not_stationary), n),
             median(rs.iter().map(|x| x.tau_min_s).collect()),
             median(rs.iter().map(|x| x.seconds).collect()),
         );

@@ -236,7 +236,7 @@ pub(crate) fn run_staged(
                 })
                 .flatten();
             crate::fit::apply_outliers(&mut f, &outliers, req.outliers, cleaned.as_ref());
-            f.stationarity = fit_stationarity(&series);
+            f.stationarity = fit_stationarity(&series, &f);
             if let Some(st) = f.stationarity.as_ref().filter(|s| !s.stationary) {
                 f.warnings.push(crate::model::FitWarning::NotStationary {
                     change_tau_s: st.change_tau_s,
@@ -406,13 +406,16 @@ fn intervals_of(
 /// options): `None` for a record with gaps (the test has no edf model for them) or too
 /// short for the test's segments. Its cost is the segment test's few Allan curves, and
 /// on a record that fails it the warm-up search's (docs/davar.md gives the timings).
-fn fit_stationarity(series: &Series) -> Option<crate::davar::Stationarity> {
+fn fit_stationarity(series: &Series, fit: &ModelFit) -> Option<crate::davar::Stationarity> {
     let o = crate::davar::DavarOptions::default();
     if series.n_missing() > 0 || series.n_samples() < o.segments * crate::davar::MIN_SEGMENT_SAMPLES
     {
         return None;
     }
-    crate::davar::stationarity(series, &o).ok()
+    // Tested where the fitted model is power-law noise, whose edf the test uses.
+    let model = fit.model();
+    crate::davar::stationarity_where(series, &o, &|tau| crate::davar::power_law_taus(&model, tau))
+        .ok()
 }
 
 /// The test plan from a record (`gyronoise plan FILE`): the record analysed as `fit`
@@ -701,5 +704,62 @@ mod streamed_tests {
         })
         .unwrap_err();
         assert!(matches!(e, Error::InvalidParameter { .. }), "{e}");
+    }
+}
+
+#[cfg(test)]
+mod stationarity_tests {
+    use super::*;
+    use crate::sim::{GyroParams, OutputKind, SensorStages, Simulator, SineComponent, WhiteRate};
+    use crate::RateUnit;
+
+    /// A stationary 0.9 h MEMS-like record with a 0.19 Hz temperature-control cycle (the
+    /// third real record of issue 22): the test with the power-law edf at every factor
+    /// calls it not stationary (the sinusoid's and the filter's taus), the fit's check,
+    /// which tests only where the fitted model is power-law noise, does not.
+    #[test]
+    fn a_sinusoid_and_a_filter_are_not_a_change_of_the_record() {
+        let p = GyroParams {
+            white: WhiteRate::Arw {
+                arw_deg_per_sqrt_h: 0.3,
+            },
+            bias_instability_deg_per_h: 3.0,
+            tau0_s: 0.01,
+            n_samples: 324_000,
+            seed: 1,
+            ..GyroParams::default()
+        };
+        let stages = SensorStages {
+            sines: vec![SineComponent {
+                amplitude_deg_per_h: 50.0,
+                frequency_hz: 0.19,
+                phase_deg: None,
+            }],
+            lowpass_bandwidth_hz: Some(25.0),
+            decimation: 4,
+            ..SensorStages::none()
+        };
+        let s = Simulator::with_stages(&p, &stages)
+            .unwrap()
+            .into_series(OutputKind::IdealRate)
+            .unwrap();
+        let every = crate::davar::stationarity(&s, &crate::davar::DavarOptions::default()).unwrap();
+        assert!(!every.stationary, "{:?}", every.test);
+        let mut o = FitOptions::new();
+        o.uncertainty = crate::model::UncertaintyMethod::Analytic;
+        let req =
+            AnalysisRequest::fitted(Estimator::Oavar, TauGrid::Octave, o, OutlierPolicy::Flag);
+        let f = run(s, InputKind::Rate(RateUnit::DegPerHour), &req)
+            .unwrap()
+            .fit
+            .unwrap();
+        assert!(f.sinusoid.is_some(), "the model choice finds the cycle");
+        let st = f.stationarity.as_ref().expect("tested");
+        assert!(st.stationary, "{:?}", st.test);
+        assert!(!st.test.taus.is_empty());
+        assert!(!f
+            .warnings
+            .iter()
+            .any(|w| matches!(w, crate::model::FitWarning::NotStationary { .. })));
     }
 }

@@ -257,6 +257,17 @@ pub fn segment_test(
     segments: usize,
     level: f64,
 ) -> Result<SegmentTest> {
+    segment_test_where(series, start, segments, level, &|_| true)
+}
+
+/// [`segment_test`] at the factors whose tau (s) `testable` accepts.
+fn segment_test_where(
+    series: &Series,
+    start: usize,
+    segments: usize,
+    level: f64,
+    testable: &dyn Fn(f64) -> bool,
+) -> Result<SegmentTest> {
     let x = &series.phase()[start..];
     let n = x.len() - 1;
     let len = n / segments;
@@ -268,7 +279,10 @@ pub fn segment_test(
         });
     }
     let tau0 = series.tau0_s();
-    let ms = octave_factors(len);
+    let ms: Vec<usize> = octave_factors(len)
+        .into_iter()
+        .filter(|&m| testable(m as f64 * tau0))
+        .collect();
     // One noise type per factor for every segment: identified on the whole span, so that
     // the segments' edf differ only by what they are, not by an identification's scatter.
     let ids = identify_curve(
@@ -328,8 +342,21 @@ pub fn segment_test(
 /// # Errors
 /// As [`davar`] for the options; a record with gaps is refused.
 pub fn stationarity(series: &Series, o: &DavarOptions) -> Result<Stationarity> {
+    stationarity_where(series, o, &|_| true)
+}
+
+/// [`stationarity`] tested at the taus (s) `testable` accepts: the fit's check tests
+/// only where its model is power-law noise ([`power_law_taus`]).
+///
+/// # Errors
+/// As [`stationarity`].
+pub fn stationarity_where(
+    series: &Series,
+    o: &DavarOptions,
+    testable: &dyn Fn(f64) -> bool,
+) -> Result<Stationarity> {
     check(series, o)?;
-    let whole = segment_test(series, 0, o.segments, o.level)?;
+    let whole = segment_test_where(series, 0, o.segments, o.level, testable)?;
     let worst = whole.worst().copied();
     let mut v = Stationarity {
         stationary: whole.stationary,
@@ -349,7 +376,7 @@ pub fn stationarity(series: &Series, o: &DavarOptions) -> Result<Stationarity> {
     let last = (n as f64 * o.max_warmup_fraction) as usize;
     let mut s = step;
     while s <= last && (n - s) / o.segments >= MIN_SEGMENT_SAMPLES {
-        if segment_test(series, s, o.segments, o.level)?.stationary {
+        if segment_test_where(series, s, o.segments, o.level, testable)?.stationary {
             v.warmup_end_s = Some(s as f64 * series.tau0_s());
             v.warmup_found = true;
             break;
@@ -357,6 +384,32 @@ pub fn stationarity(series: &Series, o: &DavarOptions) -> Result<Stationarity> {
         s += step;
     }
     Ok(v)
+}
+
+/// The share of a model's Allan variance that may come from a term that is not power-law
+/// noise where the test still uses the power-law edf.
+pub const NON_POWER_LAW_SHARE: f64 = 0.1;
+
+/// Whether the test's chi-squared model holds at `tau_s` for a record of `model`: the
+/// Greenhall–Riley edf is that of power-law noise, so a tau where a sinusoid, or a Markov
+/// term within a decade of its correlation time (outside that it is white or random-walk
+/// noise, both power laws), carries more than [`NON_POWER_LAW_SHARE`] of the model's Allan
+/// variance is not tested. A sensor's filter (a Markov term of a few ms) and a
+/// temperature-control cycle made a stationary simulated record fail the test in 3 of 3
+/// records without this (docs/davar.md).
+pub fn power_law_taus(model: &crate::model::NoiseModel, tau_s: f64) -> bool {
+    let total = model.avar(tau_s);
+    if !(total.is_finite() && total > 0.0) {
+        return true;
+    }
+    let sines: f64 = model.sinusoids.iter().map(|s| s.avar(tau_s)).sum();
+    let markov: f64 = model
+        .markov
+        .iter()
+        .filter(|m| tau_s > m.t_c_s / 10.0 && tau_s < 10.0 * m.t_c_s)
+        .map(|m| m.avar(tau_s))
+        .sum();
+    sines + markov <= NON_POWER_LAW_SHARE * total
 }
 
 /// The IEEE terms of eq. 1 fitted on the span from sample `start` on.
