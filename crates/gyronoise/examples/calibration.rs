@@ -860,6 +860,7 @@ fn analyse_sensor(r: &SensorRegime, seed: u64, cfg: &Config) -> SensorResult {
         o.spectral_lines = Some(gyronoise::psd::RecordLines {
             lines: Vec::new(),
             bin_hz: 0.0,
+            dof: 0.0,
         });
     }
     let input = match r.output {

@@ -216,7 +216,10 @@ pub(crate) fn run_staged(
             }
             // The record's own lines, unless the caller gave them (each record of a
             // comparison, recorded and cleaned, is scanned for its own).
-            let scan_lines = opts.spectral_lines.is_none() && opts.tau_min_s.is_none();
+            let scan_lines = opts.spectral_lines.is_none()
+                && opts.tau_min_s.is_none()
+                && opts.range == crate::model::RangeChoice::Auto
+                && req.estimator == Estimator::Oavar;
             if scan_lines {
                 opts.spectral_lines = crate::psd::record_lines(&series);
             }
@@ -232,11 +235,27 @@ pub(crate) fn run_staged(
                     if scan_lines {
                         o.spectral_lines = crate::psd::record_lines(&clean);
                     }
-                    crate::fit::fit(&c, &o).ok()
+                    Some((crate::fit::fit(&c, &o).ok()?, clean))
                 })
                 .flatten();
-            crate::fit::apply_outliers(&mut f, &outliers, req.outliers, cleaned.as_ref());
-            f.stationarity = fit_stationarity(&series, &f);
+            crate::fit::apply_outliers(
+                &mut f,
+                &outliers,
+                req.outliers,
+                cleaned.as_ref().map(|(c, _)| c),
+            );
+            // The stationarity of the record the reported fit is of: the cleaned one when
+            // apply_outliers reported the cleaned fit (the curve stays the record's as
+            // recorded, with the outliers' warning).
+            let reported_cleaned = f
+                .warnings
+                .iter()
+                .any(|w| matches!(w, crate::model::FitWarning::Outliers { cleaned: true, .. }));
+            let tested = match &cleaned {
+                Some((_, clean)) if reported_cleaned => clean,
+                _ => &series,
+            };
+            f.stationarity = fit_stationarity(tested, &f);
             if let Some(st) = f.stationarity.as_ref().filter(|s| !s.stationary) {
                 f.warnings.push(crate::model::FitWarning::NotStationary {
                     change_tau_s: st.change_tau_s,
@@ -522,7 +541,7 @@ mod outlier_effect_tests {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(99);
         for k in 0..n_spikes {
-            y[1000 + k * every + rng.gen_range(0..every - 1)] += size;
+            y[1000 + k * every + rng.random_range(0..every)] += size;
         }
         let s = Series::from_rate(&y, 0.01, SeriesUnit::DegPerHour).unwrap();
         let mut fit = FitOptions::new();

@@ -101,12 +101,13 @@ pub fn fit(curve: &Curve, opts: &FitOptions) -> Result<ModelFit> {
     let readings_curve = curve;
     // Lines above the fitted band are taken out of the points (model/lines.rs).
     let lines = crate::model::lines::corrected(curve, opts);
-    let curve = lines.as_ref().map_or(curve, |(c, _)| c);
+    let curve = lines.as_ref().map_or(curve, |c| &c.curve);
     let full = fit_calibrated(curve, opts)?;
     // A rejection that sits in a tau region withholds only the terms it determines.
     let mut f = crate::model::regions::leave_out_rejected(curve, opts, &full, &fit_calibrated)
         .unwrap_or(full);
-    if let Some((_, correction)) = lines {
+    if let Some(c) = &lines {
+        let correction = c.summary(f.tau_range_s);
         f.warnings
             .insert(0, crate::model::FitWarning::LinesTakenOut { correction });
     }

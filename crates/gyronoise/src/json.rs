@@ -271,11 +271,26 @@ pub fn fit(f: &ModelFit, curve: &Curve, spelling: &dyn Spelling) -> Value {
     v["units"]["sinusoid"] = json!({"amplitude_deg_per_h": "deg/h", "f_hz": "Hz"});
     // The typed outlier report, found by its variant (never by the warning's text).
     let screened = f.warnings.iter().find_map(|w| match w {
-        FitWarning::Outliers { report, policy, .. } => Some((report, *policy)),
+        FitWarning::Outliers {
+            report,
+            policy,
+            cleaned,
+            ..
+        } => Some((report, *policy, *cleaned)),
         _ => None,
     });
-    if let Some(o) = screened.and_then(|(r, p)| outliers(r, p)) {
+    if let Some((mut o, cleaned)) = screened.and_then(|(r, p, c)| Some((outliers(r, p)?, c))) {
+        // Whether the fit reported is that of the record with them replaced.
+        o["fit_of_cleaned_record"] = json!(cleaned);
         v["outliers"] = o;
+    }
+    // The spectral lines taken out of the points before the fit (found by the variant).
+    let lines = f.warnings.iter().find_map(|w| match w {
+        FitWarning::LinesTakenOut { correction } => Some(correction),
+        _ => None,
+    });
+    if let Some(c) = lines {
+        v["lines_taken_out"] = json!(c);
     }
     if let Some(r) = &f.readings {
         v["readings"] = readings(r);

@@ -547,7 +547,8 @@ pub struct RunAnalysis {
 /// [`AnalysisRequest::manifest`](crate::analysis::AnalysisRequest::manifest): the chain of
 /// `gyronoise fit` with outliers flagged. A run read from counts passes its counting
 /// readout to the fit (unless `opts.fit.counting` is already set); a run whose record
-/// holds outliers has no coefficient resolved, with a
+/// holds outliers has them judged by their effect
+/// ([`crate::fit::apply_outliers`]), with a
 /// [`FitWarning::Outliers`](crate::model::FitWarning::Outliers) saying where.
 ///
 /// # Errors

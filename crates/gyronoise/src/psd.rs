@@ -361,6 +361,26 @@ pub struct RecordLines {
     pub lines: Vec<Line>,
     /// The bin width of the scan, Hz (the lines' frequencies are known to about half of it).
     pub bin_hz: f64,
+    /// Degrees of freedom of each bin of the scan ([`Psd::dof`]): with a line's
+    /// [`Line::ratio`] it sets how well the line's power is known.
+    #[serde(default)]
+    pub dof: f64,
+}
+
+impl RecordLines {
+    /// The relative standard error of `line`'s power: the periodogram of a sinusoid of
+    /// power `S` in noise of density `B` per bin varies by `2 S B` per segment (the cross
+    /// term; the line itself is deterministic), so over the scan's `dof` degrees of
+    /// freedom the power's relative error is about `2 / sqrt(ratio dof)`, with `ratio =
+    /// S / B` the line's peak over its background. 1 without a usable ratio or dof.
+    pub fn power_rel_error(&self, line: &Line) -> f64 {
+        let x = line.ratio * self.dof;
+        if x.is_finite() && x > 4.0 {
+            2.0 / x.sqrt()
+        } else {
+            1.0
+        }
+    }
 }
 
 /// The lines of `series` for the fit: a Welch spectrum of its first
@@ -382,6 +402,7 @@ pub fn record_lines(series: &Series) -> Option<RecordLines> {
     Some(RecordLines {
         lines: p.lines,
         bin_hz: 1.0 / (l as f64 * series.tau0_s()),
+        dof: p.dof,
     })
 }
 

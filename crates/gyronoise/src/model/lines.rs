@@ -33,7 +33,7 @@
 //! the background).
 
 use super::{fit_points, FitOptions};
-use crate::psd::{Line, RecordLines};
+use crate::psd::Line;
 use crate::variance::{Curve, CurvePoint};
 use serde::{Deserialize, Serialize};
 
@@ -51,10 +51,50 @@ pub struct LineCorrection {
     pub n_lines: usize,
     /// The lowest frequency among them, Hz.
     pub lowest_frequency_hz: f64,
-    /// The largest share of a fitted point's Allan variance taken out.
+    /// The largest share of a fitted point's Allan variance taken out (over the points
+    /// of the fit's final range).
     pub max_share: f64,
     /// The tau of that point, s.
     pub at_tau_s: f64,
+    /// Points left out of the fit because the lines' power is not known well enough
+    /// there (the error of the subtraction would be above the point's own error).
+    pub dropped: usize,
+}
+
+/// [`corrected`]'s result: the curve the fit takes and, per corrected point, its tau and
+/// the share of its Allan variance taken out.
+pub(crate) struct Corrected {
+    pub(crate) curve: Curve,
+    pub(crate) shares: Vec<(f64, f64)>,
+    pub(crate) n_lines: usize,
+    pub(crate) lowest_frequency_hz: f64,
+    pub(crate) dropped: usize,
+}
+
+impl Corrected {
+    /// What was taken out over the fit's final range `tau_range_s`.
+    pub(crate) fn summary(&self, tau_range_s: (f64, f64)) -> LineCorrection {
+        let inside = |t: f64| {
+            t >= tau_range_s.0 * (1.0 - crate::prec::TAU_MATCH_REL)
+                && t <= tau_range_s.1 * (1.0 + crate::prec::TAU_MATCH_REL)
+        };
+        let (at_tau_s, max_share) = self
+            .shares
+            .iter()
+            .copied()
+            .filter(|&(t, _)| inside(t))
+            .fold(
+                (tau_range_s.0, 0.0f64),
+                |best, x| if x.1 > best.1 { x } else { best },
+            );
+        LineCorrection {
+            n_lines: self.n_lines,
+            lowest_frequency_hz: self.lowest_frequency_hz,
+            max_share,
+            at_tau_s,
+            dropped: self.dropped,
+        }
+    }
 }
 
 /// The Allan variance of `line` at the point `p` of a record at `tau0` whose line scan has
@@ -88,11 +128,18 @@ fn known_where_it_matters(line: &Line, pts: &[&CurvePoint], tau0_s: f64, bin_hz:
 }
 
 /// `curve` with the Allan variance of the record's lines that are known where they
-/// matter subtracted from its points, and what was taken out; `None` when the options
-/// hold no lines, the range is set by hand, or no line qualifies. Only for the
-/// overlapping Allan variance, whose sinusoid response is the module's formula.
-pub(crate) fn corrected(curve: &Curve, opts: &FitOptions) -> Option<(Curve, LineCorrection)> {
-    let RecordLines { lines, bin_hz } = opts.spectral_lines.as_ref()?;
+/// matter subtracted from its points; `None` when the options hold no lines, the range is
+/// set by hand, or no line qualifies. Only for the overlapping Allan variance, whose
+/// sinusoid response is the module's formula. A point where the subtraction's own error
+/// (each line's power error, [`crate::psd::RecordLines::power_rel_error`], times its
+/// variance there) exceeds the point's own error is left out of the fit instead: a line
+/// that dwarfs the noise there leaves nothing measurable of it. (A fifth of the error, the
+/// rule for the phase, left out the points that determine the sensor's filter on the
+/// 0.9 h record of regime h, whose lines' power is known to about 4 %, and doubled N's
+/// error; subtracted there, N covers as often as without lines.)
+pub(crate) fn corrected(curve: &Curve, opts: &FitOptions) -> Option<Corrected> {
+    let record = opts.spectral_lines.as_ref()?;
+    let bin_hz = record.bin_hz;
     if curve.estimator != crate::Estimator::Oavar
         || opts.tau_min_s.is_some()
         || opts.range != super::RangeChoice::Auto
@@ -100,50 +147,64 @@ pub(crate) fn corrected(curve: &Curve, opts: &FitOptions) -> Option<(Curve, Line
         return None;
     }
     let pts = fit_points(curve, opts, None);
-    let taken: Vec<&Line> = lines
+    let taken: Vec<&Line> = record
+        .lines
         .iter()
-        .filter(|l| known_where_it_matters(l, &pts, curve.tau0_s, *bin_hz))
+        .filter(|l| {
+            l.frequency_hz.is_finite()
+                && l.frequency_hz > 0.0
+                && l.amplitude.is_finite()
+                && l.amplitude > 0.0
+        })
+        .filter(|l| known_where_it_matters(l, &pts, curve.tau0_s, bin_hz))
         .collect();
     if taken.is_empty() {
         return None;
     }
     let mut out = curve.clone();
-    let (mut max_share, mut at_tau_s) = (0.0f64, curve.tau0_s);
-    for p in out.points.iter_mut() {
-        let l: f64 = taken
-            .iter()
-            .map(|line| line_avar(line, p, curve.tau0_s, *bin_hz).0)
-            .sum();
-        if !(p.variance.is_finite() && p.variance > 0.0) || l <= 0.0 {
-            continue;
+    let mut shares = Vec::new();
+    let mut dropped = 0;
+    out.points.retain_mut(|p| {
+        if !(p.variance.is_finite() && p.variance > 0.0) {
+            return true;
         }
-        // A line can not take out more than the point holds (an amplitude read high on a
-        // short record): keep a tenth of the point.
-        let v = (p.variance - l).max(0.1 * p.variance);
-        let share = 1.0 - v / p.variance;
-        if share > max_share && pts.iter().any(|q| q.m == p.m) {
-            (max_share, at_tau_s) = (share, p.tau_s);
+        let (mut l, mut l_var) = (0.0, 0.0);
+        for line in &taken {
+            let v = line_avar(line, p, curve.tau0_s, bin_hz).0;
+            l += v;
+            l_var += (record.power_rel_error(line) * v).powi(2);
         }
+        if l <= 0.0 {
+            return true;
+        }
+        let se = p
+            .edf
+            .filter(|e| *e > 0.0)
+            .map(|edf| p.variance * (2.0 / edf).sqrt());
+        let v = p.variance - l;
+        if v <= 0.0 || se.is_some_and(|se| l_var.sqrt() > se) {
+            dropped += 1;
+            return false;
+        }
+        shares.push((p.tau_s, l / p.variance));
         let scale = (v / p.variance).sqrt();
         p.variance = v;
         p.deviation *= scale;
         p.ci_low = p.ci_low.map(|c| c * scale);
         p.ci_high = p.ci_high.map(|c| c * scale);
-    }
-    Some((
-        out,
-        LineCorrection {
-            n_lines: taken.len(),
-            lowest_frequency_hz: taken
-                .iter()
-                .map(|l| l.frequency_hz)
-                .fold(f64::INFINITY, f64::min),
-            max_share,
-            at_tau_s,
-        },
-    ))
+        true
+    });
+    Some(Corrected {
+        curve: out,
+        shares,
+        n_lines: taken.len(),
+        lowest_frequency_hz: taken
+            .iter()
+            .map(|l| l.frequency_hz)
+            .fold(f64::INFINITY, f64::min),
+        dropped,
+    })
 }
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -202,6 +263,45 @@ mod tests {
             .unwrap()
             .fit
             .unwrap()
+    }
+
+    /// A line far above the noise (3 deg/h at 24 Hz on white noise of 1 deg/h per sample:
+    /// 90 % of the Allan variance at 20 ms): its power is known to a fraction of a percent
+    /// (ratio in the thousands), so it is subtracted, not clamped or dropped, and the fit
+    /// reads N from tau0 with no term added for it.
+    #[test]
+    fn a_line_that_dwarfs_the_noise_is_subtracted_exactly() {
+        let (n, tau0) = (400_000, 0.01);
+        let white = crate::testutil::white(n, 11);
+        let y: Vec<f64> = white
+            .iter()
+            .zip(sines(n, tau0, &[(3.0, 24.0)]))
+            .map(|(w, l)| w + l)
+            .collect();
+        let f = analysed(&y, tau0);
+        let n_true = (tau0 / 3600.0f64).sqrt();
+        let got = f.terms.arw_deg_per_sqrt_h;
+        let (v, se) = (got.value.unwrap(), got.stderr.unwrap());
+        assert!(
+            (v - n_true).abs() <= 3.0 * se,
+            "N {v} ± {se}, true {n_true}"
+        );
+        assert!(
+            (f.tau_range_s.0 - tau0).abs() < 1e-12,
+            "{:?}",
+            f.tau_range_s
+        );
+        assert!(f.markov.is_none() && f.sinusoid.is_none());
+        let c = f
+            .warnings
+            .iter()
+            .find_map(|w| match w {
+                FitWarning::LinesTakenOut { correction } => Some(*correction),
+                _ => None,
+            })
+            .expect("taken out");
+        assert_eq!((c.n_lines, c.dropped), (1, 0), "{c:?}");
+        assert!(c.max_share > 0.5, "{c:?}");
     }
 
     /// White rate noise with four lines at 6-24 Hz of 100 Hz data (each about the white

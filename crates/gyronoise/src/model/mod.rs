@@ -358,8 +358,9 @@ pub struct FitOptions {
     /// How the fit range is chosen (default: automatically, [`range`]).
     pub range: RangeChoice,
     /// The record's spectral lines ([`crate::psd::record_lines`], filled by
-    /// [`crate::analysis::run`]): with the automatic range, the short-tau points that
-    /// lines above the fitted band shape are left out ([`lines`]).
+    /// [`crate::analysis::run`]): with the automatic range, the Allan variance of the
+    /// lines above the fitted band is subtracted from the points before the fit
+    /// ([`lines`]).
     pub spectral_lines: Option<crate::psd::RecordLines>,
 }
 

@@ -437,11 +437,16 @@ impl fmt::Display for InUnit<'_> {
             ),
             FitWarning::LinesTakenOut { correction } => write!(
                 f,
-                "{} spectral line(s) above the fitted band (the lowest at {} Hz) were taken out of the Allan variance before the fit (at most {} % of a point, at {} s); `gyronoise psd` shows them",
+                "{} spectral line(s) above the fitted band (the lowest at {} Hz) were taken out of the Allan variance before the fit (at most {} % of a fitted point, at {} s){}; `gyronoise psd` shows them",
                 correction.n_lines,
                 sig3(correction.lowest_frequency_hz),
                 sig3(100.0 * correction.max_share),
                 sig3(correction.at_tau_s),
+                if correction.dropped > 0 {
+                    format!(", and {} point(s) where they dwarf the noise were left out", correction.dropped)
+                } else {
+                    String::new()
+                },
             ),
             FitWarning::NotStationary {
                 change_tau_s,
@@ -540,8 +545,13 @@ impl fmt::Display for InUnit<'_> {
                                         }
                                     ),
                                     _ => format!(
-                                        "{} cannot be compared (no standard error), not resolved",
-                                        t.symbol()
+                                        "{} cannot be compared (no standard error){}",
+                                        t.symbol(),
+                                        if *cleaned {
+                                            ", reported from the record with them replaced"
+                                        } else {
+                                            ", not resolved"
+                                        }
                                     ),
                                 }
                             })
