@@ -81,20 +81,23 @@ fn plan_from_datasheet_meets_the_white_noise_bound() {
 
 /// With a bias instability, B needs a record many times longer than N; each term has
 /// its key (the fit's names) and the table names both.
+/// A datasheet plan: N 0.01 deg/sqrt(h), B 0.005 deg/h at tau0 1 s, to 20 %.
+const DATASHEET_PLAN: [&str; 9] = [
+    "plan",
+    "--arw",
+    "0.01",
+    "--bias-instability",
+    "0.005",
+    "--tau0",
+    "1",
+    "--rel-error",
+    "0.2",
+];
+
 #[test]
 fn plan_with_bias_instability() {
     let dir = tempfile::tempdir().unwrap();
-    let args = [
-        "plan",
-        "--arw",
-        "0.01",
-        "--bias-instability",
-        "0.005",
-        "--tau0",
-        "1",
-        "--rel-error",
-        "0.2",
-    ];
+    let args = DATASHEET_PLAN;
     let mut j = args.to_vec();
     j.push("--json");
     let v = json_of(dir.path(), &j);
@@ -127,17 +130,7 @@ fn plan_with_bias_instability() {
 fn plan_draws_its_figure() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let base = [
-        "plan",
-        "--arw",
-        "0.01",
-        "--bias-instability",
-        "0.005",
-        "--tau0",
-        "1",
-        "--rel-error",
-        "0.2",
-    ];
+    let base = DATASHEET_PLAN;
     let plain = gyronoise()
         .args(base)
         .assert()

@@ -217,9 +217,7 @@ pub(crate) fn run_staged(
             // The record's own lines, unless the caller gave them (each record of a
             // comparison, recorded and cleaned, is scanned for its own).
             let scan_lines = opts.spectral_lines.is_none()
-                && opts.tau_min_s.is_none()
-                && opts.range == crate::model::RangeChoice::Auto
-                && req.estimator == Estimator::Oavar;
+                && crate::model::lines::takes_lines(req.estimator, &opts);
             if scan_lines {
                 opts.spectral_lines = crate::psd::record_lines(&series);
             }
@@ -559,6 +557,14 @@ mod outlier_effect_tests {
     /// term, and N, which they move by less than its error (3 x 30^2 / 1e6 = 0.3 % of the
     /// white variance, 0.14 % of N, against a standard error of about 0.2 %), is resolved
     /// under the default policy, from the record with them replaced.
+    /// The outliers' effect on N.
+    fn n_effect(f: &ModelFit) -> &crate::model::OutlierEffect {
+        f.outlier_effect
+            .iter()
+            .find(|e| e.term == Term::AngleRandomWalk)
+            .expect("N's effect")
+    }
+
     #[test]
     fn three_isolated_spikes_leave_n_resolved_under_the_default() {
         let a = spiked(3, 300_000, 30.0);
@@ -566,11 +572,7 @@ mod outlier_effect_tests {
         let f = a.fit.unwrap();
         assert_eq!(f.verdict(Term::AngleRandomWalk), TermVerdict::Resolved);
         assert!(f.coefficients[1].resolved);
-        let e = f
-            .outlier_effect
-            .iter()
-            .find(|e| e.term == Term::AngleRandomWalk)
-            .expect("N's effect");
+        let e = n_effect(&f);
         assert!(!e.moved, "{e:?}");
         assert!(e.shift.unwrap().abs() <= e.tolerance.unwrap(), "{e:?}");
         // The typed warning carries the same effect, and says where the spikes are.
@@ -591,11 +593,7 @@ mod outlier_effect_tests {
         assert_eq!(a.outliers.outliers.len(), 300);
         let f = a.fit.unwrap();
         assert_eq!(f.verdict(Term::AngleRandomWalk), TermVerdict::Resolved);
-        let e = f
-            .outlier_effect
-            .iter()
-            .find(|e| e.term == Term::AngleRandomWalk)
-            .expect("N's effect");
+        let e = n_effect(&f);
         assert!(e.moved, "{e:?}");
         let clean = e.value_cleaned.unwrap();
         assert_eq!(f.terms.arw_deg_per_sqrt_h.value, Some(clean));
@@ -631,11 +629,7 @@ mod outlier_effect_tests {
         let f = a.fit.unwrap();
         assert_eq!(f.verdict(Term::AngleRandomWalk), TermVerdict::Outliers);
         assert!(!f.coefficients[1].resolved);
-        let e = f
-            .outlier_effect
-            .iter()
-            .find(|e| e.term == Term::AngleRandomWalk)
-            .expect("N's effect");
+        let e = n_effect(&f);
         assert!(e.moved, "{e:?}");
         let (rec, clean) = (e.value_recorded, e.value_cleaned.unwrap());
         assert!((rec / clean - 2.8f64.sqrt()).abs() < 0.1, "{e:?}");

@@ -115,22 +115,38 @@ pub fn line_avar(line: &Line, p: &CurvePoint, tau0_s: f64, bin_hz: f64) -> (f64,
     (line.amplitude * line.amplitude * s4 / (den * den), known)
 }
 
+/// The standard error of the point's Allan variance, `sigma^2 sqrt(2 / edf)` (`None`
+/// without an edf).
+fn point_se(p: &CurvePoint) -> Option<f64> {
+    p.edf
+        .filter(|e| *e > 0.0)
+        .map(|edf| p.variance * (2.0 / edf).sqrt())
+}
+
 /// Whether `line` can be taken out of the points `pts` (the module's rule).
 fn known_where_it_matters(line: &Line, pts: &[&CurvePoint], tau0_s: f64, bin_hz: f64) -> bool {
     pts.iter().all(|p| {
         let (v, known) = line_avar(line, p, tau0_s, bin_hz);
-        let se = match p.edf.filter(|e| *e > 0.0) {
-            Some(edf) => p.variance * (2.0 / edf).sqrt(),
-            None => return known,
-        };
-        known || v <= LINE_BIAS_SHARE * se
+        match point_se(p) {
+            Some(se) => known || v <= LINE_BIAS_SHARE * se,
+            None => known,
+        }
     })
 }
 
+/// Whether a fit of an `estimator` curve under `opts` takes the record's lines out: the
+/// overlapping Allan variance (whose sinusoid response is the module's formula) with the
+/// automatic range (a range set by hand is the user's). The pipeline scans a record for
+/// lines only then ([`crate::analysis::run`]).
+pub(crate) fn takes_lines(estimator: crate::Estimator, opts: &FitOptions) -> bool {
+    estimator == crate::Estimator::Oavar
+        && opts.tau_min_s.is_none()
+        && opts.range == super::RangeChoice::Auto
+}
+
 /// `curve` with the Allan variance of the record's lines that are known where they
-/// matter subtracted from its points; `None` when the options hold no lines, the range is
-/// set by hand, or no line qualifies. Only for the overlapping Allan variance, whose
-/// sinusoid response is the module's formula. A point where the subtraction's own error
+/// matter subtracted from its points; `None` when the options hold no lines, the fit
+/// takes none ([`takes_lines`]), or no line qualifies. A point where the subtraction's own error
 /// (each line's power error, [`crate::psd::RecordLines::power_rel_error`], times its
 /// variance there) exceeds the point's own error is left out of the fit instead: a line
 /// that dwarfs the noise there leaves nothing measurable of it. (A fifth of the error, the
@@ -140,10 +156,7 @@ fn known_where_it_matters(line: &Line, pts: &[&CurvePoint], tau0_s: f64, bin_hz:
 pub(crate) fn corrected(curve: &Curve, opts: &FitOptions) -> Option<Corrected> {
     let record = opts.spectral_lines.as_ref()?;
     let bin_hz = record.bin_hz;
-    if curve.estimator != crate::Estimator::Oavar
-        || opts.tau_min_s.is_some()
-        || opts.range != super::RangeChoice::Auto
-    {
+    if !takes_lines(curve.estimator, opts) {
         return None;
     }
     let pts = fit_points(curve, opts, None);
@@ -177,12 +190,8 @@ pub(crate) fn corrected(curve: &Curve, opts: &FitOptions) -> Option<Corrected> {
         if l <= 0.0 {
             return true;
         }
-        let se = p
-            .edf
-            .filter(|e| *e > 0.0)
-            .map(|edf| p.variance * (2.0 / edf).sqrt());
         let v = p.variance - l;
-        if v <= 0.0 || se.is_some_and(|se| l_var.sqrt() > se) {
+        if v <= 0.0 || point_se(p).is_some_and(|se| l_var.sqrt() > se) {
             dropped += 1;
             return false;
         }
