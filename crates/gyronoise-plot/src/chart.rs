@@ -24,6 +24,22 @@ pub(crate) fn margin(scale: Scale) -> i32 {
 /// The chart's area and the legend's panel.
 pub(crate) type Panels<DB> = (DrawingArea<DB, Shift>, DrawingArea<DB, Shift>);
 
+/// `root` under its title (when there is one): every figure's title, in one style.
+pub(crate) fn under_title<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: Option<&str>,
+    scale: Scale,
+) -> Result<DrawingArea<DB, Shift>, PlotError> {
+    match title {
+        Some(title) => {
+            let size = scale.font(28.0);
+            let style = TextStyle::from((FAMILY, size)).color(&BLACK);
+            legend::titled(root, title, style, size)
+        }
+        None => Ok(root.clone()),
+    }
+}
+
 /// `root` under its title (when there is one), split into the chart's area and the
 /// legend's panel, as wide as `entries` want but at most two fifths of the width.
 pub(crate) fn title_and_legend<DB: DrawingBackend>(
@@ -32,12 +48,7 @@ pub(crate) fn title_and_legend<DB: DrawingBackend>(
     entries: &[Entry],
     scale: Scale,
 ) -> Result<Panels<DB>, PlotError> {
-    let mut area = root.clone();
-    if let Some(title) = title {
-        let size = scale.font(28.0);
-        let style = TextStyle::from((FAMILY, size)).color(&BLACK);
-        area = legend::titled(&area, title, style, size)?;
-    }
+    let area = under_title(root, title, scale)?;
     let (w, _) = area.dim_in_pixel();
     let w = i32::try_from(w).unwrap_or(i32::MAX);
     let legend_w = legend::wanted_width(&area, entries, scale)?.min(w * 2 / 5);

@@ -11,7 +11,6 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::font::FAMILY;
 use crate::geom::{Rect, TickedAxis};
-use crate::legend;
 use crate::style::{compact, power_of_ten, Scale};
 use crate::{Figure, OrPlot, PlotError};
 
@@ -203,12 +202,7 @@ impl<'a> Prepared<'a> {
 impl Figure for Prepared<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), PlotError> {
         let scale = Scale::new(root.dim_in_pixel());
-        let mut area = root.clone();
-        if let Some(title) = &self.fig.title {
-            let size = scale.font(28.0);
-            let style = TextStyle::from((FAMILY, size)).color(&BLACK);
-            area = legend::titled(&area, title, style, size)?;
-        }
+        let area = crate::chart::under_title(root, self.fig.title.as_deref(), scale)?;
         let (w, _) = area.dim_in_pixel();
         let w = i32::try_from(w).unwrap_or(i32::MAX);
         let bar_w = scale.px(190.0).min(w / 3);

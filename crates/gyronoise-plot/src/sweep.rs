@@ -132,12 +132,7 @@ fn grid(n: usize) -> (usize, usize) {
 impl Figure for Prepared<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), PlotError> {
         let scale = Scale::new(root.dim_in_pixel());
-        let mut area = root.clone();
-        if let Some(title) = &self.fig.title {
-            let size = scale.font(28.0);
-            let style = TextStyle::from((FAMILY, size)).color(&BLACK);
-            area = titled(&area, title, style, size)?;
-        }
+        let area = crate::chart::under_title(root, self.fig.title.as_deref(), scale)?;
         let area = area.margin(
             scale.px(10.0),
             scale.px(10.0),
